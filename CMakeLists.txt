@@ -27,6 +27,7 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)
+find_package(Ceres REQUIRED)
 find_package(Threads REQUIRED)
 
 if(TRIMO_BUILD_TESTS)

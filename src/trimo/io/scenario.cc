@@ -268,6 +268,9 @@ StatusOr<Scenario> ParseScenario(const std::string& json_text,
     TRIMO_RETURN_IF_ERROR(g.Number("tip_radius_m", &wand.tip_radius_m));
     TRIMO_RETURN_IF_ERROR(g.Number("enter_s", &wand.enter_s));
     TRIMO_RETURN_IF_ERROR(g.Number("leave_s", &wand.leave_s));
+    double floor_marks_s = -1;
+    TRIMO_RETURN_IF_ERROR(g.Number("floor_marks_at_s", &floor_marks_s));
+    if (floor_marks_s >= 0) wand.AddFloorMarks(floor_marks_s);
     TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
     s.wand = wand;
   }

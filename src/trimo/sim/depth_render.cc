@@ -97,8 +97,8 @@ std::vector<float> DepthRenderer::CastStatic() const {
   const Eigen::Matrix3d world_from_sensor =
       sensor_.world_from_sensor.RotationMatrix();
   const Eigen::Vector3d origin = sensor_.position();
-  std::vector<std::pair<Eigen::Vector3d, double>> planes = {
-      {Eigen::Vector3d::UnitY(), 0.0}};
+  std::vector<std::pair<Eigen::Vector3d, double>> planes;
+  if (room_.floor) planes.push_back({Eigen::Vector3d::UnitY(), 0.0});
   if (room_.walls) {
     planes.push_back({Eigen::Vector3d::UnitX(), room_.half_width_x_m});
     planes.push_back({Eigen::Vector3d::UnitX(), -room_.half_width_x_m});

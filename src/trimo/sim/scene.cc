@@ -5,7 +5,22 @@
 
 namespace trimo {
 
-Eigen::Vector3d WandSpec::TipAt(double t_s) const {
+void WandSpec::AddFloorMarks(double start_s, double each_s) {
+  const Eigen::Vector3d up(0, tip_radius_m, 0);
+  AddMarks(start_s, each_s,
+           {up, Eigen::Vector3d(1, 0, 0) + up, Eigen::Vector3d(0, 0, 1) + up});
+}
+
+void WandSpec::AddMarks(double start_s, double each_s,
+                        const std::vector<Eigen::Vector3d>& tips) {
+  double t = start_s;
+  for (const Eigen::Vector3d& tip : tips) {
+    rests.push_back({tip, t, t + each_s, Eigen::Vector3d::UnitY()});
+    t += each_s + 0.5;
+  }
+}
+
+Eigen::Vector3d WandSpec::FreeTipAt(double t_s) const {
   if (!waved) return tip_centre;
   // Incommensurate periods so the path fills the volume over ~30 s.
   return tip_centre +
@@ -15,7 +30,36 @@ Eigen::Vector3d WandSpec::TipAt(double t_s) const {
              wave_extent.z() * std::sin(2 * M_PI * t_s / 9.7 + 1.3));
 }
 
+Eigen::Vector3d WandSpec::TipAt(double t_s) const {
+  constexpr double kMove = 0.5;  // seconds from one place to the next
+  for (size_t i = 0; i < rests.size(); ++i) {
+    const WandRest& r = rests[i];
+    if (t_s >= r.start_s && t_s < r.end_s) return r.tip;
+    if (i == 0 && t_s >= r.start_s - kMove && t_s < r.start_s) {
+      // Brought from the waving path to the first rest.
+      const double f = (t_s - (r.start_s - kMove)) / kMove;
+      const double smooth = f * f * (3 - 2 * f);
+      return (1 - smooth) * FreeTipAt(r.start_s - kMove) + smooth * r.tip;
+    }
+    if (t_s >= r.end_s && t_s < r.end_s + kMove) {
+      // Carried to the next rest, or back to the waving path.
+      const Eigen::Vector3d to =
+          i + 1 < rests.size() && rests[i + 1].start_s <= r.end_s + kMove
+              ? rests[i + 1].tip
+              : FreeTipAt(r.end_s + kMove);
+      const double f = (t_s - r.end_s) / kMove;
+      const double smooth = f * f * (3 - 2 * f);
+      return (1 - smooth) * r.tip + smooth * to;
+    }
+  }
+  return FreeTipAt(t_s);
+}
+
 Eigen::Vector3d WandSpec::ShaftDirectionAt(double t_s) const {
+  for (const WandRest& r : rests) {
+    if (t_s >= r.start_s && t_s < r.end_s)
+      return r.shaft_direction.normalized();
+  }
   if (!waved) return -Eigen::Vector3d::UnitY();
   // Mostly downward, tilting as it is waved.
   const Eigen::Vector3d d(0.35 * std::sin(2 * M_PI * t_s / 4.3), -1.0,

@@ -23,9 +23,18 @@ struct PersonSpec {
   double leave_s = std::numeric_limits<double>::infinity();
 };
 
+// A time the wand is held still with its tip at one place (set down on
+// the floor to mark the world frame, or held for the two-position method).
+struct WandRest {
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
+  double start_s = 0;
+  double end_s = 0;
+  Eigen::Vector3d shaft_direction = Eigen::Vector3d::UnitY();
+};
+
 // The calibration wand: a cylinder of 3.5 cm diameter (thesis section
 // 3.4.1) with a sphere at its tip, held still or waved through the volume
-// along a smooth Lissajous path.
+// along a smooth Lissajous path; during a rest it stays at the rest's place.
 struct WandSpec {
   bool waved = false;
   Eigen::Vector3d tip_centre = Eigen::Vector3d(0, 1.0, 0);
@@ -35,8 +44,21 @@ struct WandSpec {
   double tip_radius_m = 0.04;
   double enter_s = 0;
   double leave_s = std::numeric_limits<double>::infinity();
+  std::vector<WandRest> rests;
+
+  // The floor-marking rests of docs/calibration.md: the tip set on the
+  // floor at the origin, then 1 m along +x, then 1 m along +z, each for
+  // `each_s` seconds from `start_s`, with a short gap between them.
+  void AddFloorMarks(double start_s, double each_s = 1.5);
+  // Rests at `tips` in turn, each `each_s` long, 0.5 s apart; between
+  // them (and from the last one to the waving path) the tip moves
+  // smoothly.
+  void AddMarks(double start_s, double each_s,
+                const std::vector<Eigen::Vector3d>& tips);
 
   Eigen::Vector3d TipAt(double t_s) const;
+  // The path without rests.
+  Eigen::Vector3d FreeTipAt(double t_s) const;
   // Unit vector from the tip along the shaft toward the hand.
   Eigen::Vector3d ShaftDirectionAt(double t_s) const;
 };

@@ -1,0 +1,563 @@
+#include "trimo/calib/calibration.h"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+
+namespace trimo {
+namespace {
+
+constexpr double kOutlierM = 0.05;
+
+// One landmark at one grid time, as the sensors that saw it saw it.
+struct Instance {
+  int64_t k = 0;  // grid index
+  int track = 0;
+  std::vector<std::pair<uint32_t, Eigen::Vector3d>> views;  // sensor, point
+  std::vector<double> weights;
+  Eigen::Vector3d world = Eigen::Vector3d::Zero();  // in the reference frame
+};
+
+struct Solution {
+  uint32_t reference = 0;
+  std::map<uint32_t, Rigid3> ref_from_sensor;
+  std::vector<Instance> instances;
+  double t0 = 0, step = 0;
+  double duration_s = 0;
+  std::map<uint32_t, int> observations;
+};
+
+// Interpolates every sensor's samples of every track onto one time grid.
+std::vector<Instance> MatchByTime(std::span<const PointSample> samples,
+                                  const CalibrationOptions& o, double* t0_out,
+                                  double* duration_out) {
+  std::map<std::pair<uint32_t, int>, std::vector<const PointSample*>> tracks;
+  double t0 = std::numeric_limits<double>::infinity(), t1 = -t0;
+  for (const PointSample& s : samples) {
+    if (!s.in_sensor.allFinite() || !std::isfinite(s.t_s)) continue;
+    tracks[{s.sensor_id, s.track}].push_back(&s);
+    t0 = std::min(t0, s.t_s);
+    t1 = std::max(t1, s.t_s);
+  }
+  *t0_out = t0;
+  *duration_out = t1 > t0 ? t1 - t0 : 0;
+  const double step = 1.0 / o.grid_rate_hz;
+  std::map<std::pair<int64_t, int>, Instance> by_key;
+  for (auto& [key, list] : tracks) {
+    std::sort(list.begin(), list.end(),
+              [](const PointSample* a, const PointSample* b) {
+                return a->t_s < b->t_s;
+              });
+    for (size_t i = 0; i + 1 < list.size(); ++i) {
+      const PointSample& a = *list[i];
+      const PointSample& b = *list[i + 1];
+      if (b.t_s - a.t_s > o.max_gap_s || b.t_s <= a.t_s) continue;
+      const auto k_begin = static_cast<int64_t>(std::ceil((a.t_s - t0) / step));
+      for (int64_t k = k_begin; t0 + static_cast<double>(k) * step < b.t_s;
+           ++k) {
+        const double t = t0 + static_cast<double>(k) * step;
+        const double f = (t - a.t_s) / (b.t_s - a.t_s);
+        Instance& in = by_key[{k, key.second}];
+        in.k = k;
+        in.track = key.second;
+        in.views.emplace_back(key.first,
+                              (1 - f) * a.in_sensor + f * b.in_sensor);
+        in.weights.push_back(std::min(a.weight, b.weight));
+      }
+    }
+  }
+  std::vector<Instance> out;
+  out.reserve(by_key.size());
+  for (auto& [key, in] : by_key) out.push_back(std::move(in));
+  return out;
+}
+
+void UpdateWorldPoints(Solution& s) {
+  for (Instance& in : s.instances) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double wsum = 0;
+    for (size_t v = 0; v < in.views.size(); ++v) {
+      auto it = s.ref_from_sensor.find(in.views[v].first);
+      if (it == s.ref_from_sensor.end()) continue;
+      sum += in.weights[v] * (it->second * in.views[v].second);
+      wsum += in.weights[v];
+    }
+    if (wsum > 0) in.world = sum / wsum;
+  }
+}
+
+struct SensorResidual {
+  SensorResidual(const Eigen::Vector3d& p, double w)
+      : p_(p), w_(std::sqrt(w)) {}
+  template <typename T>
+  bool operator()(const T* q, const T* t, const T* x, T* r) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> rot(q);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> trans(t);
+    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> point(x);
+    const Eigen::Matrix<T, 3, 1> e = rot * p_.cast<T>() + trans - point;
+    for (int i = 0; i < 3; ++i) r[i] = T(w_) * e[i];
+    return true;
+  }
+  Eigen::Vector3d p_;
+  double w_;
+};
+
+struct ReferenceResidual {
+  ReferenceResidual(const Eigen::Vector3d& p, double w)
+      : p_(p), w_(std::sqrt(w)) {}
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    for (int i = 0; i < 3; ++i) r[i] = T(w_) * (T(p_[i]) - x[i]);
+    return true;
+  }
+  Eigen::Vector3d p_;
+  double w_;
+};
+
+void Refine(Solution& s, const CalibrationOptions& o) {
+  ceres::Problem problem;
+  struct Params {
+    std::array<double, 4> q;  // x, y, z, w (Eigen's storage order)
+    std::array<double, 3> t;
+  };
+  std::map<uint32_t, Params> params;
+  for (const auto& [id, pose] : s.ref_from_sensor) {
+    if (id == s.reference) continue;
+    Params& p = params[id];
+    const Eigen::Quaterniond& q = pose.rotation;
+    p.q = {q.x(), q.y(), q.z(), q.w()};
+    p.t = {pose.translation.x(), pose.translation.y(), pose.translation.z()};
+  }
+  std::vector<std::array<double, 3>> points(s.instances.size());
+  for (size_t i = 0; i < s.instances.size(); ++i) {
+    Instance& in = s.instances[i];
+    if (in.views.size() < 2) continue;
+    points[i] = {in.world.x(), in.world.y(), in.world.z()};
+    for (size_t v = 0; v < in.views.size(); ++v) {
+      const uint32_t id = in.views[v].first;
+      if (!s.ref_from_sensor.count(id)) continue;
+      auto* loss = new ceres::HuberLoss(o.huber_m);
+      if (id == s.reference) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<ReferenceResidual, 3, 3>(
+                new ReferenceResidual(in.views[v].second, in.weights[v])),
+            loss, points[i].data());
+      } else {
+        Params& p = params.at(id);
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<SensorResidual, 3, 4, 3, 3>(
+                new SensorResidual(in.views[v].second, in.weights[v])),
+            loss, p.q.data(), p.t.data(), points[i].data());
+      }
+    }
+  }
+  for (auto& [id, p] : params) {
+    if (problem.HasParameterBlock(p.q.data()))
+      problem.SetManifold(p.q.data(), new ceres::EigenQuaternionManifold());
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = 50;
+  so.num_threads = 2;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  for (auto& [id, p] : params) {
+    s.ref_from_sensor[id] =
+        Rigid3(Eigen::Quaterniond(p.q[3], p.q[0], p.q[1], p.q[2]),
+               Eigen::Vector3d(p.t[0], p.t[1], p.t[2]));
+  }
+}
+
+// Places every sensor relative to the one with most shared samples.
+StatusOr<Solution> SolvePoses(std::span<const PointSample> samples,
+                              const std::map<uint32_t, PinholeCamera>& sensors,
+                              const CalibrationOptions& o, const char* what) {
+  if (sensors.empty()) return InvalidArgumentError("no sensors to calibrate");
+  if (!(o.grid_rate_hz > 0))
+    return InvalidArgumentError("grid rate must be > 0");
+  Solution s;
+  for (const PointSample& p : samples) ++s.observations[p.sensor_id];
+  for (const auto& [id, cam] : sensors) {
+    if (!s.observations.count(id)) {
+      return FailedPreconditionError(fmt::format(
+          "sensor {} never saw the {}: check that it is connected and that "
+          "the {} passes through its view",
+          id, what, what));
+    }
+  }
+  s.step = 1.0 / o.grid_rate_hz;
+  s.instances = MatchByTime(samples, o, &s.t0, &s.duration_s);
+  // Shared counts per sensor pair.
+  std::map<uint32_t, int> shared;
+  for (const Instance& in : s.instances) {
+    if (in.views.size() < 2) continue;
+    for (const auto& [id, p] : in.views) ++shared[id];
+  }
+  if (sensors.size() == 1) {
+    s.reference = sensors.begin()->first;
+    s.ref_from_sensor[s.reference] = Rigid3();
+    UpdateWorldPoints(s);
+    return s;
+  }
+  uint32_t best = sensors.begin()->first;
+  for (const auto& [id, cam] : sensors)
+    if (shared[id] > shared[best]) best = id;
+  s.reference = best;
+  s.ref_from_sensor[best] = Rigid3();
+  while (s.ref_from_sensor.size() < sensors.size()) {
+    // The unplaced sensor sharing most samples with the placed ones.
+    std::map<uint32_t, std::vector<size_t>> common;
+    for (size_t i = 0; i < s.instances.size(); ++i) {
+      const Instance& in = s.instances[i];
+      bool placed_view = false;
+      for (const auto& [id, p] : in.views)
+        if (s.ref_from_sensor.count(id)) placed_view = true;
+      if (!placed_view) continue;
+      for (const auto& [id, p] : in.views)
+        if (!s.ref_from_sensor.count(id) && sensors.count(id))
+          common[id].push_back(i);
+    }
+    uint32_t next = 0;
+    size_t most = 0;
+    for (const auto& [id, cam] : sensors) {
+      if (s.ref_from_sensor.count(id)) continue;
+      if (common[id].size() >= most) {
+        if (common[id].size() > most || next == 0) next = id;
+        most = std::max(most, common[id].size());
+      }
+    }
+    if (static_cast<int>(most) < o.min_samples) {
+      return FailedPreconditionError(fmt::format(
+          "sensor {} shares only {} {} positions with the sensors already "
+          "placed (at least {} are needed; it gave {} samples): move the {} "
+          "where it and another sensor both see it",
+          next, most, what, o.min_samples, s.observations[next], what));
+    }
+    UpdateWorldPoints(s);
+    std::vector<Eigen::Vector3d> a, b;
+    for (size_t i : common[next]) {
+      const Instance& in = s.instances[i];
+      a.push_back(in.world);
+      for (const auto& [id, p] : in.views)
+        if (id == next) b.push_back(p);
+    }
+    // Degenerate motion: all points near one line.
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : b) mean += p / static_cast<double>(b.size());
+    Eigen::MatrixXd centred(3, static_cast<long>(b.size()));
+    for (size_t i = 0; i < b.size(); ++i)
+      centred.col(static_cast<long>(i)) = b[i] - mean;
+    const Eigen::Vector3d sv =
+        Eigen::JacobiSVD<Eigen::MatrixXd>(centred).singularValues() /
+        std::sqrt(static_cast<double>(b.size()));
+    if (sv[1] < 0.03) {
+      return FailedPreconditionError(fmt::format(
+          "the {} positions sensor {} shares with the others lie on a line "
+          "(spread across it {:.1f} cm): move the {} in more than one "
+          "direction",
+          what, next, sv[1] * 100, what));
+    }
+    s.ref_from_sensor[next] = FitRigid(a, b);
+  }
+  if (o.refine) {
+    UpdateWorldPoints(s);
+    Refine(s, o);
+  }
+  UpdateWorldPoints(s);
+  return s;
+}
+
+Calibration MakeCalibration(const Solution& s, const Rigid3& world_from_ref,
+                            const std::map<uint32_t, PinholeCamera>& sensors,
+                            std::string method, std::string world_frame) {
+  Calibration c;
+  c.method = std::move(method);
+  c.world_frame = std::move(world_frame);
+  c.created_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::system_clock::now().time_since_epoch())
+                          .count();
+  c.duration_s = s.duration_s;
+  double all_sq = 0;
+  int all_n = 0;
+  for (const auto& [id, cam] : sensors) {
+    SensorCalibration sc;
+    sc.sensor_id = id;
+    sc.intrinsics = cam;
+    sc.world_from_sensor = world_from_ref * s.ref_from_sensor.at(id);
+    auto obs = s.observations.find(id);
+    sc.observations = obs == s.observations.end() ? 0 : obs->second;
+    double sq = 0;
+    int inliers = 0;
+    for (const Instance& in : s.instances) {
+      if (in.views.size() < 2) continue;
+      for (const auto& [vid, p] : in.views) {
+        if (vid != id) continue;
+        ++sc.matched;
+        const double e2 =
+            (s.ref_from_sensor.at(id) * p - in.world).squaredNorm();
+        // Gross errors (a wrong detection) are counted, not averaged in.
+        if (e2 > kOutlierM * kOutlierM) {
+          ++sc.outliers;
+          continue;
+        }
+        sq += e2;
+        ++inliers;
+      }
+    }
+    sc.residual_rms_m = inliers ? std::sqrt(sq / inliers) : 0;
+    all_sq += sq;
+    all_n += inliers;
+    c.sensors.push_back(sc);
+  }
+  c.residual_rms_m = all_n ? std::sqrt(all_sq / all_n) : 0;
+  return c;
+}
+
+std::vector<std::pair<double, Eigen::Vector3d>> Trajectory(const Solution& s,
+                                                           int track) {
+  std::vector<std::pair<double, Eigen::Vector3d>> out;
+  for (const Instance& in : s.instances) {
+    if (in.track != track) continue;
+    out.emplace_back(s.t0 + static_cast<double>(in.k) * s.step, in.world);
+  }
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  return out;
+}
+
+}  // namespace
+
+void AppendSkeletonLandmarks(uint32_t sensor_id, double t_s, const Body& body,
+                             std::vector<PointSample>* out) {
+  auto tracked = [&](JointType j) {
+    return body.joints[static_cast<size_t>(j)].state == TrackingState::kTracked;
+  };
+  auto at = [&](JointType j) {
+    return body.joints[static_cast<size_t>(j)].position_in_sensor;
+  };
+  for (JointType j :
+       {JointType::kSpineBase, JointType::kSpineMid, JointType::kNeck,
+        JointType::kHead, JointType::kSpineShoulder}) {
+    if (tracked(j))
+      out->push_back({sensor_id, t_s, static_cast<int>(j), at(j), 1});
+  }
+  for (JointType left :
+       {JointType::kShoulderLeft, JointType::kElbowLeft, JointType::kHipLeft,
+        JointType::kKneeLeft, JointType::kAnkleLeft, JointType::kFootLeft}) {
+    const JointType right = MirrorJoint(left);
+    if (!tracked(left) || !tracked(right)) continue;
+    out->push_back({sensor_id, t_s, 100 + static_cast<int>(left),
+                    0.5 * (at(left) + at(right)), 1});
+  }
+}
+
+const SensorCalibration* Calibration::Find(uint32_t sensor_id) const {
+  for (const SensorCalibration& s : sensors)
+    if (s.sensor_id == sensor_id) return &s;
+  return nullptr;
+}
+
+Rigid3 FitRigid(std::span<const Eigen::Vector3d> a,
+                std::span<const Eigen::Vector3d> b) {
+  Eigen::Matrix3Xd ma(3, static_cast<long>(a.size()));
+  Eigen::Matrix3Xd mb(3, static_cast<long>(b.size()));
+  for (size_t i = 0; i < a.size(); ++i) {
+    ma.col(static_cast<long>(i)) = a[i];
+    mb.col(static_cast<long>(i)) = b[i];
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama(mb, ma, false);
+  return Rigid3(Eigen::Matrix3d(t.topLeftCorner<3, 3>()),
+                Eigen::Vector3d(t.topRightCorner<3, 1>()));
+}
+
+std::vector<Rest> FindRests(
+    std::span<const std::pair<double, Eigen::Vector3d>> trajectory,
+    double min_s, double radius_m) {
+  std::vector<Rest> rests;
+  size_t i = 0;
+  while (i < trajectory.size()) {
+    // Grow the segment from i while every point stays near its start mean.
+    Eigen::Vector3d sum = trajectory[i].second;
+    size_t j = i + 1;
+    while (j < trajectory.size() &&
+           trajectory[j].first - trajectory[j - 1].first < 0.25) {
+      const Eigen::Vector3d mean = sum / static_cast<double>(j - i);
+      if ((trajectory[j].second - mean).norm() > radius_m) break;
+      sum += trajectory[j].second;
+      ++j;
+    }
+    const double span = trajectory[j - 1].first - trajectory[i].first;
+    if (span >= min_s) {
+      rests.push_back({sum / static_cast<double>(j - i), trajectory[i].first,
+                       trajectory[j - 1].first});
+      i = j;
+    } else {
+      ++i;
+    }
+  }
+  return rests;
+}
+
+StatusOr<Rigid3> WorldFromFloorMarks(const Eigen::Vector3d& origin_mark,
+                                     const Eigen::Vector3d& x_mark,
+                                     const Eigen::Vector3d& z_mark,
+                                     double tip_radius_m) {
+  const Eigen::Vector3d dx = x_mark - origin_mark;
+  const Eigen::Vector3d dz = z_mark - origin_mark;
+  const Eigen::Vector3d n = dz.cross(dx);
+  if (dx.norm() < 0.2 || dz.norm() < 0.2 ||
+      n.norm() < 0.2 * dx.norm() * dz.norm()) {
+    return FailedPreconditionError(
+        "the floor marks are too close together or in a line: set the tip on "
+        "the floor at the origin, then about 1 m along +x, then 1 m along +z");
+  }
+  const Eigen::Vector3d up = n.normalized();
+  const Eigen::Vector3d x = (dx - dx.dot(up) * up).normalized();
+  const Eigen::Vector3d z = x.cross(up);
+  Eigen::Matrix3d ref_from_world;
+  ref_from_world.col(0) = x;
+  ref_from_world.col(1) = up;
+  ref_from_world.col(2) = z;
+  const Eigen::Vector3d origin = origin_mark - tip_radius_m * up;
+  return Rigid3(ref_from_world, origin).Inverse();
+}
+
+StatusOr<Calibration> CalibrateWithWand(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options) {
+  TRIMO_ASSIGN_OR_RETURN(Solution s,
+                         SolvePoses(samples, sensors, options, "wand"));
+  const auto path = Trajectory(s, 0);
+  const std::vector<Rest> rests =
+      FindRests(path, options.rest_min_s, options.rest_radius_m);
+  Rigid3 world_from_ref;
+  std::string frame = fmt::format(
+      "sensor {}'s camera space (no floor marks found: set the wand tip on "
+      "the floor at the origin, on +x, then on +z before waving it)",
+      s.reference);
+  if (rests.size() >= 3) {
+    auto w = WorldFromFloorMarks(rests[0].position, rests[1].position,
+                                 rests[2].position, options.tip_radius_m);
+    if (w.ok()) {
+      world_from_ref = *w;
+      frame = fmt::format(
+          "floor marks at {:.1f} s, {:.1f} s and {:.1f} s: origin, +x, +z",
+          rests[0].start_s, rests[1].start_s, rests[2].start_s);
+    }
+  }
+  return MakeCalibration(s, world_from_ref, sensors, "wand", frame);
+}
+
+StatusOr<Calibration> CalibrateTwoPosition(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options) {
+  if (sensors.empty()) return InvalidArgumentError("no sensors to calibrate");
+  Solution s;
+  s.step = 1.0 / options.grid_rate_hz;
+  s.instances = MatchByTime(samples, options, &s.t0, &s.duration_s);
+  for (const PointSample& p : samples) ++s.observations[p.sensor_id];
+  // The two still positions, from each sensor's own samples.
+  std::optional<std::pair<double, double>> first_marks;
+  for (const auto& [id, cam] : sensors) {
+    std::vector<std::pair<double, Eigen::Vector3d>> path;
+    for (const PointSample& p : samples)
+      if (p.sensor_id == id && p.track == 0)
+        path.emplace_back(p.t_s, p.in_sensor);
+    std::sort(path.begin(), path.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    const std::vector<Rest> rests =
+        FindRests(path, options.rest_min_s, options.rest_radius_m);
+    if (rests.size() < 2) {
+      return FailedPreconditionError(fmt::format(
+          "sensor {} saw the wand held still at {} place(s); the two-position "
+          "method needs two, seen by every sensor",
+          id, rests.size()));
+    }
+    // Every sensor must see the same two marks: take the two that start
+    // first and check they match the others' in time.
+    if (!first_marks) first_marks = {rests[0].start_s, rests[1].start_s};
+    if (std::abs(rests[0].start_s - first_marks->first) > 0.5 ||
+        std::abs(rests[1].start_s - first_marks->second) > 0.5) {
+      return FailedPreconditionError(fmt::format(
+          "sensor {} did not see the same two still positions as the others "
+          "(its start at {:.1f} s and {:.1f} s)",
+          id, rests[0].start_s, rests[1].start_s));
+    }
+    const Eigen::Vector3d d = rests[1].position - rests[0].position;
+    const double horizontal = std::hypot(d.x(), d.z());
+    if (horizontal < 0.2) {
+      return FailedPreconditionError(
+          fmt::format("sensor {} sees the two positions only {:.0f} cm apart",
+                      id, horizontal * 100));
+    }
+    // Eq. 3.9; its sign from the displacement's other component.
+    double theta = std::acos(std::clamp(d.x() / horizontal, -1.0, 1.0));
+    if (d.z() < 0) theta = -theta;
+    const Eigen::Matrix3d r =
+        Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    // The first position at the origin mark (its tip above the floor).
+    s.ref_from_sensor[id] =
+        Rigid3(r, options.first_mark_in_world - r * rests[0].position);
+  }
+  s.reference = sensors.begin()->first;
+  UpdateWorldPoints(s);
+  return MakeCalibration(
+      s, Rigid3(), sensors, "two-position",
+      "the first two still wand positions: origin, then +x; every sensor "
+      "assumed upright");
+}
+
+StatusOr<Calibration> CalibrateFromSkeletons(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options) {
+  TRIMO_ASSIGN_OR_RETURN(
+      Solution s, SolvePoses(samples, sensors, options, "person's landmarks"));
+  // Up: from the mid-ankles to the spine at the shoulders.
+  std::map<int64_t, Eigen::Vector3d> shoulders, ankles, pelvis, feet;
+  for (const Instance& in : s.instances) {
+    if (in.track == kSkeletonTrackSpineShoulder) shoulders[in.k] = in.world;
+    if (in.track == kSkeletonTrackMidAnkles) ankles[in.k] = in.world;
+    if (in.track == kSkeletonTrackSpineBase) pelvis[in.k] = in.world;
+    if (in.track == kSkeletonTrackMidFeet) feet[in.k] = in.world;
+  }
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  for (const auto& [k, p] : shoulders) {
+    auto a = ankles.find(k);
+    if (a != ankles.end()) up += (p - a->second).normalized();
+  }
+  Rigid3 world_from_ref;
+  std::string frame = fmt::format("sensor {}'s camera space", s.reference);
+  if (up.norm() > 0 && !pelvis.empty() && !feet.empty()) {
+    up.normalize();
+    double floor = std::numeric_limits<double>::infinity();
+    for (const auto& [k, p] : feet) floor = std::min(floor, p.dot(up));
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& [k, p] : pelvis)
+      centre += p / static_cast<double>(pelvis.size());
+    const Eigen::Vector3d origin = centre - (centre.dot(up) - floor) * up;
+    Eigen::Vector3d z = Eigen::Vector3d::UnitZ();  // the reference's view
+    z = (z - z.dot(up) * up).normalized();
+    Eigen::Matrix3d ref_from_world;
+    ref_from_world.col(0) = up.cross(z);
+    ref_from_world.col(1) = up;
+    ref_from_world.col(2) = z;
+    world_from_ref = Rigid3(ref_from_world, origin).Inverse();
+    frame = fmt::format(
+        "from the person: up along the spine, floor at the lowest foot, origin "
+        "under the mean pelvis, +z along sensor {}'s view",
+        s.reference);
+  }
+  return MakeCalibration(s, world_from_ref, sensors, "skeleton", frame);
+}
+
+}  // namespace trimo

@@ -1,0 +1,142 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "trimo/geometry/camera.h"
+#include "trimo/geometry/rigid3.h"
+#include "trimo/skeleton/body_frame.h"
+#include "trimo/util/status.h"
+
+namespace trimo {
+
+// One point one sensor saw at one server time: the wand's tip, or a body
+// landmark (track = which landmark; all wand samples share track 0).
+struct PointSample {
+  uint32_t sensor_id = 0;
+  double t_s = 0;  // capture time, in server time
+  int track = 0;
+  Eigen::Vector3d in_sensor = Eigen::Vector3d::Zero();
+  double weight = 1;
+};
+
+struct SensorCalibration {
+  uint32_t sensor_id = 0;
+  Rigid3 world_from_sensor;
+  PinholeCamera intrinsics;
+  // RMS distance of its points from the common positions, leaving out
+  // the outliers (farther than 5 cm: a wrong detection).
+  double residual_rms_m = 0;
+  int observations = 0;  // samples it gave
+  int matched = 0;       // of those, seen by another sensor too
+  int outliers = 0;      // of the matched
+};
+
+struct Calibration {
+  std::string method;       // wand, two-position, skeleton
+  std::string world_frame;  // how the world axes were fixed
+  int64_t created_unix_ns = 0;
+  double duration_s = 0;  // of the observations used
+  std::vector<SensorCalibration> sensors;
+  double residual_rms_m = 0;  // all sensors
+
+  const SensorCalibration* Find(uint32_t sensor_id) const;
+};
+
+struct CalibrationOptions {
+  // Every sensor's samples are interpolated to a common grid of server
+  // times; neighbours further apart than this are not interpolated.
+  double grid_rate_hz = 30;
+  double max_gap_s = 0.08;
+  int min_samples = 30;  // per sensor, shared with the others
+  double huber_m = 0.01;
+  double tip_radius_m = 0.04;
+  // Floor marks: the wand still for this long within this radius.
+  double rest_min_s = 0.7;
+  double rest_radius_m = 0.015;
+  // Two-position method: where the first still position is in the world
+  // (the thesis's origin is the wand itself).
+  Eigen::Vector3d first_mark_in_world = Eigen::Vector3d(0, 0.04, 0);
+  // For tests: no Ceres refinement (the closed form only).
+  bool refine = true;
+};
+
+// trimo's moving-wand calibration (docs/calibration.md): the samples of
+// all sensors are matched by server time (interpolated to one grid); each
+// sensor's pose is found in closed form (Umeyama) against the sensors
+// already placed, starting from the one with most samples; then every
+// pose and every wand position are refined together with Ceres under a
+// Huber loss. The world frame comes from the floor marks (the wand tip set
+// on the floor at the origin, on +x and on +z, in that order); without
+// them it is the first sensor's. `sensors` lists every sensor expected,
+// with its intrinsics: one that never saw the wand, saw too little, or
+// shares too little with the others is an error naming it.
+StatusOr<Calibration> CalibrateWithWand(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options = {});
+
+// The thesis's two-position method (section 3.4.2): every sensor upright
+// (its y axis the world's up); the first two floor marks (the wand held
+// still at two places) define the world origin and the axis through them
+// (our +x, the thesis's y); each sensor's rotation about the vertical is
+// the angle between its own view of that displacement and the axis (eq.
+// 3.9, with the sign the displacement's other component gives), its
+// translation puts the first mark at the origin.
+StatusOr<Calibration> CalibrateTwoPosition(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options = {});
+
+// The landmarks of the skeleton method: joints on the body's midline keep
+// their joint index as track; a left/right pair's midpoint is track 100 +
+// the left joint's index.
+inline constexpr int kSkeletonTrackSpineBase = 0;
+inline constexpr int kSkeletonTrackSpineShoulder = 20;
+inline constexpr int kSkeletonTrackMidAnkles = 114;
+inline constexpr int kSkeletonTrackMidFeet = 115;
+// Appends the landmarks of one body (Tracked joints only; a pair needs
+// both sides Tracked).
+void AppendSkeletonLandmarks(uint32_t sensor_id, double t_s, const Body& body,
+                             std::vector<PointSample>* out);
+
+// From people, without a wand: body landmarks that do not change with a
+// left/right swap (the spine joints, the head, and the midpoints of each
+// left/right pair), seen by several sensors at the same time, are matched
+// like wand positions. The world frame: up from the person's spine (feet
+// to shoulders), the floor at the lowest foot, the origin under the mean
+// pelvis, +z along the first sensor's view.
+StatusOr<Calibration> CalibrateFromSkeletons(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options = {});
+
+// Still periods of one trajectory (sorted by time): their mean positions,
+// in order.
+struct Rest {
+  Eigen::Vector3d position;
+  double start_s;
+  double end_s;
+};
+std::vector<Rest> FindRests(
+    std::span<const std::pair<double, Eigen::Vector3d>> trajectory,
+    double min_s, double radius_m);
+
+// The world frame of three floor marks (tip centres, `tip_radius_m` above
+// the floor): origin under the first, +x toward the second, +y up.
+StatusOr<Rigid3> WorldFromFloorMarks(const Eigen::Vector3d& origin_mark,
+                                     const Eigen::Vector3d& x_mark,
+                                     const Eigen::Vector3d& z_mark,
+                                     double tip_radius_m);
+
+// Closed-form rigid fit (Umeyama, no scale): the transform a_from_b that
+// takes points `b` onto `a`.
+Rigid3 FitRigid(std::span<const Eigen::Vector3d> a,
+                std::span<const Eigen::Vector3d> b);
+
+}  // namespace trimo

@@ -1,0 +1,210 @@
+#include "trimo/calib/calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "trimo/calib/calibration_file.h"
+#include "trimo/sim/rig.h"
+#include "trimo/sim/scene.h"
+
+namespace trimo {
+namespace {
+
+constexpr double kNoiseM = 0.002;  // per-axis detection noise
+
+// Wand samples as each sensor of `rig` would report them: the scene's tip
+// in its camera space with Gaussian noise, at 30 Hz with a per-sensor
+// phase, when it is in front of the sensor.
+std::vector<PointSample> WandSamples(const Rig& rig, const WandSpec& wand,
+                                     double seconds, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0, kNoiseM);
+  std::vector<PointSample> out;
+  for (const VirtualSensor& s : rig.sensors) {
+    const double phase = 0.011 * s.id;
+    for (double t = phase; t < seconds; t += 1.0 / 30) {
+      const Eigen::Vector3d p =
+          s.world_from_sensor.Inverse() * wand.TipAt(t) +
+          Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      const auto px = s.camera.Project(p);
+      if (!px || !s.camera.InImage(*px) || p.z() < 0.5) continue;
+      out.push_back({s.id, t, 0, p, 1});
+    }
+  }
+  return out;
+}
+
+std::map<uint32_t, PinholeCamera> Cameras(const Rig& rig) {
+  std::map<uint32_t, PinholeCamera> m;
+  for (const VirtualSensor& s : rig.sensors) m[s.id] = s.camera;
+  return m;
+}
+
+WandSpec WavedWandWithMarks() {
+  WandSpec w;
+  w.waved = true;
+  w.tip_centre = {0, 1.1, 0};
+  w.AddFloorMarks(0.5);
+  return w;
+}
+
+TEST(CalibrationTest, MovingWandRecoversEveryPoseInTheWorldFrame) {
+  for (const char* name : {"thesis4", "ring8"}) {
+    SCOPED_TRACE(name);
+    const Rig rig = *MakeRigPreset(name);
+    const auto samples = WandSamples(rig, WavedWandWithMarks(), 25, 11);
+    auto c = CalibrateWithWand(samples, Cameras(rig));
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    EXPECT_NE(c->world_frame.find("floor marks"), std::string::npos);
+    for (const VirtualSensor& s : rig.sensors) {
+      const SensorCalibration* sc = c->Find(s.id);
+      ASSERT_NE(sc, nullptr);
+      // With 2 mm noise on hundreds of shared points the poses are good to
+      // about a millimetre; the floor marks (about 45 samples each) fix the
+      // world frame to about the same.
+      EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(),
+                0.005);
+      EXPECT_LT(
+          RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
+              180 / M_PI,
+          0.3);
+      // Residual of isotropic noise: sqrt(3) sigma, less what the fit takes.
+      EXPECT_NEAR(sc->residual_rms_m, std::sqrt(3.0) * kNoiseM, 0.0015);
+    }
+  }
+}
+
+TEST(CalibrationTest, TwoPositionIsExactForUprightSensorsOnly) {
+  // Held still at 1 m height (every sensor sees it there), at the origin
+  // and 1 m along +x.
+  WandSpec w;
+  w.tip_centre = {0, 1.0, 0};
+  w.AddMarks(0.5, 1.5, {{0, 1.0, 0}, {1, 1.0, 0}});
+  CalibrationOptions o;
+  o.first_mark_in_world = {0, 1.0, 0};
+  // Upright sensors (thesis4 looks level at its own height): exact up to
+  // noise.
+  const Rig upright = *MakeRigPreset("thesis4");
+  auto c =
+      CalibrateTwoPosition(WandSamples(upright, w, 4, 3), Cameras(upright), o);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  for (const VirtualSensor& s : upright.sensors) {
+    const SensorCalibration* sc = c->Find(s.id);
+    EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(), 0.01);
+    EXPECT_LT(RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
+                  180 / M_PI,
+              1.0);
+  }
+  // Pitched sensors break its assumption: ring8's are pitched 13-21 deg.
+  const Rig pitched = *MakeRigPreset("ring8");
+  auto p =
+      CalibrateTwoPosition(WandSamples(pitched, w, 4, 3), Cameras(pitched), o);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  double worst = 0;
+  for (const VirtualSensor& s : pitched.sensors) {
+    worst =
+        std::max(worst, RotationAngleBetween(p->Find(s.id)->world_from_sensor,
+                                             s.world_from_sensor));
+  }
+  EXPECT_GT(worst * 180 / M_PI, 10);
+}
+
+TEST(CalibrationTest, ASensorThatNeverSawTheWandIsNamed) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  auto samples = WandSamples(rig, WavedWandWithMarks(), 10, 1);
+  std::erase_if(samples, [](const PointSample& s) { return s.sensor_id == 3; });
+  auto c = CalibrateWithWand(samples, Cameras(rig));
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("sensor 3 never saw the wand"),
+            std::string::npos)
+      << c.status().message();
+}
+
+TEST(CalibrationTest, TooFewSharedObservationsAreAnError) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  const auto samples = WandSamples(rig, WavedWandWithMarks(), 0.6, 1);
+  auto c = CalibrateWithWand(samples, Cameras(rig));
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("shares only"), std::string::npos)
+      << c.status().message();
+}
+
+TEST(CalibrationTest, WandMovedAlongALineIsDegenerate) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  WandSpec w;
+  w.waved = true;
+  w.wave_extent = {0.8, 0, 0};  // only along x
+  const auto samples = WandSamples(rig, w, 20, 1);
+  auto c = CalibrateWithWand(samples, Cameras(rig));
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("lie on a line"), std::string::npos)
+      << c.status().message();
+}
+
+TEST(CalibrationTest, WithoutFloorMarksTheFrameIsTheReferenceSensors) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  WandSpec w;
+  w.waved = true;
+  auto c = CalibrateWithWand(WandSamples(rig, w, 20, 2), Cameras(rig));
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_NE(c->world_frame.find("no floor marks"), std::string::npos);
+  // Relative poses are still right.
+  const VirtualSensor& a = rig.sensors[0];
+  const VirtualSensor& b = rig.sensors[1];
+  const Rigid3 est = c->Find(a.id)->world_from_sensor.Inverse() *
+                     c->Find(b.id)->world_from_sensor;
+  const Rigid3 truth = a.world_from_sensor.Inverse() * b.world_from_sensor;
+  EXPECT_LT((est.translation - truth.translation).norm(), 0.005);
+}
+
+TEST(CalibrationTest, FindRestsFindsStillPeriodsOnly) {
+  std::vector<std::pair<double, Eigen::Vector3d>> path;
+  for (int i = 0; i < 300; ++i) {
+    const double t = i / 30.0;
+    Eigen::Vector3d p(std::sin(t), 0, 0);
+    if (t >= 2 && t < 3.5) p = {5, 0, 0};
+    path.emplace_back(t, p);
+  }
+  const auto rests = FindRests(path, 0.7, 0.015);
+  ASSERT_EQ(rests.size(), 1u);
+  EXPECT_NEAR(rests[0].position.x(), 5, 1e-12);
+  EXPECT_NEAR(rests[0].start_s, 2, 0.04);
+}
+
+TEST(CalibrationFileTest, RoundTripsAndNamesBadFields) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  auto c = CalibrateWithWand(WandSamples(rig, WavedWandWithMarks(), 20, 5),
+                             Cameras(rig));
+  ASSERT_TRUE(c.ok());
+  const auto dir = std::filesystem::temp_directory_path() / "trimo_calib_test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "calibration.json";
+  ASSERT_TRUE(WriteCalibrationFile(*c, path).ok());
+  auto back = ReadCalibrationFile(path);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  ASSERT_EQ(back->sensors.size(), c->sensors.size());
+  for (size_t i = 0; i < c->sensors.size(); ++i) {
+    EXPECT_LT((back->sensors[i].world_from_sensor.translation -
+               c->sensors[i].world_from_sensor.translation)
+                  .norm(),
+              1e-9);
+    EXPECT_NEAR(back->sensors[i].residual_rms_m, c->sensors[i].residual_rms_m,
+                1e-12);
+  }
+  {
+    std::ofstream(dir / "bad.json") << R"({"format": "trimo-calibration",
+      "version": 1, "method": "wand", "sensors": [{"sensor_id": 1}]})";
+  }
+  auto bad = ReadCalibrationFile(dir / "bad.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("world_from_sensor"), std::string::npos)
+      << bad.status().message();
+  EXPECT_FALSE(ReadCalibrationFile(dir / "missing.json").ok());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace trimo

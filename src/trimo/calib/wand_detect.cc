@@ -1,0 +1,394 @@
+#include "trimo/calib/wand_detect.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace trimo {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+// Eq. 3.7: the thesis's field-of-view model of Kinect v2's depth camera.
+Eigen::Vector3d ThesisPixelTo3d(double u, double v, double depth_m) {
+  return {depth_m * std::tan(70.0 * kDegToRad * (u - 256.0) / 512.0),
+          -depth_m * std::tan(60.0 * kDegToRad * (v - 212.0) / 424.0), depth_m};
+}
+
+}  // namespace
+
+WandDetection DetectWandThesis(const DepthMapView& depth,
+                               const ThesisWandOptions& options) {
+  WandDetection out;
+  const size_t n = depth.depth_mm.size();
+  if (n == 0 || n != static_cast<size_t>(depth.width) *
+                         static_cast<size_t>(depth.height)) {
+    out.why_not = "empty or mis-sized depth image";
+    return out;
+  }
+  // Eq. 3.4, in centimetres.
+  std::vector<double> d(n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint16_t mm = depth.depth_mm[i];
+    d[i] = mm == 0 ? 650.0 : std::clamp(mm / 10.0, 50.0, 650.0);
+  }
+  std::vector<uint8_t> t(n, 1);
+  auto min_max = [&]() {
+    double lo = std::numeric_limits<double>::infinity(), hi = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!t[i]) continue;
+      lo = std::min(lo, d[i]);
+      hi = std::max(hi, d[i]);
+    }
+    return std::pair(lo, hi);
+  };
+  auto [lo, hi] = min_max();
+  if (lo >= 650.0) {
+    out.why_not = "nothing in range";
+    return out;
+  }
+  const double diameter_cm = options.wand_diameter_m * 100.0;
+  int iteration = 0;
+  // Algorithm 6.
+  while (lo + diameter_cm < hi) {
+    if (++iteration > options.max_iterations) {
+      out.why_not = "binarization did not converge";
+      return out;
+    }
+    double sum = 0;
+    size_t count = 0;
+    for (size_t i = 0; i < n; ++i) {
+      if (!t[i]) continue;
+      sum += d[i];
+      ++count;
+    }
+    const double threshold =
+        sum / static_cast<double>(count) * options.c_offset;
+    count = 0;
+    for (size_t i = 0; i < n; ++i) {
+      t[i] = d[i] <= threshold ? 1 : 0;
+      count += t[i];
+    }
+    if (count == 0) {
+      out.why_not = "binarization kept no pixel";
+      return out;
+    }
+    std::tie(lo, hi) = min_max();
+  }
+  int u0 = depth.width, v0 = depth.height, u1 = -1, v1 = -1;
+  double sum_cm = 0;
+  int count = 0;
+  for (int v = 0; v < depth.height; ++v) {
+    for (int u = 0; u < depth.width; ++u) {
+      const size_t i = static_cast<size_t>(v * depth.width + u);
+      if (!t[i]) continue;
+      u0 = std::min(u0, u);
+      u1 = std::max(u1, u);
+      v0 = std::min(v0, v);
+      v1 = std::max(v1, v);
+      sum_cm += d[i];
+      ++count;
+    }
+  }
+  const double depth_m = sum_cm / count / 100.0;
+  const double um = 0.5 * (u0 + u1), vm = 0.5 * (v0 + v1);
+  Eigen::Vector3d p = ThesisPixelTo3d(um, vm, depth_m);
+  // Eq. 3.8: the box's width, x_br - x_ul, at the wand's depth.
+  const double width_m = ThesisPixelTo3d(u1, vm, depth_m).x() -
+                         ThesisPixelTo3d(u0, vm, depth_m).x();
+  p.z() += width_m;
+  out.found = true;
+  out.tip_in_sensor = p;
+  out.pixel_count = count;
+  out.pixel_u = um;
+  out.pixel_v = vm;
+  out.quality = 1;
+  return out;
+}
+
+WandDetection CombineThesisMeasurements(
+    std::span<const WandDetection> measurements, double max_deviation_m) {
+  std::vector<Eigen::Vector3d> found;
+  for (const WandDetection& m : measurements)
+    if (m.found) found.push_back(m.tip_in_sensor);
+  WandDetection out;
+  if (found.empty()) {
+    out.why_not = "no measurement found the wand";
+    return out;
+  }
+  Eigen::Vector3d median;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> c;
+    for (const auto& p : found) c.push_back(p[k]);
+    std::nth_element(c.begin(), c.begin() + static_cast<long>(c.size() / 2),
+                     c.end());
+    median[k] = c[c.size() / 2];
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int kept = 0;
+  for (const auto& p : found) {
+    if ((p - median).norm() > max_deviation_m) continue;
+    sum += p;
+    ++kept;
+  }
+  if (kept == 0) {
+    out.why_not = "the measurements disagree";
+    return out;
+  }
+  out = measurements.front();
+  out.found = true;
+  out.tip_in_sensor = sum / kept;
+  out.quality =
+      static_cast<double>(kept) / static_cast<double>(measurements.size());
+  return out;
+}
+
+WandDetector::WandDetector(PinholeCamera camera, WandGeometry wand)
+    : WandDetector(camera, wand, Options()) {}
+
+WandDetector::WandDetector(PinholeCamera camera, WandGeometry wand,
+                           Options options)
+    : camera_(camera),
+      wand_(wand),
+      options_(options),
+      rng_state_(options.seed * 0x9E3779B97F4A7C15ull + 1) {}
+
+void WandDetector::AddBackground(const DepthMapView& depth) {
+  if (depth.width != camera_.width || depth.height != camera_.height) return;
+  constexpr size_t kMaxFrames = 15;
+  std::vector<uint16_t> frame(depth.depth_mm.begin(), depth.depth_mm.end());
+  if (background_samples_.size() == kMaxFrames)
+    background_samples_.erase(background_samples_.begin());
+  background_samples_.push_back(std::move(frame));
+  ++background_frames_;
+  UpdateBackground();
+}
+
+void WandDetector::UpdateBackground() {
+  const size_t n = background_samples_.front().size();
+  background_mm_.assign(n, 0);
+  std::vector<uint16_t> values;
+  for (size_t i = 0; i < n; ++i) {
+    values.clear();
+    for (const auto& f : background_samples_)
+      if (f[i] != 0) values.push_back(f[i]);
+    // A pixel that mostly has no return has no background: anything seen
+    // there later is foreground.
+    if (values.size() * 2 < background_samples_.size()) continue;
+    std::nth_element(values.begin(),
+                     values.begin() + static_cast<long>(values.size() / 2),
+                     values.end());
+    background_mm_[i] = values[values.size() / 2];
+  }
+}
+
+WandDetection WandDetector::Detect(const DepthMapView& depth) {
+  WandDetection out;
+  const int w = camera_.width, h = camera_.height;
+  if (depth.width != w || depth.height != h ||
+      depth.depth_mm.size() !=
+          static_cast<size_t>(w) * static_cast<size_t>(h)) {
+    out.why_not = "depth image size does not match the sensor's intrinsics";
+    return out;
+  }
+  const size_t n = depth.depth_mm.size();
+  const bool have_background = !background_mm_.empty();
+  const double margin_mm = options_.foreground_margin_m * 1000.0;
+  label_.assign(n, -1);
+  // -2: background or no return; -1: foreground not yet labelled.
+  for (size_t i = 0; i < n; ++i) {
+    const uint16_t mm = depth.depth_mm[i];
+    bool fg = mm != 0;
+    if (fg && have_background && background_mm_[i] != 0)
+      fg = mm + margin_mm < background_mm_[i];
+    if (!fg) label_[i] = -2;
+  }
+  const double step_mm = options_.neighbour_step_m * 1000.0;
+  const double r = wand_.tip_radius_m;
+  auto next_random = [this]() {
+    rng_state_ ^= rng_state_ << 13;
+    rng_state_ ^= rng_state_ >> 7;
+    rng_state_ ^= rng_state_ << 17;
+    return rng_state_;
+  };
+  double best_quality = -1;
+  int32_t next_label = 0;
+  int candidates = 0;
+  for (size_t seed = 0; seed < n; ++seed) {
+    if (label_[seed] != -1) continue;
+    const int32_t lab = next_label++;
+    // Flood fill the component of `seed`.
+    stack_.clear();
+    stack_.push_back(static_cast<int32_t>(seed));
+    label_[seed] = lab;
+    std::vector<int32_t> members;
+    while (!stack_.empty()) {
+      const int32_t i = stack_.back();
+      stack_.pop_back();
+      members.push_back(i);
+      const int u = i % w, v = i / w;
+      const double di = depth.depth_mm[static_cast<size_t>(i)];
+      const int nu[4] = {u - 1, u + 1, u, u};
+      const int nv[4] = {v, v, v - 1, v + 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
+        const int32_t j = nv[k] * w + nu[k];
+        if (label_[static_cast<size_t>(j)] != -1) continue;
+        if (std::abs(depth.depth_mm[static_cast<size_t>(j)] - di) > step_mm)
+          continue;
+        label_[static_cast<size_t>(j)] = lab;
+        stack_.push_back(j);
+      }
+    }
+    if (static_cast<int>(members.size()) < options_.min_pixels) continue;
+    double z_sum = 0;
+    for (int32_t i : members) z_sum += depth.depth_mm[static_cast<size_t>(i)];
+    const double z_mean = z_sum / static_cast<double>(members.size()) / 1000.0;
+    // Pixels a whole sphere of the tip's radius covers at this depth.
+    const double expected =
+        M_PI * (camera_.fx * r / z_mean) * (camera_.fy * r / z_mean);
+    if (static_cast<double>(members.size()) < 0.25 * expected) continue;
+    ++candidates;
+    // Back-project (at most ~800 points, evenly strided).
+    const size_t stride = std::max<size_t>(1, members.size() / 800);
+    points_.clear();
+    for (size_t k = 0; k < members.size(); k += stride) {
+      const int32_t i = members[k];
+      points_.push_back(camera_.Unproject(
+          i % w, i / w, depth.depth_mm[static_cast<size_t>(i)] / 1000.0));
+    }
+    const size_t m = points_.size();
+    if (m < 4) continue;
+    const double tol = options_.shell_tolerance_m;
+    auto count_inliers = [&](const Eigen::Vector3d& c) {
+      int in = 0;
+      for (const auto& p : points_)
+        if (std::abs((p - c).norm() - r) < tol) ++in;
+      return in;
+    };
+    Eigen::Vector3d best_c = Eigen::Vector3d::Zero();
+    int best_in = 0;
+    for (int it = 0; it < options_.ransac_iterations; ++it) {
+      // The other two points near the first: a component may hold the
+      // whole shaft, and three points must all lie on the tip.
+      const Eigen::Vector3d& pa = points_[next_random() % m];
+      auto near_pa = [&]() -> const Eigen::Vector3d* {
+        for (int tries = 0; tries < 40; ++tries) {
+          const Eigen::Vector3d& p = points_[next_random() % m];
+          const double d2 = (p - pa).squaredNorm();
+          if (d2 < 4 * r * r && d2 > 1e-8) return &p;
+        }
+        return nullptr;
+      };
+      const Eigen::Vector3d* pb_ptr = near_pa();
+      const Eigen::Vector3d* pc_ptr = near_pa();
+      if (!pb_ptr || !pc_ptr) continue;
+      const Eigen::Vector3d& pb = *pb_ptr;
+      const Eigen::Vector3d& pc = *pc_ptr;
+      const Eigen::Vector3d a = pb - pa, b = pc - pa;
+      const Eigen::Vector3d axb = a.cross(b);
+      const double axb2 = axb.squaredNorm();
+      if (axb2 < 1e-12) continue;
+      const Eigen::Vector3d o = pa + (a.squaredNorm() * b.cross(axb) +
+                                      b.squaredNorm() * axb.cross(a)) /
+                                         (2 * axb2);
+      const double rho2 = (o - pa).squaredNorm();
+      if (rho2 > r * r) continue;
+      const Eigen::Vector3d normal = axb / std::sqrt(axb2);
+      const double off = std::sqrt(r * r - rho2);
+      // The camera sees the near side: the centre is the farther candidate.
+      Eigen::Vector3d c = o + off * normal;
+      const Eigen::Vector3d c2 = o - off * normal;
+      if (c2.norm() > c.norm()) c = c2;
+      const int in = count_inliers(c);
+      if (in > best_in) {
+        best_in = in;
+        best_c = c;
+      }
+    }
+    if (best_in < 4) continue;
+    // Gauss-Newton on the centre, radius fixed, over the shell's points.
+    Eigen::Vector3d c = best_c;
+    for (int it = 0; it < 6; ++it) {
+      Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d jte = Eigen::Vector3d::Zero();
+      for (const auto& p : points_) {
+        const Eigen::Vector3d d = p - c;
+        const double dist = d.norm();
+        const double e = dist - r;
+        if (std::abs(e) > 2 * tol || dist < 1e-9) continue;
+        const Eigen::Vector3d j = -d / dist;
+        jtj += j * j.transpose();
+        jte += j * e;
+      }
+      const Eigen::Vector3d step = jtj.ldlt().solve(-jte);
+      if (!step.allFinite()) break;
+      c += step;
+      if (step.norm() < 1e-6) break;
+    }
+    int inliers = 0, near = 0;
+    for (const auto& p : points_) {
+      const double dist = (p - c).norm();
+      if (dist < 1.5 * r) ++near;
+      if (std::abs(dist - r) < tol) ++inliers;
+    }
+    if (near == 0) continue;
+    // What the sphere is attached to: the wand's tip sits on a thinner
+    // shaft, a hand or a foot on a limb about as thick as itself. Points
+    // of the component between 1.3 and 2.5 radii from the centre must lie
+    // close to one line through it.
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+    int band = 0;
+    for (const auto& p : points_) {
+      const double dist = (p - c).norm();
+      if (dist > 1.3 * r && dist < 2.5 * r) {
+        axis += (p - c) / dist;
+        ++band;
+      }
+    }
+    double neck = 1;
+    // A few points (the shaft split off by a depth step) say nothing.
+    if (band >= 10 && axis.norm() > 1e-9) {
+      axis.normalize();
+      double perp2 = 0;
+      for (const auto& p : points_) {
+        const Eigen::Vector3d d = p - c;
+        const double dist = d.norm();
+        if (dist > 1.3 * r && dist < 2.5 * r)
+          perp2 += (d - d.dot(axis) * axis).squaredNorm();
+      }
+      const double perp = std::sqrt(perp2 / band);
+      const double thin = 0.5 * wand_.shaft_diameter_m;
+      // Full credit up to the shaft's radius plus 1 cm (noise and flying
+      // pixels), none past 1.8 cm; a limb's surface is 3.5 cm or more out.
+      neck = std::clamp((thin + 0.018 - perp) / 0.008, 0.0, 1.0);
+    }
+    const double shell = static_cast<double>(inliers) / near;
+    const double shown =
+        static_cast<double>(inliers) * static_cast<double>(stride) / expected;
+    const double quality = shell * std::min(1.0, shown / 0.6) * neck;
+    if (quality > best_quality) {
+      best_quality = quality;
+      out.tip_in_sensor = c;
+      out.quality = quality;
+      out.pixel_count = static_cast<int>(members.size());
+      if (auto px = camera_.Project(c)) {
+        out.pixel_u = px->x();
+        out.pixel_v = px->y();
+      }
+    }
+  }
+  if (best_quality >= options_.min_quality) {
+    out.found = true;
+    return out;
+  }
+  out.found = false;
+  out.why_not = candidates == 0
+                    ? "no foreground blob the size of the wand's tip"
+                    : "no blob is round enough to be the wand's tip";
+  return out;
+}
+
+}  // namespace trimo

@@ -1,0 +1,125 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "trimo/geometry/camera.h"
+
+namespace trimo {
+
+// A depth image as a sensor delivers it: row-major millimetres along the
+// optical axis, 0 where there is no return.
+struct DepthMapView {
+  int width = 0;
+  int height = 0;
+  std::span<const uint16_t> depth_mm;
+  uint16_t at(int u, int v) const {
+    return depth_mm[static_cast<size_t>(v) * static_cast<size_t>(width) +
+                    static_cast<size_t>(u)];
+  }
+};
+
+// Where one depth image shows the wand's tip, in the sensor's camera
+// space (metres), or why it does not.
+struct WandDetection {
+  bool found = false;
+  Eigen::Vector3d tip_in_sensor = Eigen::Vector3d::Zero();
+  double quality = 0;  // 0..1
+  int pixel_count = 0;
+  double pixel_u = 0;
+  double pixel_v = 0;
+  std::string why_not;  // when not found
+};
+
+// ---- The thesis's method (section 3.4.1) ----
+
+struct ThesisWandOptions {
+  double c_offset = 0.93;          // eq. 3.5
+  double wand_diameter_m = 0.035;  // eq. 3.6
+  int max_iterations = 64;
+};
+
+// Depth clamping (eq. 3.4, in centimetres: 50..650), iterated binarization
+// (eq. 3.5 and 3.6, algorithm 6) that keeps the nearest object's pixels
+// within one wand diameter of depth, the bounding box of those pixels and
+// its centre, pixel to 3D by the field-of-view model (eq. 3.7: 70 x 60
+// degrees over 512 x 424 pixels, centre (256, 212)) and the radius
+// correction (eq. 3.8: z plus the box's width).
+//
+// Where the thesis is silent or cannot be taken literally (documented in
+// docs/calibration.md): a pixel with no return (0) is treated as the far
+// clamp, not the near one (clamped to 50 cm it would be the nearest
+// object); the depth of the centre is the mean depth of the kept pixels;
+// eq. 3.7's y is negated to point up as in Kinect's camera space; the box
+// width of eq. 3.8 is taken in metres at the wand's depth.
+WandDetection DetectWandThesis(const DepthMapView& depth,
+                               const ThesisWandOptions& options = {});
+
+// The thesis's frame-to-frame check (end of section 3.4.1): of several
+// measurements of one wand position, those farther than `max_deviation_m`
+// from their median are dropped; the mean of the rest. Empty input or
+// nothing left: not found.
+WandDetection CombineThesisMeasurements(
+    std::span<const WandDetection> measurements, double max_deviation_m);
+
+// ---- trimo's method ----
+
+struct WandGeometry {
+  double tip_radius_m = 0.04;
+  double shaft_diameter_m = 0.035;
+};
+
+// Finds the wand's sphere among clutter and people: pixels nearer than a
+// per-pixel background model (the median of frames without the wand) form
+// the foreground; its connected components (neighbours closer than a few
+// centimetres in depth) are the candidates; each is back-projected with
+// the sensor's pinhole intrinsics and a sphere of the wand tip's known
+// radius is fitted (RANSAC on three points, then Gauss-Newton on the
+// inliers). A component is the tip when enough of its pixels lie on the
+// sphere's shell, the sphere shows about as many pixels as its size at
+// that depth predicts, and what it is attached to is no thicker than the
+// shaft (a hand or a foot is as round, but sits on a thicker limb); the
+// quality says how well all three hold.
+//
+// Without a background every valid pixel is foreground (works while
+// nothing else is as round and as near). Not thread-safe; one per sensor.
+class WandDetector {
+ public:
+  struct Options {
+    double foreground_margin_m = 0.04;  // nearer than the background by this
+    double neighbour_step_m = 0.03;     // depth step that splits components
+    int min_pixels = 12;                // smaller components are ignored
+    int ransac_iterations = 120;
+    double shell_tolerance_m = 0.006;  // inlier distance from the shell
+    double min_quality = 0.45;
+    uint64_t seed = 1;
+  };
+  WandDetector(PinholeCamera camera, WandGeometry wand);
+  WandDetector(PinholeCamera camera, WandGeometry wand, Options options);
+
+  // Adds a frame without the wand in view to the background model.
+  void AddBackground(const DepthMapView& depth);
+  int background_frames() const { return background_frames_; }
+
+  WandDetection Detect(const DepthMapView& depth);
+
+ private:
+  void UpdateBackground();
+
+  PinholeCamera camera_;
+  WandGeometry wand_;
+  Options options_;
+  uint64_t rng_state_;
+  std::vector<std::vector<uint16_t>> background_samples_;  // per frame
+  std::vector<uint16_t> background_mm_;                    // per pixel
+  int background_frames_ = 0;
+  // Scratch, kept between frames.
+  std::vector<int32_t> label_;
+  std::vector<int32_t> stack_;
+  std::vector<Eigen::Vector3d> points_;
+};
+
+}  // namespace trimo
