@@ -42,4 +42,10 @@ StatusOr<EvalTable> EvalOcclusion(const EvalOptions& options);
 // by the thesis's latest-exchange offset and by trimo's clock filter.
 StatusOr<EvalTable> EvalSync(const EvalOptions& options);
 
+// Self-calibration: the thesis's wand localization against distance and
+// angle (figure 4.3) beside trimo's, and each sensor's pose error from the
+// moving wand, the two-position method and people, with the fused MAE
+// each calibration gives.
+StatusOr<EvalTable> EvalCalibration(const EvalOptions& options);
+
 }  // namespace trimo

@@ -320,12 +320,30 @@ Calibration MakeCalibration(const Solution& s, const Rigid3& world_from_ref,
   return c;
 }
 
+// The landmark's path in the reference frame: per grid time the
+// coordinate-wise median of the sensors' views, so one sensor's wrong
+// detection does not break a still period.
 std::vector<std::pair<double, Eigen::Vector3d>> Trajectory(const Solution& s,
                                                            int track) {
   std::vector<std::pair<double, Eigen::Vector3d>> out;
+  std::vector<double> c;
   for (const Instance& in : s.instances) {
     if (in.track != track) continue;
-    out.emplace_back(s.t0 + static_cast<double>(in.k) * s.step, in.world);
+    std::vector<Eigen::Vector3d> views;
+    for (const auto& [id, p] : in.views) {
+      auto it = s.ref_from_sensor.find(id);
+      if (it != s.ref_from_sensor.end()) views.push_back(it->second * p);
+    }
+    if (views.empty()) continue;
+    Eigen::Vector3d median;
+    for (int k = 0; k < 3; ++k) {
+      c.clear();
+      for (const auto& v : views) c.push_back(v[k]);
+      std::sort(c.begin(), c.end());
+      const size_t m = c.size();
+      median[k] = m % 2 ? c[m / 2] : 0.5 * (c[m / 2 - 1] + c[m / 2]);
+    }
+    out.emplace_back(s.t0 + static_cast<double>(in.k) * s.step, median);
   }
   std::sort(out.begin(), out.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -386,18 +404,28 @@ std::vector<Rest> FindRests(
     // Grow the segment from i while every point stays near its start mean.
     Eigen::Vector3d sum = trajectory[i].second;
     size_t j = i + 1;
+    size_t count = 1, last = i;
+    // One or two stray points (a wrong detection) do not end a rest.
+    int strays = 0;
     while (j < trajectory.size() &&
-           trajectory[j].first - trajectory[j - 1].first < 0.25) {
-      const Eigen::Vector3d mean = sum / static_cast<double>(j - i);
-      if ((trajectory[j].second - mean).norm() > radius_m) break;
+           trajectory[j].first - trajectory[last].first < 0.25) {
+      const Eigen::Vector3d mean = sum / static_cast<double>(count);
+      if ((trajectory[j].second - mean).norm() > radius_m) {
+        if (++strays > 2) break;
+        ++j;
+        continue;
+      }
+      strays = 0;
       sum += trajectory[j].second;
+      ++count;
+      last = j;
       ++j;
     }
-    const double span = trajectory[j - 1].first - trajectory[i].first;
+    const double span = trajectory[last].first - trajectory[i].first;
     if (span >= min_s) {
-      rests.push_back({sum / static_cast<double>(j - i), trajectory[i].first,
-                       trajectory[j - 1].first});
-      i = j;
+      rests.push_back({sum / static_cast<double>(count), trajectory[i].first,
+                       trajectory[last].first});
+      i = last + 1;
     } else {
       ++i;
     }
@@ -482,17 +510,25 @@ StatusOr<Calibration> CalibrateTwoPosition(
           "method needs two, seen by every sensor",
           id, rests.size()));
     }
-    // Every sensor must see the same two marks: take the two that start
-    // first and check they match the others' in time.
-    if (!first_marks) first_marks = {rests[0].start_s, rests[1].start_s};
-    if (std::abs(rests[0].start_s - first_marks->first) > 0.5 ||
-        std::abs(rests[1].start_s - first_marks->second) > 0.5) {
+    // Every sensor must see the same two marks: the first sensor's first
+    // two, matched by time.
+    if (!first_marks)
+      first_marks = {0.5 * (rests[0].start_s + rests[0].end_s),
+                     0.5 * (rests[1].start_s + rests[1].end_s)};
+    auto overlapping = [&](double t) -> const Rest* {
+      for (const Rest& r : rests)
+        if (r.start_s <= t && r.end_s >= t) return &r;
+      return nullptr;
+    };
+    const Rest* a = overlapping(first_marks->first);
+    const Rest* b = overlapping(first_marks->second);
+    if (!a || !b || a == b) {
       return FailedPreconditionError(fmt::format(
-          "sensor {} did not see the same two still positions as the others "
-          "(its start at {:.1f} s and {:.1f} s)",
-          id, rests[0].start_s, rests[1].start_s));
+          "sensor {} did not see the wand held still at both places (at "
+          "{:.1f} s and {:.1f} s) where the others did",
+          id, first_marks->first, first_marks->second));
     }
-    const Eigen::Vector3d d = rests[1].position - rests[0].position;
+    const Eigen::Vector3d d = b->position - a->position;
     const double horizontal = std::hypot(d.x(), d.z());
     if (horizontal < 0.2) {
       return FailedPreconditionError(
@@ -506,7 +542,7 @@ StatusOr<Calibration> CalibrateTwoPosition(
         Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()).toRotationMatrix();
     // The first position at the origin mark (its tip above the floor).
     s.ref_from_sensor[id] =
-        Rigid3(r, options.first_mark_in_world - r * rests[0].position);
+        Rigid3(r, options.first_mark_in_world - r * a->position);
   }
   s.reference = sensors.begin()->first;
   UpdateWorldPoints(s);

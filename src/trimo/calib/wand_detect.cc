@@ -1,6 +1,7 @@
 #include "trimo/calib/wand_detect.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -262,6 +263,27 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
     const size_t m = points_.size();
     if (m < 4) continue;
     const double tol = options_.shell_tolerance_m;
+    // A long component is the wand's shaft with the tip at one end: only
+    // spheres at an end of it count (not the middle of the shaft).
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : points_) centroid += p / static_cast<double>(m);
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const auto& p : points_)
+      scatter += (p - centroid) * (p - centroid).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    const Eigen::Vector3d main_axis = eig.eigenvectors().col(2);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& p : points_) {
+      const double x = (p - centroid).dot(main_axis);
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    const bool elongated = hi - lo > 5 * r;
+    auto at_an_end = [&](const Eigen::Vector3d& c) {
+      if (!elongated) return true;
+      const double x = (c - centroid).dot(main_axis);
+      return x - lo < 2 * r || hi - x < 2 * r;
+    };
     auto count_inliers = [&](const Eigen::Vector3d& c) {
       int in = 0;
       for (const auto& p : points_)
@@ -302,6 +324,7 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       Eigen::Vector3d c = o + off * normal;
       const Eigen::Vector3d c2 = o - off * normal;
       if (c2.norm() > c.norm()) c = c2;
+      if (!at_an_end(c)) continue;
       const int in = count_inliers(c);
       if (in > best_in) {
         best_in = in;
@@ -309,12 +332,50 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       }
     }
     if (best_in < 4) continue;
+    // The fit uses every pixel on the sphere's camera-facing shell, not only
+    // the foreground's: where the tip touches something (the floor) the
+    // background test cuts its lower part off and would bias the centre.
+    fit_points_.clear();
+    // Where the shaft leaves the sphere (within 35 degrees of it) its
+    // surface is near the shell too; those pixels are left out.
+    Eigen::Vector3d shaft_dir = Eigen::Vector3d::Zero();
+    int shaft_points = 0;
+    for (const auto& p : points_) {
+      const double dist = (p - best_c).norm();
+      if (dist > 1.3 * r && dist < 2.5 * r) {
+        shaft_dir += (p - best_c) / dist;
+        ++shaft_points;
+      }
+    }
+    const bool has_shaft = shaft_points >= 10 && shaft_dir.norm() > 1e-9;
+    if (has_shaft) shaft_dir.normalize();
+    if (auto px = camera_.Project(best_c)) {
+      const double rad_px =
+          1.3 * camera_.fx * r / std::max(best_c.z() - r, 0.1);
+      const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
+      const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
+      const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
+      const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
+      for (int v = v0; v <= v1; ++v) {
+        for (int u = u0; u <= u1; ++u) {
+          const uint16_t mm = depth.at(u, v);
+          if (mm == 0) continue;
+          const Eigen::Vector3d p = camera_.Unproject(u, v, mm / 1000.0);
+          const Eigen::Vector3d d = p - best_c;
+          if (std::abs(d.norm() - r) > 2 * tol || d.dot(p) > 0) continue;
+          if (has_shaft && d.dot(shaft_dir) > 0.82 * d.norm()) continue;
+          fit_points_.push_back(p);
+        }
+      }
+    }
+    const std::vector<Eigen::Vector3d>& fit =
+        fit_points_.size() >= 4 ? fit_points_ : points_;
     // Gauss-Newton on the centre, radius fixed, over the shell's points.
     Eigen::Vector3d c = best_c;
     for (int it = 0; it < 6; ++it) {
       Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
       Eigen::Vector3d jte = Eigen::Vector3d::Zero();
-      for (const auto& p : points_) {
+      for (const auto& p : fit) {
         const Eigen::Vector3d d = p - c;
         const double dist = d.norm();
         const double e = dist - r;

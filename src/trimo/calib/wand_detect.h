@@ -120,6 +120,7 @@ class WandDetector {
   std::vector<int32_t> label_;
   std::vector<int32_t> stack_;
   std::vector<Eigen::Vector3d> points_;
+  std::vector<Eigen::Vector3d> fit_points_;
 };
 
 }  // namespace trimo

@@ -136,3 +136,39 @@ TEST(ThesisWandTest, CombineDropsTheMeasurementThatDisagrees) {
 
 }  // namespace
 }  // namespace trimo
+namespace trimo {
+namespace {
+
+// A floor mark: the tip set on the floor, the shaft upright.
+TEST(WandDetectorTest, FindsTheTipRestingOnTheFloor) {
+  for (double h : {1.0, 2.0}) {
+    VirtualSensor sensor;
+    sensor.world_from_sensor = LookAt({0, h, 2.6}, {0, 1.0, 0});
+    Scene scene;
+    WandSpec wand;
+    wand.enter_s = 1.0;
+    wand.rests.push_back({{0, 0.04, 0}, 0, 1e9, Eigen::Vector3d::UnitY()});
+    scene.SetWand(wand);
+    DepthRenderer renderer(sensor, RoomSpec::WithClutter(), DepthNoiseParams());
+    std::mt19937_64 rng(7);
+    WandDetector detector(sensor.camera, WandGeometry());
+    for (int i = 0; i < 10; ++i)
+      detector.AddBackground(View(renderer.Render(scene, 0.1 * i, rng)));
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (int i = 0; i < 20; ++i) {
+      const WandDetection d =
+          detector.Detect(View(renderer.Render(scene, 2.0, rng)));
+      if (!d.found) continue;
+      sum += sensor.world_from_sensor * d.tip_in_sensor -
+             Eigen::Vector3d(0, 0.04, 0);
+      ++n;
+    }
+    // Seen from above, the floor hides part of the tip in half the frames.
+    ASSERT_GE(n, 8) << "sensor height " << h;
+    // The floor marks fix the world frame: the 5 mm target.
+    EXPECT_LT((sum / n).norm(), 0.005) << "sensor height " << h;
+  }
+}
+}  // namespace
+}  // namespace trimo

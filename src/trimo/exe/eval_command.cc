@@ -53,6 +53,14 @@ void RegisterEvalCommand(CLI::App& app) {
        "latest exchange) and trimo's (NTP clock filter and drift), 4 clients x "
        "600 s, two networks",
        &EvalSync},
+      {"calibration",
+       "Self-calibration on rendered depth images: wand position error of the "
+       "thesis's method and trimo's against distance (0.8-4 m) and angle off "
+       "axis (figure 4.3); per-sensor pose error (mm, degrees) of the moving "
+       "wand, the two-position method and people for thesis4 and ring8 "
+       "(--rig for one), with the fused MAE each gives (--seconds: how long "
+       "the wand is waved, default 20)",
+       &EvalCalibration},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);
