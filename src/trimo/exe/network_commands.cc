@@ -4,7 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "trimo/client/sim_client.h"
+#include "trimo/client/sources.h"
 #include "trimo/exe/commands.h"
 #include "trimo/server/capture_server.h"
 
@@ -105,38 +105,57 @@ void RegisterServerCommand(CLI::App& app) {
 }
 
 void RegisterClientCommand(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("client",
-                         "Run a sensor client: connect to a trimo server, "
-                         "handshake, answer its clock sync and stream "
-                         "body frames. Source 'sim': one virtual Kinect of a "
-                         "simulated scene (every client given the "
-                         "same rig, motion and seed sees the same people).");
+  auto* cmd = app.add_subcommand(
+      "client",
+      "Run a sensor client: connect to a trimo server, handshake, answer its "
+      "clock sync, send heartbeats and stream body frames; reconnect with "
+      "backoff when the connection is lost. Sources: 'sim', one virtual "
+      "Kinect of a simulated scene (every client given the same rig, motion "
+      "and seed sees the same people; it also finds the wand when the server "
+      "calibrates); 'replay', one sensor of a recording; 'ntu', an NTU RGB+D "
+      ".skeleton file; 'stdin', one JSON body frame per line "
+      "(docs/protocol.md).");
   struct Options {
-    SimClientOptions client;
+    ClientOptions client;
+    SimSourceOptions sim;
     std::string server = "127.0.0.1:7300";
     std::string source = "sim";
+    std::string file;
+    uint32_t sensor_id = 1;
+    double speed = 1;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--server", o->server,
                   "HOST:PORT of the server (default 127.0.0.1:7300)");
   cmd->add_option("--token", o->client.token, "The server's token")->required();
-  cmd->add_option("--source", o->source, "Where frames come from: sim")
-      ->check(CLI::IsMember({"sim"}));
-  cmd->add_option("--rig", o->client.rig,
+  cmd->add_option("--source", o->source,
+                  "Where frames come from: sim, replay, ntu or stdin "
+                  "(default sim)")
+      ->check(CLI::IsMember({"sim", "replay", "ntu", "stdin"}));
+  cmd->add_option("--rig", o->sim.rig,
                   "sim: rig preset or file (default thesis4)");
-  cmd->add_option("--sensor", o->client.sensor_index,
+  cmd->add_option("--sensor", o->sim.sensor_index,
                   "sim: which sensor of the rig, from 0")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--motion", o->client.motion,
+  cmd->add_option("--motion", o->sim.motion,
                   "sim: motion name or mocap file (default walk_arm_swing)");
-  cmd->add_option("--seed", o->client.seed, "sim: scene seed (default 1)");
-  cmd->add_option("--seconds", o->client.seconds,
-                  "How long to stream (default 10)")
+  cmd->add_option("--seed", o->sim.seed, "sim: scene seed (default 1)");
+  cmd->add_option("--seconds", o->sim.seconds,
+                  "sim: how long to stream (default 10)")
       ->check(CLI::Range(0.0, 1e7));
+  cmd->add_option("--file", o->file, "replay, ntu: the file to send");
+  cmd->add_option("--sensor-id", o->sensor_id,
+                  "replay: which sensor of the recording; ntu, stdin: the "
+                  "sensor id to announce (default 1)");
+  cmd->add_option("--speed", o->speed,
+                  "replay, ntu: this many times faster than recorded "
+                  "(default 1)")
+      ->check(CLI::Range(0.001, 1000.0));
   cmd->add_option("--connect-timeout", o->client.connect_timeout_s,
                   "Seconds to keep trying to connect (default 10)");
+  cmd->add_flag("!--no-reconnect", o->client.reconnect,
+                "End instead of reconnecting when the connection is lost");
   cmd->add_option(
       "--protocol-version", o->client.protocol_version,
       "Protocol version to announce (for testing the server's refusal)");
@@ -157,23 +176,49 @@ void RegisterClientCommand(CLI::App& app) {
       std::cerr << "trimo client: bad port in --server '" << o->server << "'\n";
       std::exit(kExitBadInput);
     }
-    auto s = RunSimClient(o->client);
-    if (!s.ok()) {
-      std::cerr << "trimo client: " << s.status().message() << "\n";
-      std::exit(s.status().code() == StatusCode::kPermissionDenied ||
-                        s.status().code() == StatusCode::kInvalidArgument
+    auto fail = [](const Status& s) {
+      std::cerr << "trimo client: " << s.message() << "\n";
+      std::exit(s.code() == StatusCode::kPermissionDenied ||
+                        s.code() == StatusCode::kInvalidArgument ||
+                        s.code() == StatusCode::kNotFound
                     ? kExitBadInput
                     : kExitFailed);
+    };
+    std::unique_ptr<FrameSource> source;
+    if ((o->source == "replay" || o->source == "ntu") && o->file.empty())
+      fail(InvalidArgumentError("--source " + o->source + " needs --file"));
+    if (o->source == "sim") {
+      auto s = SimSource::Create(o->sim);
+      if (!s.ok()) fail(s.status());
+      source = std::move(*s);
+    } else if (o->source == "replay") {
+      auto s = FileSource::FromRecording(o->file, o->sensor_id, o->speed);
+      if (!s.ok()) fail(s.status());
+      source = std::move(*s);
+    } else if (o->source == "ntu") {
+      auto s = FileSource::FromNtu(o->file, o->sensor_id, o->speed);
+      if (!s.ok()) fail(s.status());
+      source = std::move(*s);
+    } else {
+      source = std::make_unique<StdinSource>(o->sensor_id);
     }
+    auto s = RunClient(o->client, *source);
+    if (!s.ok()) fail(s.status());
     if (o->json) {
       std::cout << nlohmann::json{{"sensor_id", s->sensor_id},
                                   {"frames_sent", s->frames_sent},
-                                  {"sync_replies", s->sync_replies}}
+                                  {"wand_observations", s->wand_observations},
+                                  {"sync_replies", s->sync_replies},
+                                  {"connections", s->connections},
+                                  {"ended_because", s->ended_because}}
                        .dump(2)
                 << "\n";
     } else {
-      fmt::print("sensor {}: sent {} body frames, answered {} clock syncs\n",
-                 s->sensor_id, s->frames_sent, s->sync_replies);
+      fmt::print(
+          "sensor {}: sent {} body frames and {} wand observations, answered "
+          "{} clock syncs, {} connection(s); {}\n",
+          s->sensor_id, s->frames_sent, s->wand_observations, s->sync_replies,
+          s->connections, s->ended_because);
     }
     std::exit(kExitOk);
   });

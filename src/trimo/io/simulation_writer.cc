@@ -12,12 +12,6 @@
 namespace trimo {
 namespace {
 
-void SetVec3(const Eigen::Vector3d& v, wire::Vec3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
 struct PendingRecord {
   int64_t t_ns;
   uint32_t sensor_id;
@@ -26,6 +20,17 @@ struct PendingRecord {
 };
 
 }  // namespace
+
+void DescribeSensorTruth(const VirtualSensor& sensor, const ClientClock& clock,
+                         wire::SensorTruth* t) {
+  t->set_sensor_id(sensor.id);
+  ToWire(sensor.world_from_sensor, t->mutable_world_from_sensor());
+  t->set_clock_offset_ns(clock.offset_ns);
+  t->set_clock_drift(clock.drift);
+  ToWire(sensor.camera, t->mutable_intrinsics());
+  t->set_depth_width(static_cast<uint32_t>(sensor.camera.width));
+  t->set_depth_height(static_cast<uint32_t>(sensor.camera.height));
+}
 
 void DescribeSimulatedSensor(const VirtualSensor& sensor, double frame_rate_hz,
                              wire::SensorDescription* out) {
@@ -75,23 +80,7 @@ StatusOr<SimulationSummary> WriteSimulation(
       depth_rngs.emplace_back(scenario.seed * 0x2545F4914F6CDD1DULL + s.id);
     }
     wire::RecordEntry truth;
-    wire::SensorTruth* t = truth.mutable_sensor_truth();
-    t->set_sensor_id(s.id);
-    SetVec3(s.world_from_sensor.translation,
-            t->mutable_world_from_sensor()->mutable_translation());
-    const Eigen::Quaterniond& q = s.world_from_sensor.rotation;
-    t->mutable_world_from_sensor()->set_qw(q.w());
-    t->mutable_world_from_sensor()->set_qx(q.x());
-    t->mutable_world_from_sensor()->set_qy(q.y());
-    t->mutable_world_from_sensor()->set_qz(q.z());
-    t->set_clock_offset_ns(sims.back().clock().offset_ns);
-    t->set_clock_drift(sims.back().clock().drift);
-    t->mutable_intrinsics()->set_fx(s.camera.fx);
-    t->mutable_intrinsics()->set_fy(s.camera.fy);
-    t->mutable_intrinsics()->set_cx(s.camera.cx);
-    t->mutable_intrinsics()->set_cy(s.camera.cy);
-    t->set_depth_width(static_cast<uint32_t>(s.camera.width));
-    t->set_depth_height(static_cast<uint32_t>(s.camera.height));
+    DescribeSensorTruth(s, sims.back().clock(), truth.mutable_sensor_truth());
     TRIMO_RETURN_IF_ERROR(writer->AppendEntry(truth));
     wire::Envelope hello;
     wire::Handshake* h = hello.mutable_handshake();

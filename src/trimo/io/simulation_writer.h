@@ -34,6 +34,10 @@ StatusOr<SimulationSummary> WriteSimulation(
     const Scenario& scenario, const std::filesystem::path& out, bool overwrite,
     const std::function<void(double)>& progress = {});
 
+// The truth of a simulated sensor: its pose, intrinsics and clock.
+void DescribeSensorTruth(const VirtualSensor& sensor, const ClientClock& clock,
+                         wire::SensorTruth* out);
+
 // The handshake a simulated client sends for `sensor`.
 void DescribeSimulatedSensor(const VirtualSensor& sensor, double frame_rate_hz,
                              wire::SensorDescription* out);

@@ -79,4 +79,46 @@ Status ValidateDepthFrame(const wire::DepthFrame& frame) {
   return Status::Ok();
 }
 
+void SetVec3(const Eigen::Vector3d& v, wire::Vec3* out) {
+  out->set_x(v.x());
+  out->set_y(v.y());
+  out->set_z(v.z());
+}
+
+void ToWire(const Rigid3& pose, wire::Pose3* out) {
+  SetVec3(pose.translation, out->mutable_translation());
+  out->set_qw(pose.rotation.w());
+  out->set_qx(pose.rotation.x());
+  out->set_qy(pose.rotation.y());
+  out->set_qz(pose.rotation.z());
+}
+
+Rigid3 FromWire(const wire::Pose3& pose) {
+  Eigen::Quaterniond q(pose.qw(), pose.qx(), pose.qy(), pose.qz());
+  if (!(q.norm() > 1e-9)) q = Eigen::Quaterniond::Identity();
+  return Rigid3(q, ToEigen(pose.translation()));
+}
+
+void ToWire(const PinholeCamera& camera, wire::Intrinsics* out) {
+  out->set_fx(camera.fx);
+  out->set_fy(camera.fy);
+  out->set_cx(camera.cx);
+  out->set_cy(camera.cy);
+}
+
+PinholeCamera CameraFromWire(const wire::SensorDescription& sensor) {
+  PinholeCamera c;
+  if (sensor.has_depth_intrinsics() && sensor.depth_intrinsics().fx() > 0) {
+    c.fx = sensor.depth_intrinsics().fx();
+    c.fy = sensor.depth_intrinsics().fy();
+    c.cx = sensor.depth_intrinsics().cx();
+    c.cy = sensor.depth_intrinsics().cy();
+  }
+  if (sensor.depth_width() > 0)
+    c.width = static_cast<int>(sensor.depth_width());
+  if (sensor.depth_height() > 0)
+    c.height = static_cast<int>(sensor.depth_height());
+  return c;
+}
+
 }  // namespace trimo

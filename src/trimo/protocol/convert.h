@@ -1,5 +1,9 @@
 #pragma once
 
+#include <Eigen/Core>
+
+#include "trimo/geometry/camera.h"
+#include "trimo/geometry/rigid3.h"
 #include "trimo/protocol/trimo.pb.h"
 #include "trimo/skeleton/body_frame.h"
 #include "trimo/util/status.h"
@@ -14,6 +18,17 @@ void ToWire(const BodyFrame& frame, wire::BodyFrame* out);
 // unknown tracking state, a non-finite position of a reported joint, or more
 // than kMaxBodies bodies.
 StatusOr<BodyFrame> FromWire(const wire::BodyFrame& frame);
+
+void SetVec3(const Eigen::Vector3d& v, wire::Vec3* out);
+inline Eigen::Vector3d ToEigen(const wire::Vec3& v) {
+  return {v.x(), v.y(), v.z()};
+}
+void ToWire(const Rigid3& pose, wire::Pose3* out);
+// A non-unit quaternion is normalized; a zero one gives the identity.
+Rigid3 FromWire(const wire::Pose3& pose);
+void ToWire(const PinholeCamera& camera, wire::Intrinsics* out);
+// The camera of a sensor description (its depth intrinsics and size).
+PinholeCamera CameraFromWire(const wire::SensorDescription& sensor);
 
 // Checks a depth frame's size against its declared width and height.
 Status ValidateDepthFrame(const wire::DepthFrame& frame);

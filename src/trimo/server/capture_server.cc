@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
+#include "trimo/calib/calibration_file.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/time.h"
 
@@ -10,7 +13,10 @@ namespace trimo {
 
 CaptureServer::CaptureServer(boost::asio::io_context& io,
                              CaptureServerOptions options)
-    : io_(io), options_(std::move(options)), acceptor_(io) {}
+    : io_(io),
+      options_(std::move(options)),
+      acceptor_(io),
+      heartbeat_timer_(io) {}
 
 Status CaptureServer::Start() {
   boost::system::error_code ec;
@@ -39,12 +45,14 @@ Status CaptureServer::Start() {
                                                    options_.overwrite));
   }
   Accept();
+  Heartbeat();
   return Status::Ok();
 }
 
 void CaptureServer::Stop() {
   boost::system::error_code ec;
   acceptor_.close(ec);
+  heartbeat_timer_.cancel();
   std::vector<uint64_t> keys;
   for (auto& [key, c] : clients_) keys.push_back(key);
   for (uint64_t key : keys) {
@@ -64,6 +72,9 @@ std::map<uint64_t, ClientReport> CaptureServer::Reports() const {
     r.clock_offset_s = NanosToSeconds(
         static_cast<int64_t>(c->sync.OffsetAt(SteadyNowNanos())));
     r.clock_drift = c->sync.drift();
+    r.sync_bound_s = NanosToSeconds(c->sync.ErrorBoundNs());
+    auto d = fusion_.dropped().find(r.sensor_id);
+    r.dropped_frames = d == fusion_.dropped().end() ? 0 : d->second;
     all[key] = r;
   }
   return all;
@@ -79,6 +90,7 @@ void CaptureServer::Accept() {
     client->connection = std::make_shared<Connection>(std::move(socket));
     client->report.peer = client->connection->peer();
     client->timer = std::make_unique<boost::asio::steady_timer>(io_);
+    client->last_heard_ns = SteadyNowNanos();
     spdlog::info("client {} connected from {}", key, client->report.peer);
     Client& c = *client;
     clients_[key] = std::move(client);
@@ -92,6 +104,7 @@ void CaptureServer::Accept() {
           r.clock_offset_s = NanosToSeconds(static_cast<int64_t>(
               it->second->sync.OffsetAt(SteadyNowNanos())));
           r.clock_drift = it->second->sync.drift();
+          r.sync_bound_s = NanosToSeconds(it->second->sync.ErrorBoundNs());
           spdlog::info("client {} ({}) disconnected: {}", key, r.peer,
                        r.closed_because);
           it->second->timer->cancel();
@@ -145,6 +158,8 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   c.handshaken = true;
   c.report.sensor_id = h.sensor_id();
   c.report.name = h.client_name();
+  c.sensor = h.sensor();
+  PlaceSensor(c);
   wire::Envelope reply;
   wire::HandshakeReply* r = reply.mutable_handshake_reply();
   r->set_accepted(true);
@@ -184,6 +199,7 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
   auto it = clients_.find(key);
   if (it == clients_.end()) return;
   Client& c = *it->second;
+  c.last_heard_ns = SteadyNowNanos();
   if (!c.handshaken) {
     if (!m.has_handshake()) {
       c.connection->Fail(wire::Error::OUT_OF_ORDER,
@@ -225,6 +241,7 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       }
       ++c.report.body_frames;
       Record(c, m);
+      OnBodyFrame(c, std::move(*frame), c.last_heard_ns);
       return;
     }
     case wire::Envelope::kDepthFrame: {
@@ -237,7 +254,23 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       Record(c, m);
       return;
     }
-    case wire::Envelope::kWandObservation:
+    case wire::Envelope::kWandObservation: {
+      const wire::WandObservation& w = m.wand_observation();
+      ++c.report.wand_observations;
+      Record(c, m);
+      if (!w.found()) return;
+      const Eigen::Vector3d tip = ToEigen(w.tip_in_sensor());
+      if (!tip.allFinite() || !c.sync.ready()) return;
+      ++c.report.wand_found;
+      if (calibrating_) {
+        wand_samples_.push_back(
+            {c.report.sensor_id,
+             NanosToSeconds(c.sync.ClientToServer(w.t_client_ns()) -
+                            session_start_ns_),
+             0, tip, std::clamp(w.quality(), 0.05, 1.0)});
+      }
+      return;
+    }
     case wire::Envelope::kClientStatus:
       Record(c, m);
       return;
@@ -248,6 +281,163 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
                          fmt::format("a client does not send {} messages",
                                      MessageKindName(m)));
   }
+}
+
+void CaptureServer::Heartbeat() {
+  heartbeat_timer_.expires_after(
+      std::chrono::nanoseconds(SecondsToNanos(options_.heartbeat_s)));
+  heartbeat_timer_.async_wait([this](boost::system::error_code ec) {
+    if (ec) return;
+    const int64_t now = SteadyNowNanos();
+    wire::Envelope hb;
+    hb.mutable_heartbeat()->set_t_sender_ns(now);
+    std::vector<uint64_t> silent;
+    for (auto& [key, c] : clients_) {
+      if (!c->handshaken) continue;
+      if (now - c->last_heard_ns > SecondsToNanos(options_.timeout_s)) {
+        silent.push_back(key);
+        continue;
+      }
+      c->connection->Send(hb);
+    }
+    for (uint64_t key : silent) {
+      auto it = clients_.find(key);
+      if (it == clients_.end()) continue;
+      it->second->connection->Fail(
+          wire::Error::TIMEOUT,
+          fmt::format("nothing heard for {:.1f} s", options_.timeout_s));
+    }
+    Heartbeat();
+  });
+}
+
+void CaptureServer::PlaceSensor(Client& c) {
+  const uint32_t id = c.report.sensor_id;
+  const PinholeCamera camera = CameraFromWire(c.sensor);
+  if (options_.calibration) {
+    if (const SensorCalibration* sc = options_.calibration->Find(id)) {
+      fusion_.SetSensor(id, sc->world_from_sensor, camera);
+      c.report.pose_source = "calibration";
+      return;
+    }
+  }
+  if (c.sensor.has_simulated_truth()) {
+    fusion_.SetSensor(
+        id, FromWire(c.sensor.simulated_truth().world_from_sensor()), camera);
+    c.report.pose_source = "simulated truth";
+    return;
+  }
+  fusion_.RemoveSensor(id);
+  c.report.pose_source = "none";
+  spdlog::warn(
+      "sensor {} has no pose yet: its frames are recorded, not fused, until "
+      "it is calibrated",
+      id);
+}
+
+void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame,
+                                int64_t arrival_ns) {
+  if (!c.sync.ready()) return;  // no clock yet: recorded only
+  const int64_t t_capture = c.sync.ClientToServer(frame.t_client_ns);
+  if (c.first_frame_ns == 0) c.first_frame_ns = arrival_ns;
+  if (arrival_ns > c.first_frame_ns) {
+    c.report.frame_rate_hz = static_cast<double>(c.report.body_frames - 1) /
+                             NanosToSeconds(arrival_ns - c.first_frame_ns);
+  }
+  if (c.sensor.has_simulated_truth()) {
+    const wire::SensorTruth& t = c.sensor.simulated_truth();
+    // The sim clock: t_client = offset + (1 + drift) t_session.
+    const double true_session =
+        static_cast<double>(frame.t_client_ns - t.clock_offset_ns()) /
+        (1 + t.clock_drift());
+    c.report.sync_errors_s.push_back(NanosToSeconds(
+        t_capture - session_start_ns_ - static_cast<int64_t>(true_session)));
+  }
+  if (!options_.fuse) return;
+  auto fused = fusion_.Push(std::move(frame), t_capture);
+  if (!fused) return;
+  const int64_t done = SteadyNowNanos();
+  latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - arrival_ns));
+  latency_.capture_to_fused_s.push_back(NanosToSeconds(done - t_capture));
+  if (recording_) {
+    wire::RecordEntry e;
+    e.set_t_server_ns(done);
+    *e.mutable_fused() = *fused;
+    const Status s = recording_->AppendEntry(e);
+    if (!s.ok()) spdlog::error("recording: {}", s.message());
+  }
+  for (const auto& h : on_fused_) h(*fused);
+}
+
+int CaptureServer::connected_sensors() const {
+  int n = 0;
+  for (const auto& [key, c] : clients_) n += c->handshaken ? 1 : 0;
+  return n;
+}
+
+std::map<uint32_t, PinholeCamera> CaptureServer::Cameras() const {
+  std::map<uint32_t, PinholeCamera> out;
+  for (const auto& [key, c] : clients_)
+    if (c->handshaken) out[c->report.sensor_id] = CameraFromWire(c->sensor);
+  return out;
+}
+
+std::map<uint32_t, Rigid3> CaptureServer::SimulatedPoses() const {
+  std::map<uint32_t, Rigid3> out;
+  for (const auto& [key, c] : clients_) {
+    if (c->handshaken && c->sensor.has_simulated_truth())
+      out[c->report.sensor_id] =
+          FromWire(c->sensor.simulated_truth().world_from_sensor());
+  }
+  return out;
+}
+
+void CaptureServer::SendToAll(const wire::Envelope& m) {
+  for (auto& [key, c] : clients_)
+    if (c->handshaken) c->connection->Send(m);
+}
+
+void CaptureServer::StartCalibration(double planned_s) {
+  calibrating_ = true;
+  wand_samples_.clear();
+  wire::Envelope m;
+  m.mutable_command()->set_kind(wire::Command::START_CALIBRATION);
+  m.mutable_command()->set_command_id(next_command_++);
+  m.mutable_command()->set_t_session_ns(SteadyNowNanos() - session_start_ns_);
+  m.mutable_command()->set_duration_s(planned_s);
+  SendToAll(m);
+  spdlog::info("calibration started with {} sensors ({:.0f} s planned)",
+               connected_sensors(), planned_s);
+}
+
+std::map<uint32_t, int> CaptureServer::CalibrationProgress() const {
+  std::map<uint32_t, int> out;
+  for (const auto& [key, c] : clients_)
+    if (c->handshaken) out[c->report.sensor_id] = 0;
+  for (const PointSample& p : wand_samples_) ++out[p.sensor_id];
+  return out;
+}
+
+StatusOr<Calibration> CaptureServer::FinishCalibration() {
+  calibrating_ = false;
+  wire::Envelope m;
+  m.mutable_command()->set_kind(wire::Command::STOP_CALIBRATION);
+  m.mutable_command()->set_command_id(next_command_++);
+  m.mutable_command()->set_t_session_ns(SteadyNowNanos() - session_start_ns_);
+  SendToAll(m);
+  TRIMO_ASSIGN_OR_RETURN(Calibration c,
+                         CalibrateWithWand(wand_samples_, Cameras(),
+                                           options_.calibration_options));
+  if (!options_.calibration_out.empty())
+    TRIMO_RETURN_IF_ERROR(WriteCalibrationFile(c, options_.calibration_out));
+  options_.calibration = c;
+  for (auto& [key, client] : clients_)
+    if (client->handshaken) PlaceSensor(*client);
+  for (const SensorCalibration& s : c.sensors) {
+    spdlog::info("sensor {}: residual {:.1f} mm over {} observations",
+                 s.sensor_id, s.residual_rms_m * 1000, s.observations);
+  }
+  return c;
 }
 
 }  // namespace trimo

@@ -1,12 +1,17 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "trimo/calib/calibration.h"
 #include "trimo/io/recording.h"
 #include "trimo/net/connection.h"
+#include "trimo/server/live_fusion.h"
 #include "trimo/sync/clock_sync.h"
 
 namespace trimo {
@@ -19,6 +24,14 @@ struct CaptureServerOptions {
   bool overwrite = false;
   double sync_interval_s = 0.1;  // one time-sync exchange per client this often
   double handshake_timeout_s = 5;
+  double heartbeat_s = 1.0;  // a heartbeat to every client this often
+  double timeout_s = 5.0;    // a client silent this long is disconnected
+  bool fuse = true;          // fuse body frames as they arrive
+  // Sensor poses; sensors it does not list use their simulated truth (if
+  // they are simulated) until a calibration places them.
+  std::optional<Calibration> calibration;
+  std::string calibration_out;  // where a new calibration is written
+  CalibrationOptions calibration_options;
 };
 
 // What the server knows of one client.
@@ -28,16 +41,38 @@ struct ClientReport {
   uint32_t sensor_id = 0;
   uint64_t body_frames = 0;
   uint64_t depth_frames = 0;
-  double clock_offset_s = 0;  // client minus server
+  uint64_t wand_observations = 0;
+  uint64_t wand_found = 0;
+  uint64_t dropped_frames = 0;  // by the fusion's time check
+  double clock_offset_s = 0;    // client minus server
   double clock_drift = 0;
+  double sync_bound_s = 0;  // half the best round trip
+  double frame_rate_hz = 0;
+  std::string pose_source;  // "calibration", "simulated truth" or "none"
   bool connected = false;
   std::string closed_because;
+  // Simulated clients: the error of mapped frame time stamps against
+  // their true clock (seconds; every frame's).
+  std::vector<double> sync_errors_s;
+};
+
+// Latency of the live path, seconds.
+struct LatencyStats {
+  std::vector<double> arrival_to_fused_s;  // frame arrives -> fused frame
+  std::vector<double> capture_to_fused_s;  // captured -> fused (server clock)
 };
 
 // The server side of a capture session over TCP: accepts clients, checks
 // each one's handshake (protocol version, token, a free sensor id), keeps
 // its clock in step with four-timestamp exchanges for as long as it is
-// connected, and records every message it receives with its arrival time.
+// connected, exchanges heartbeats (a client silent past the timeout is
+// dropped), fuses body frames the moment they arrive (LiveFusion) with
+// each sensor's pose from the calibration, and records every message it
+// receives with its arrival time, and every fused frame. It runs the wand
+// calibration over the network: StartCalibration tells the clients to
+// look for the wand, FinishCalibration solves every pose from their
+// observations matched in server time.
+//
 // A client that sends anything malformed, oversized, out of order or
 // invalid is sent an Error naming the problem and disconnected; the others
 // carry on.
@@ -45,12 +80,38 @@ struct ClientReport {
 // Runs on the io_context's thread; not thread-safe.
 class CaptureServer {
  public:
+  using FusedHandler = std::function<void(const wire::FusedFrame&)>;
+
   CaptureServer(boost::asio::io_context& io, CaptureServerOptions options);
   Status Start();
+  // Tells every client to stop (SHUTDOWN) and closes the recording.
   void Stop();
   uint16_t port() const { return port_; }
   int64_t session_start_ns() const { return session_start_ns_; }
   std::map<uint64_t, ClientReport> Reports() const;
+  int connected_sensors() const;
+  void OnFused(FusedHandler handler) {
+    on_fused_.push_back(std::move(handler));
+  }
+  const LatencyStats& latency() const { return latency_; }
+  uint64_t fused_frames() const { return fusion_.fused_frames(); }
+  // The sensors' poses as fusion uses them now.
+  std::map<uint32_t, Rigid3> Poses() const { return fusion_.Poses(); }
+  // Intrinsics and (for simulated sensors) true poses of connected sensors.
+  std::map<uint32_t, PinholeCamera> Cameras() const;
+  std::map<uint32_t, Rigid3> SimulatedPoses() const;
+
+  // Calibration over the network.
+  void StartCalibration(double planned_s);
+  bool calibrating() const { return calibrating_; }
+  // Observations per sensor so far (found wand tips).
+  std::map<uint32_t, int> CalibrationProgress() const;
+  // Stops the clients' wand detection, solves, writes the calibration file
+  // (if configured) and gives fusion the new poses.
+  StatusOr<Calibration> FinishCalibration();
+  const std::optional<Calibration>& calibration() const {
+    return options_.calibration;
+  }
 
  private:
   struct Client {
@@ -58,26 +119,40 @@ class CaptureServer {
     std::shared_ptr<Connection> connection;
     ClientReport report;
     bool handshaken = false;
+    wire::SensorDescription sensor;
     ClockSync sync;
     uint64_t next_sequence = 1;
     std::map<uint64_t, int64_t> pending;  // sync sequence -> T1
     std::unique_ptr<boost::asio::steady_timer> timer;
+    int64_t last_heard_ns = 0;
+    int64_t first_frame_ns = 0;
   };
   void Accept();
   void OnMessage(uint64_t key, const wire::Envelope& m);
   void OnHandshake(Client& c, const wire::Handshake& h);
   void ScheduleSync(uint64_t key);
+  void Heartbeat();
   void Record(const Client& c, const wire::Envelope& m);
+  void OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns);
+  void PlaceSensor(Client& c);
+  void SendToAll(const wire::Envelope& m);
 
   boost::asio::io_context& io_;
   CaptureServerOptions options_;
   boost::asio::ip::tcp::acceptor acceptor_;
+  boost::asio::steady_timer heartbeat_timer_;
   uint16_t port_ = 0;
   int64_t session_start_ns_ = 0;
   std::unique_ptr<RecordingWriter> recording_;
   std::map<uint64_t, std::unique_ptr<Client>> clients_;
   std::map<uint64_t, ClientReport> closed_;
   uint64_t next_key_ = 1;
+  LiveFusion fusion_;
+  std::vector<FusedHandler> on_fused_;
+  LatencyStats latency_;
+  bool calibrating_ = false;
+  std::vector<PointSample> wand_samples_;
+  uint64_t next_command_ = 1;
 };
 
 }  // namespace trimo

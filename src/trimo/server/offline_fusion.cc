@@ -22,14 +22,6 @@ struct SensorState {
   double clock_drift = 0;
 };
 
-Eigen::Vector3d ToEigen(const wire::Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
-void SetVec3(const Eigen::Vector3d& v, wire::Vec3* out) {
-  out->set_x(v.x());
-  out->set_y(v.y());
-  out->set_z(v.z());
-}
-
 // Truth joints of every person at time t, linear between samples.
 class TruthTrack {
  public:

@@ -1,0 +1,394 @@
+#include "trimo/client/sources.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "trimo/io/ntu_skeleton.h"
+#include "trimo/io/recording.h"
+#include "trimo/io/simulation_writer.h"
+#include "trimo/protocol/convert.h"
+#include "trimo/util/time.h"
+
+namespace trimo {
+
+// ---- SimSource ----
+
+StatusOr<std::unique_ptr<SimSource>> SimSource::Create(
+    const SimSourceOptions& o) {
+  TRIMO_ASSIGN_OR_RETURN(const Rig rig, LoadRig(o.rig));
+  if (o.sensor_index < 0 ||
+      o.sensor_index >= static_cast<int>(rig.sensors.size())) {
+    return InvalidArgumentError(
+        fmt::format("sensor index {} is not in 0..{} of rig {}", o.sensor_index,
+                    rig.sensors.size() - 1, rig.name));
+  }
+  if (!(o.wand_rate_hz > 0 && o.wand_rate_hz <= 30))
+    return InvalidArgumentError("wand rate must be in (0, 30] Hz");
+  Scenario scenario;
+  scenario.rig = o.rig;
+  scenario.seed = o.seed;
+  scenario.people = {PersonScenario{o.motion}};
+  TRIMO_ASSIGN_OR_RETURN(Scene scene, BuildScene(scenario));
+  return std::unique_ptr<SimSource>(
+      new SimSource(o, std::move(scenario), std::move(scene),
+                    rig.sensors[static_cast<size_t>(o.sensor_index)]));
+}
+
+SimSource::SimSource(SimSourceOptions options, Scenario scenario, Scene scene,
+                     VirtualSensor sensor)
+    : options_(std::move(options)),
+      scenario_(std::move(scenario)),
+      scene_(std::move(scene)),
+      sensor_(sensor),
+      sim_(std::make_unique<SensorSimulator>(sensor_, scenario_.params,
+                                             scenario_.seed)),
+      depth_rng_(scenario_.seed * 0x2545F4914F6CDD1DULL + sensor_.id) {}
+
+void SimSource::Describe(wire::Handshake* hello) const {
+  hello->set_client_name(fmt::format("sim-client-{}", sensor_.id));
+  DescribeSimulatedSensor(sensor_, scenario_.params.timing.frame_rate_hz,
+                          hello->mutable_sensor());
+  DescribeSensorTruth(sensor_, sim_->clock(),
+                      hello->mutable_sensor()->mutable_simulated_truth());
+}
+
+int64_t SimSource::ClientNow(int64_t steady_ns) const {
+  return sim_->clock().ToClient(steady_ns - session_start_ns_);
+}
+
+void SimSource::OnConnected(int64_t session_start_server_ns,
+                            int64_t steady_now_ns) {
+  session_start_ns_ = session_start_server_ns;
+  const int64_t now_session = steady_now_ns - session_start_ns_;
+  if (end_session_ns_ < 0)
+    end_session_ns_ = now_session + SecondsToNanos(options_.seconds);
+  if (now_session < simulated_until_ns_) {
+    // Another server (its session began later): start the sensor again.
+    sim_ = std::make_unique<SensorSimulator>(sensor_, scenario_.params,
+                                             scenario_.seed);
+    simulated_until_ns_ = 0;
+    end_session_ns_ = now_session + SecondsToNanos(options_.seconds);
+  }
+  // Frames captured while disconnected are not sent.
+  std::vector<SimulatedBodyFrame> skipped;
+  if (now_session > simulated_until_ns_) {
+    sim_->RunUntil(scene_, now_session, &skipped);
+    simulated_until_ns_ = now_session;
+  }
+  frames_.clear();
+}
+
+void SimSource::Fill() {
+  // Simulate a second ahead at a time.
+  if (frames_.empty() && simulated_until_ns_ < end_session_ns_) {
+    const int64_t until =
+        std::min(end_session_ns_, simulated_until_ns_ + kNanosPerSecond);
+    std::vector<SimulatedBodyFrame> more;
+    sim_->RunUntil(scene_, until, &more);
+    simulated_until_ns_ = until;
+    for (auto& f : more) frames_.push_back(std::move(f));
+  }
+}
+
+std::optional<int64_t> SimSource::NextDue() {
+  Fill();
+  std::optional<int64_t> due;
+  if (!frames_.empty()) due = session_start_ns_ + frames_.front().t_true_ns;
+  if (calibrating_) {
+    const int64_t wand_due = session_start_ns_ + next_wand_ns_;
+    due = due ? std::min(*due, wand_due) : wand_due;
+  }
+  if (!due && simulated_until_ns_ < end_session_ns_)
+    due = session_start_ns_ + simulated_until_ns_;
+  return due;
+}
+
+void SimSource::TakeDue(int64_t steady_now_ns,
+                        std::vector<wire::Envelope>* out) {
+  const int64_t now_session = steady_now_ns - session_start_ns_;
+  Fill();
+  while (!frames_.empty() && frames_.front().t_true_ns <= now_session) {
+    if (frames_.size() == 1) Fill();
+    wire::Envelope m;
+    ToWire(frames_.front().frame, m.mutable_body_frame());
+    out->push_back(std::move(m));
+    frames_.pop_front();
+  }
+  if (calibrating_ && next_wand_ns_ <= now_session) {
+    const double t = NanosToSeconds(next_wand_ns_);
+    const DepthImage img = renderer_->Render(scene_, t, depth_rng_);
+    const DepthMapView view{img.width, img.height, img.depth_mm};
+    if (!scene_.WandPresent(t)) {
+      detector_->AddBackground(view);
+    } else {
+      const WandDetection d = detector_->Detect(view);
+      wire::Envelope m;
+      wire::WandObservation* w = m.mutable_wand_observation();
+      w->set_sensor_id(sensor_.id);
+      w->set_t_client_ns(sim_->clock().ToClient(next_wand_ns_));
+      w->set_sequence(++wand_sequence_);
+      w->set_found(d.found);
+      if (d.found) {
+        SetVec3(d.tip_in_sensor, w->mutable_tip_in_sensor());
+        w->set_quality(d.quality);
+        w->set_pixel_count(static_cast<uint32_t>(d.pixel_count));
+        w->set_pixel_u(d.pixel_u);
+        w->set_pixel_v(d.pixel_v);
+      }
+      out->push_back(std::move(m));
+    }
+    next_wand_ns_ += SecondsToNanos(1.0 / options_.wand_rate_hz);
+    // Behind (rendering is slow): skip, do not queue up.
+    if (next_wand_ns_ < now_session) next_wand_ns_ = now_session;
+    const std::optional<WandSpec>& wand = scene_.wand();
+    if (wand && NanosToSeconds(next_wand_ns_) >= wand->leave_s)
+      calibrating_ = false;
+  }
+}
+
+void SimSource::OnCommand(const wire::Command& c, int64_t steady_now_ns) {
+  if (c.kind() == wire::Command::START_CALIBRATION) {
+    const double t0 = NanosToSeconds(c.t_session_ns());
+    const double duration = c.duration_s() > 0 ? c.duration_s() : 20;
+    // The simulated user: wand out of view for a second (the background),
+    // the floor marks, then waving it through the volume.
+    WandSpec wand;
+    wand.waved = true;
+    wand.tip_centre = {0, 1.1, 0};
+    wand.enter_s = t0 + 1.0;
+    wand.AddFloorMarks(t0 + 1.5);
+    wand.leave_s = t0 + duration;
+    scene_.SetWand(wand);
+    if (!renderer_) {
+      renderer_ = std::make_unique<DepthRenderer>(
+          sensor_, RoomSpec::WithClutter(), scenario_.params.depth);
+    }
+    detector_ = std::make_unique<WandDetector>(sensor_.camera, WandGeometry());
+    calibrating_ = true;
+    next_wand_ns_ =
+        std::max(c.t_session_ns(), steady_now_ns - session_start_ns_);
+    spdlog::info("sensor {}: calibrating for {:.0f} s", sensor_.id, duration);
+  } else if (c.kind() == wire::Command::STOP_CALIBRATION) {
+    calibrating_ = false;
+  }
+}
+
+bool SimSource::Done() const {
+  return end_session_ns_ >= 0 && frames_.empty() && !calibrating_ &&
+         simulated_until_ns_ >= end_session_ns_;
+}
+
+// ---- FileSource ----
+
+StatusOr<std::unique_ptr<FileSource>> FileSource::FromRecording(
+    const std::filesystem::path& path, uint32_t sensor_id, double speed) {
+  if (!(speed > 0 && speed <= 1000))
+    return InvalidArgumentError("--speed must be in (0, 1000]");
+  TRIMO_ASSIGN_OR_RETURN(const RecordingContents rec, ReadRecording(path));
+  auto s = std::unique_ptr<FileSource>(new FileSource());
+  s->sensor_id_ = sensor_id;
+  s->speed_ = speed;
+  s->name_ = fmt::format("replay-{}-{}", path.filename().string(), sensor_id);
+  std::set<uint32_t> seen;
+  for (const wire::RecordEntry& e : rec.entries) {
+    if (!e.has_message()) continue;
+    const wire::Envelope& m = e.message();
+    if (m.has_handshake() && m.handshake().sensor_id() == sensor_id) {
+      s->description_ = m.handshake().sensor();
+      s->description_.clear_simulated_truth();
+    }
+    if (!m.has_body_frame()) continue;
+    seen.insert(m.body_frame().sensor_id());
+    if (m.body_frame().sensor_id() != sensor_id) continue;
+    auto f = FromWire(m.body_frame());
+    if (!f.ok()) continue;
+    s->frames_.push_back(std::move(*f));
+  }
+  if (s->frames_.empty()) {
+    std::string ids;
+    for (uint32_t id : seen)
+      ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+    return NotFoundError(
+        fmt::format("{} has no body frames of sensor {} (it has sensors: {})",
+                    path.string(), sensor_id, ids.empty() ? "none" : ids));
+  }
+  return s;
+}
+
+StatusOr<std::unique_ptr<FileSource>> FileSource::FromNtu(
+    const std::filesystem::path& path, uint32_t sensor_id, double speed) {
+  if (!(speed > 0 && speed <= 1000))
+    return InvalidArgumentError("--speed must be in (0, 1000]");
+  TRIMO_ASSIGN_OR_RETURN(NtuRecording ntu,
+                         ReadNtuSkeleton(path, SensorId{sensor_id}));
+  auto s = std::unique_ptr<FileSource>(new FileSource());
+  s->sensor_id_ = sensor_id;
+  s->speed_ = speed;
+  s->name_ = fmt::format("ntu-{}", path.filename().string());
+  s->description_.set_model("kinect_v2");
+  s->description_.set_frame_rate_hz(30);
+  for (BodyFrame& f : ntu.frames) {
+    f.sensor_id = SensorId{sensor_id};
+    s->frames_.push_back(std::move(f));
+  }
+  if (s->frames_.empty())
+    return InvalidArgumentError(path.string() + " has no frames");
+  return s;
+}
+
+void FileSource::Describe(wire::Handshake* hello) const {
+  hello->set_client_name(name_);
+  *hello->mutable_sensor() = description_;
+}
+
+void FileSource::OnConnected(int64_t, int64_t steady_now_ns) {
+  // Resume where the stream was, now.
+  base_steady_ns_ = steady_now_ns;
+  base_index_ = next_;
+}
+
+std::optional<int64_t> FileSource::NextDue() {
+  if (next_ >= frames_.size()) return std::nullopt;
+  const double dt = NanosToSeconds(frames_[next_].t_client_ns -
+                                   frames_[base_index_].t_client_ns) /
+                    speed_;
+  return base_steady_ns_ + SecondsToNanos(std::max(0.0, dt));
+}
+
+void FileSource::TakeDue(int64_t steady_now_ns,
+                         std::vector<wire::Envelope>* out) {
+  while (next_ < frames_.size()) {
+    const auto due = NextDue();
+    if (!due || *due > steady_now_ns) break;
+    BodyFrame f = frames_[next_++];
+    f.t_client_ns = *due;  // this client's clock: when it is sent
+    wire::Envelope m;
+    ToWire(f, m.mutable_body_frame());
+    out->push_back(std::move(m));
+  }
+}
+
+// ---- StdinSource ----
+
+StdinSource::StdinSource(uint32_t sensor_id)
+    : sensor_id_(sensor_id), shared_(std::make_shared<Shared>()) {
+  auto shared = shared_;
+  std::thread([shared, sensor_id]() {
+    std::string line;
+    uint64_t number = 0;
+    while (std::getline(std::cin, line)) {
+      ++number;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      auto frame = ParseLine(line, sensor_id);
+      if (!frame.ok()) {
+        spdlog::error("stdin line {}: {} (line skipped)", number,
+                      frame.status().message());
+        continue;
+      }
+      std::function<void()> notify;
+      {
+        std::lock_guard<std::mutex> lock(shared->mutex);
+        shared->queue.push_back(std::move(*frame));
+        notify = shared->wake;
+      }
+      if (notify) notify();
+    }
+    std::function<void()> notify;
+    {
+      std::lock_guard<std::mutex> lock(shared->mutex);
+      shared->eof = true;
+      notify = shared->wake;
+    }
+    if (notify) notify();
+  }).detach();
+}
+
+void StdinSource::Describe(wire::Handshake* hello) const {
+  hello->set_client_name(fmt::format("stdin-{}", sensor_id_));
+  hello->mutable_sensor()->set_model("stdin");
+}
+
+std::optional<int64_t> StdinSource::NextDue() {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  shared_->wake = wake;
+  if (shared_->queue.empty()) return std::nullopt;
+  return 0;  // now
+}
+
+void StdinSource::TakeDue(int64_t steady_now_ns,
+                          std::vector<wire::Envelope>* out) {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  while (!shared_->queue.empty()) {
+    BodyFrame f = std::move(shared_->queue.front());
+    shared_->queue.pop_front();
+    if (f.t_client_ns == 0) f.t_client_ns = steady_now_ns;
+    wire::Envelope m;
+    ToWire(f, m.mutable_body_frame());
+    out->push_back(std::move(m));
+  }
+}
+
+bool StdinSource::Done() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->eof && shared_->queue.empty();
+}
+
+StatusOr<BodyFrame> StdinSource::ParseLine(const std::string& line,
+                                           uint32_t sensor_id) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::exception& e) {
+    return InvalidArgumentError(std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object()) return InvalidArgumentError("not a JSON object");
+  BodyFrame f;
+  f.sensor_id = SensorId{sensor_id};
+  if (j.contains("t_s")) {
+    if (!j["t_s"].is_number())
+      return InvalidArgumentError("\"t_s\" must be a number (seconds)");
+    f.t_client_ns = SecondsToNanos(j["t_s"].get<double>());
+  }
+  if (j.contains("sequence") && j["sequence"].is_number_unsigned())
+    f.sequence = j["sequence"].get<uint64_t>();
+  if (!j.contains("bodies") || !j["bodies"].is_array())
+    return InvalidArgumentError("\"bodies\" must be an array");
+  for (size_t b = 0; b < j["bodies"].size(); ++b) {
+    const nlohmann::json& jb = j["bodies"][b];
+    Body body;
+    if (!jb.is_object() || !jb.contains("joints") || !jb["joints"].is_array())
+      return InvalidArgumentError(
+          fmt::format("bodies[{}] needs a \"joints\" array", b));
+    body.tracking_id = jb.value("tracking_id", static_cast<uint64_t>(b + 1));
+    const nlohmann::json& joints = jb["joints"];
+    if (joints.size() != kJointCount)
+      return InvalidArgumentError(fmt::format(
+          "bodies[{}] has {} joints, not {}", b, joints.size(), kJointCount));
+    for (int k = 0; k < kJointCount; ++k) {
+      const nlohmann::json& q = joints[static_cast<size_t>(k)];
+      if (!q.is_array() || q.size() != 4 || !q[0].is_number() ||
+          !q[1].is_number() || !q[2].is_number() || !q[3].is_number_integer())
+        return InvalidArgumentError(fmt::format(
+            "bodies[{}].joints[{}] ({}) must be [x, y, z, state] with state 0, "
+            "1 or 2",
+            b, k, JointName(JointAt(k))));
+      const int state = q[3].get<int>();
+      if (state < 0 || state > 2)
+        return InvalidArgumentError(
+            fmt::format("bodies[{}].joints[{}] ({}): state {} is not 0, 1 or 2",
+                        b, k, JointName(JointAt(k)), state));
+      JointObservation& o = body.joints[static_cast<size_t>(k)];
+      o.position_in_sensor = {q[0].get<double>(), q[1].get<double>(),
+                              q[2].get<double>()};
+      o.state = static_cast<TrackingState>(state);
+    }
+    f.bodies.push_back(body);
+  }
+  TRIMO_RETURN_IF_ERROR(ValidateBodyFrame(f));
+  return f;
+}
+
+}  // namespace trimo

@@ -1,0 +1,135 @@
+#pragma once
+
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "trimo/calib/wand_detect.h"
+#include "trimo/client/sensor_client.h"
+#include "trimo/io/scenario.h"
+#include "trimo/sim/depth_render.h"
+#include "trimo/sim/sensor_sim.h"
+
+namespace trimo {
+
+struct SimSourceOptions {
+  std::string rig = "thesis4";
+  int sensor_index = 0;  // which sensor of the rig
+  std::string motion = "walk_arm_swing";
+  uint64_t seed = 1;
+  double seconds = 10;       // how long to stream, from the first connection
+  double wand_rate_hz = 15;  // depth frames searched for the wand
+};
+
+// One virtual Kinect of a simulated scene: every client given the same
+// rig, motion and seed sees the same people (the scene's time is the
+// server's session time), each with its own simulated clock. On
+// START_CALIBRATION the simulated user waves the wand (docs/calibration.md:
+// out of view for 1 s, the three floor marks, then waved until the planned
+// duration ends) and the client renders its depth frames, finds the wand
+// with trimo's detector and sends a WandObservation per frame.
+class SimSource : public FrameSource {
+ public:
+  static StatusOr<std::unique_ptr<SimSource>> Create(
+      const SimSourceOptions& options);
+
+  uint32_t sensor_id() const override { return sensor_.id; }
+  void Describe(wire::Handshake* hello) const override;
+  int64_t ClientNow(int64_t steady_ns) const override;
+  void OnConnected(int64_t session_start_server_ns,
+                   int64_t steady_now_ns) override;
+  std::optional<int64_t> NextDue() override;
+  void TakeDue(int64_t steady_now_ns,
+               std::vector<wire::Envelope>* out) override;
+  void OnCommand(const wire::Command& command, int64_t steady_now_ns) override;
+  bool Done() const override;
+
+ private:
+  SimSource(SimSourceOptions options, Scenario scenario, Scene scene,
+            VirtualSensor sensor);
+  void Fill();
+
+  SimSourceOptions options_;
+  Scenario scenario_;
+  Scene scene_;
+  VirtualSensor sensor_;
+  std::unique_ptr<SensorSimulator> sim_;
+  int64_t session_start_ns_ = 0;
+  int64_t end_session_ns_ = -1;  // session time the stream ends
+  std::deque<SimulatedBodyFrame> frames_;
+  int64_t simulated_until_ns_ = 0;
+  // Calibration.
+  std::unique_ptr<DepthRenderer> renderer_;
+  std::unique_ptr<WandDetector> detector_;
+  bool calibrating_ = false;
+  int64_t next_wand_ns_ = 0;  // session time
+  uint64_t wand_sequence_ = 0;
+  std::mt19937_64 depth_rng_;
+};
+
+// Body frames read from a file, sent at their own pace (`speed` times
+// faster), re-stamped with this client's clock: a recording's frames of
+// one sensor, or an NTU RGB+D .skeleton file.
+class FileSource : public FrameSource {
+ public:
+  static StatusOr<std::unique_ptr<FileSource>> FromRecording(
+      const std::filesystem::path& path, uint32_t sensor_id, double speed);
+  static StatusOr<std::unique_ptr<FileSource>> FromNtu(
+      const std::filesystem::path& path, uint32_t sensor_id, double speed);
+
+  uint32_t sensor_id() const override { return sensor_id_; }
+  void Describe(wire::Handshake* hello) const override;
+  void OnConnected(int64_t session_start_server_ns,
+                   int64_t steady_now_ns) override;
+  std::optional<int64_t> NextDue() override;
+  void TakeDue(int64_t steady_now_ns,
+               std::vector<wire::Envelope>* out) override;
+  bool Done() const override { return next_ >= frames_.size(); }
+
+ private:
+  uint32_t sensor_id_ = 1;
+  std::string name_;
+  wire::SensorDescription description_;
+  std::vector<BodyFrame> frames_;
+  double speed_ = 1;
+  size_t next_ = 0;
+  int64_t base_steady_ns_ = 0;  // when frame `base_index_` was due
+  size_t base_index_ = 0;
+};
+
+// One JSON body frame per line on standard input (docs/protocol.md),
+// sent as it arrives; a bad line is reported on stderr with its number and
+// skipped. Ends at end of input.
+class StdinSource : public FrameSource {
+ public:
+  explicit StdinSource(uint32_t sensor_id);
+
+  uint32_t sensor_id() const override { return sensor_id_; }
+  void Describe(wire::Handshake* hello) const override;
+  void OnConnected(int64_t, int64_t) override {}
+  std::optional<int64_t> NextDue() override;
+  void TakeDue(int64_t steady_now_ns,
+               std::vector<wire::Envelope>* out) override;
+  bool Done() const override;
+
+  // Parses one line; errors name what is wrong.
+  static StatusOr<BodyFrame> ParseLine(const std::string& line,
+                                       uint32_t sensor_id);
+
+ private:
+  // Shared with the reader thread, which may outlive the source (it can
+  // be blocked reading when the client ends).
+  struct Shared {
+    std::mutex mutex;
+    std::deque<BodyFrame> queue;
+    bool eof = false;
+    std::function<void()> wake;
+  };
+  uint32_t sensor_id_;
+  std::shared_ptr<Shared> shared_;
+};
+
+}  // namespace trimo
