@@ -320,16 +320,18 @@ Calibration MakeCalibration(const Solution& s, const Rigid3& world_from_ref,
   return c;
 }
 
-// The landmark's path in the reference frame: per grid time the
-// coordinate-wise median of the sensors' views, so one sensor's wrong
-// detection does not break a still period.
+// The landmark's path in the reference frame: per grid time the mean of
+// the sensors' views that agree with their coordinate-wise median (within
+// 5 cm), so one sensor's wrong detection does not move a still period; a
+// time whose views all disagree is left out.
 std::vector<std::pair<double, Eigen::Vector3d>> Trajectory(const Solution& s,
                                                            int track) {
   std::vector<std::pair<double, Eigen::Vector3d>> out;
   std::vector<double> c;
+  std::vector<Eigen::Vector3d> views;
   for (const Instance& in : s.instances) {
     if (in.track != track) continue;
-    std::vector<Eigen::Vector3d> views;
+    views.clear();
     for (const auto& [id, p] : in.views) {
       auto it = s.ref_from_sensor.find(id);
       if (it != s.ref_from_sensor.end()) views.push_back(it->second * p);
@@ -343,7 +345,15 @@ std::vector<std::pair<double, Eigen::Vector3d>> Trajectory(const Solution& s,
       const size_t m = c.size();
       median[k] = m % 2 ? c[m / 2] : 0.5 * (c[m / 2 - 1] + c[m / 2]);
     }
-    out.emplace_back(s.t0 + static_cast<double>(in.k) * s.step, median);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int agree = 0;
+    for (const auto& v : views) {
+      if ((v - median).norm() > kOutlierM) continue;
+      sum += v;
+      ++agree;
+    }
+    if (agree == 0 || (views.size() >= 2 && agree < 2)) continue;
+    out.emplace_back(s.t0 + static_cast<double>(in.k) * s.step, sum / agree);
   }
   std::sort(out.begin(), out.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -398,31 +408,27 @@ Rigid3 FitRigid(std::span<const Eigen::Vector3d> a,
 std::vector<Rest> FindRests(
     std::span<const std::pair<double, Eigen::Vector3d>> trajectory,
     double min_s, double radius_m) {
+  // A rest: points near their running mean, the segment ending once no
+  // point has come near it for 0.6 s. Stray points in between (wrong
+  // detections while a person hides the wand from most sensors) do not
+  // end it, as long as at least half the segment's points are near.
+  constexpr double kGapS = 0.6;
   std::vector<Rest> rests;
   size_t i = 0;
   while (i < trajectory.size()) {
-    // Grow the segment from i while every point stays near its start mean.
     Eigen::Vector3d sum = trajectory[i].second;
-    size_t j = i + 1;
-    size_t count = 1, last = i;
-    // One or two stray points (a wrong detection) do not end a rest.
-    int strays = 0;
-    while (j < trajectory.size() &&
-           trajectory[j].first - trajectory[last].first < 0.25) {
+    size_t count = 1, last = i, j = i + 1;
+    for (; j < trajectory.size(); ++j) {
+      if (trajectory[j].first - trajectory[last].first > kGapS) break;
       const Eigen::Vector3d mean = sum / static_cast<double>(count);
-      if ((trajectory[j].second - mean).norm() > radius_m) {
-        if (++strays > 2) break;
-        ++j;
-        continue;
-      }
-      strays = 0;
+      if ((trajectory[j].second - mean).norm() > radius_m) continue;
       sum += trajectory[j].second;
       ++count;
       last = j;
-      ++j;
     }
     const double span = trajectory[last].first - trajectory[i].first;
-    if (span >= min_s) {
+    const size_t in_span = last - i + 1;
+    if (span >= min_s && 2 * count >= in_span) {
       rests.push_back({sum / static_cast<double>(count), trajectory[i].first,
                        trajectory[last].first});
       i = last + 1;

@@ -1,6 +1,7 @@
 trimo_add_library(NAME trimo_commands
   SRCS info_command.cc simulate_command.cc eval_command.cc fuse_command.cc network_commands.cc
-  DEPS CLI11::CLI11 trimo_eval trimo_client trimo_server trimo_io trimo_util nlohmann_json::nlohmann_json fmt::fmt)
+       export_command.cc calibrate_command.cc demo_command.cc
+  DEPS CLI11::CLI11 trimo_eval trimo_client trimo_server trimo_viz trimo_io trimo_util nlohmann_json::nlohmann_json fmt::fmt)
 
 trimo_add_executable(NAME trimo SRCS main.cc DEPS trimo_commands)
 set_target_properties(trimo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

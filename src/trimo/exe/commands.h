@@ -14,6 +14,9 @@ void RegisterEvalCommand(CLI::App& app);
 void RegisterFuseCommand(CLI::App& app);
 void RegisterServerCommand(CLI::App& app);
 void RegisterClientCommand(CLI::App& app);
+void RegisterExportCommand(CLI::App& app);
+void RegisterCalibrateCommand(CLI::App& app);
+void RegisterDemoCommand(CLI::App& app);
 
 // Exit codes shared by all subcommands.
 inline constexpr int kExitOk = 0;

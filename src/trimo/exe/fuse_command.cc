@@ -6,6 +6,7 @@
 
 #include "trimo/exe/commands.h"
 #include "trimo/server/offline_fusion.h"
+#include "trimo/util/progress.h"
 
 namespace trimo {
 
@@ -38,7 +39,10 @@ void RegisterFuseCommand(CLI::App& app) {
                 "Replace the output if it exists");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->callback([o]() {
+    Progress bar("trimo fuse");
+    o->fusion.progress = [&](double f) { bar.Update(f); };
     auto s = FuseRecordingOffline(o->in, o->out, o->fusion);
+    bar.Done();
     if (!s.ok()) {
       std::cerr << "trimo fuse: " << s.status().message() << "\n";
       const StatusCode c = s.status().code();

@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   trimo::RegisterFuseCommand(app);
   trimo::RegisterServerCommand(app);
   trimo::RegisterClientCommand(app);
+  trimo::RegisterCalibrateCommand(app);
+  trimo::RegisterExportCommand(app);
+  trimo::RegisterDemoCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -7,6 +7,7 @@
 #include "trimo/exe/commands.h"
 #include "trimo/io/simulation_writer.h"
 #include "trimo/util/data_dir.h"
+#include "trimo/util/progress.h"
 
 namespace trimo {
 
@@ -91,15 +92,10 @@ void RegisterSimulateCommand(CLI::App& app) {
       w.waved = o->wand == "waved";
       scenario.wand = w;
     }
-    int last_percent = -1;
-    auto progress = [&](double f) {
-      const int p = static_cast<int>(f * 100);
-      if (p / 10 != last_percent / 10) {
-        std::cerr << fmt::format("trimo simulate: {:3d}%\n", p);
-        last_percent = p;
-      }
-    };
-    auto summary = WriteSimulation(scenario, o->out, o->overwrite, progress);
+    Progress bar("trimo simulate");
+    auto summary = WriteSimulation(scenario, o->out, o->overwrite,
+                                   [&](double f) { bar.Update(f); });
+    bar.Done();
     if (!summary.ok()) {
       std::cerr << "trimo simulate: " << summary.status().message() << "\n";
       std::exit(summary.status().code() == StatusCode::kInvalidArgument ||

@@ -90,6 +90,8 @@ class CaptureServer {
   int64_t session_start_ns() const { return session_start_ns_; }
   std::map<uint64_t, ClientReport> Reports() const;
   int connected_sensors() const;
+  // Fusion on or off (off: frames are only recorded).
+  void set_fuse(bool fuse) { options_.fuse = fuse; }
   void OnFused(FusedHandler handler) {
     on_fused_.push_back(std::move(handler));
   }

@@ -206,7 +206,11 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     ++summary.fused_frames;
     return writer->AppendEntry(entry);
   };
+  size_t done = 0;
   for (const wire::RecordEntry& e : contents.entries) {
+    if (options.progress && ++done % 2000 == 0)
+      options.progress(static_cast<double>(done) /
+                       static_cast<double>(contents.entries.size()));
     if (!e.has_message() || !e.message().has_body_frame()) continue;
     const double arrival = NanosToSeconds(e.t_server_ns());
     if (next_tick < 0) next_tick = arrival;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -15,6 +16,7 @@ struct OfflineFusionOptions {
   // jitter); the latency the fusion adds.
   double latency_s = 0.02;
   bool overwrite = false;
+  std::function<void(double)> progress;  // fraction of the input done
 };
 
 // Accuracy of one fused recording against its ground truth, where it has

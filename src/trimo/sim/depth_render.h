@@ -28,7 +28,7 @@ struct RoomSpec {
   double half_width_x_m = 3.5;  // walls at x = +-half_width_x_m
   double half_depth_z_m = 3.5;  // walls at z = +-half_depth_z_m
   bool walls = true;
-  bool floor = true;  // false: an open space, as for the thesis's wand test
+  bool floor = true;   // false: an open space, as for the thesis's wand test
   bool people = true;  // draw people as their body capsules
   // Boxes on the floor (clutter): lower and upper corners in world.
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes;

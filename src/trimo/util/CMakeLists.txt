@@ -1,8 +1,9 @@
 trimo_add_library(NAME trimo_util
-  SRCS status.cc data_dir.cc logging.cc version.cc
+  SRCS status.cc data_dir.cc logging.cc version.cc progress.cc
   DEPS spdlog::spdlog fmt::fmt)
 target_compile_definitions(trimo_util PRIVATE
   TRIMO_DATA_DIR_DEFAULT="${TRIMO_DATA_DIR}"
+  TRIMO_WEB_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/web"
   TRIMO_VERSION="${PROJECT_VERSION}")
 
 if(TRIMO_BUILD_TESTS)

@@ -11,4 +11,11 @@ std::filesystem::path DataDir() {
   return TRIMO_DATA_DIR_DEFAULT;
 }
 
+std::filesystem::path WebDir() {
+  if (const char* env = std::getenv("TRIMO_WEB_DIR"); env && *env) {
+    return env;
+  }
+  return TRIMO_WEB_DIR_DEFAULT;
+}
+
 }  // namespace trimo

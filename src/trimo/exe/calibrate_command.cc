@@ -1,0 +1,278 @@
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "trimo/calib/calibration.h"
+#include "trimo/calib/calibration_file.h"
+#include "trimo/exe/commands.h"
+#include "trimo/io/recording.h"
+#include "trimo/protocol/convert.h"
+#include "trimo/server/capture_server.h"
+#include "trimo/sync/clock_sync.h"
+#include "trimo/util/time.h"
+
+namespace trimo {
+namespace {
+
+struct RecordedSensor {
+  PinholeCamera camera;
+  std::optional<Rigid3> truth;
+  std::optional<wire::SensorTruth> clock_truth;
+  ClockSync sync;
+  bool has_sync = false;
+  double ToServer(int64_t t_client_ns) const {
+    if (has_sync) return NanosToSeconds(sync.ClientToServer(t_client_ns));
+    if (clock_truth) {
+      return NanosToSeconds(t_client_ns - clock_truth->clock_offset_ns()) /
+             (1 + clock_truth->clock_drift());
+    }
+    return NanosToSeconds(t_client_ns);
+  }
+};
+
+// Samples of a recording for one method: recorded wand observations, or
+// body landmarks, in server time by the recorded clock exchanges (or the
+// simulator's clocks).
+StatusOr<
+    std::pair<std::vector<PointSample>, std::map<uint32_t, RecordedSensor>>>
+SamplesOf(const std::string& path, const std::string& method) {
+  TRIMO_ASSIGN_OR_RETURN(const RecordingContents rec, ReadRecording(path));
+  std::map<uint32_t, RecordedSensor> sensors;
+  for (const wire::RecordEntry& e : rec.entries) {
+    if (e.has_sensor_truth()) {
+      RecordedSensor& s = sensors[e.sensor_truth().sensor_id()];
+      s.truth = FromWire(e.sensor_truth().world_from_sensor());
+      s.clock_truth = e.sensor_truth();
+      s.camera.fx = e.sensor_truth().intrinsics().fx();
+      s.camera.fy = e.sensor_truth().intrinsics().fy();
+      s.camera.cx = e.sensor_truth().intrinsics().cx();
+      s.camera.cy = e.sensor_truth().intrinsics().cy();
+    }
+    if (!e.has_message()) continue;
+    const wire::Envelope& m = e.message();
+    if (m.has_handshake()) {
+      RecordedSensor& s = sensors[m.handshake().sensor_id()];
+      s.camera = CameraFromWire(m.handshake().sensor());
+      if (m.handshake().sensor().has_simulated_truth()) {
+        const wire::SensorTruth& t = m.handshake().sensor().simulated_truth();
+        s.truth = FromWire(t.world_from_sensor());
+      }
+    } else if (m.has_time_sync_reply()) {
+      auto it = sensors.find(e.sensor_id());
+      if (it == sensors.end()) continue;
+      const wire::TimeSyncReply& r = m.time_sync_reply();
+      it->second.sync.Add({r.t1_server_ns(), r.t2_client_ns(), r.t3_client_ns(),
+                           e.t_server_ns()});
+      it->second.has_sync = true;
+    }
+  }
+  if (sensors.empty())
+    return FailedPreconditionError(path +
+                                   " names no sensors (no handshakes or sensor "
+                                   "truth records)");
+  std::vector<PointSample> samples;
+  for (const wire::RecordEntry& e : rec.entries) {
+    if (!e.has_message()) continue;
+    const wire::Envelope& m = e.message();
+    if (method != "skeleton" && m.has_wand_observation()) {
+      const wire::WandObservation& w = m.wand_observation();
+      auto it = sensors.find(w.sensor_id());
+      if (!w.found() || it == sensors.end()) continue;
+      samples.push_back({w.sensor_id(), it->second.ToServer(w.t_client_ns()), 0,
+                         ToEigen(w.tip_in_sensor()),
+                         std::clamp(w.quality(), 0.05, 1.0)});
+    } else if (method == "skeleton" && m.has_body_frame()) {
+      auto f = FromWire(m.body_frame());
+      if (!f.ok() || f->bodies.size() != 1) continue;
+      auto it = sensors.find(f->sensor_id.value);
+      if (it == sensors.end()) continue;
+      AppendSkeletonLandmarks(f->sensor_id.value,
+                              it->second.ToServer(f->t_client_ns), f->bodies[0],
+                              &samples);
+    }
+  }
+  if (samples.empty()) {
+    return FailedPreconditionError(
+        method == "skeleton"
+            ? path + " has no body frames with one person in them"
+            : path +
+                  " has no wand observations: record a wand calibration with "
+                  "`trimo calibrate --port` or `trimo server "
+                  "--calibrate-seconds`, or use --method skeleton");
+  }
+  return std::pair(std::move(samples), std::move(sensors));
+}
+
+void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
+           const std::string& out, bool json) {
+  if (json) {
+    nlohmann::json j = {{"method", c.method},
+                        {"world_frame", c.world_frame},
+                        {"residual_rms_m", c.residual_rms_m},
+                        {"out", out},
+                        {"sensors", nlohmann::json::array()}};
+    for (const SensorCalibration& s : c.sensors) {
+      nlohmann::json js = {{"sensor_id", s.sensor_id},
+                           {"residual_rms_m", s.residual_rms_m},
+                           {"observations", s.observations},
+                           {"matched", s.matched},
+                           {"outliers", s.outliers}};
+      auto t = truth.find(s.sensor_id);
+      if (t != truth.end()) {
+        js["position_error_m"] =
+            (s.world_from_sensor.translation - t->second.translation).norm();
+        js["rotation_error_deg"] =
+            RotationAngleBetween(s.world_from_sensor, t->second) * 180 / M_PI;
+      }
+      j["sensors"].push_back(js);
+    }
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  fmt::print("calibration ({}): {}\n", c.method, c.world_frame);
+  for (const SensorCalibration& s : c.sensors) {
+    std::string truth_part;
+    auto t = truth.find(s.sensor_id);
+    if (t != truth.end()) {
+      truth_part = fmt::format(
+          "; against the simulator's truth {:.1f} mm, {:.2f} deg",
+          (s.world_from_sensor.translation - t->second.translation).norm() *
+              1000,
+          RotationAngleBetween(s.world_from_sensor, t->second) * 180 / M_PI);
+    }
+    fmt::print("  sensor {}: residual {:.1f} mm, {} observations{}\n",
+               s.sensor_id, s.residual_rms_m * 1000, s.observations,
+               truth_part);
+  }
+  fmt::print("written to {}\n", out);
+}
+
+}  // namespace
+
+void RegisterCalibrateCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "calibrate",
+      "Find every sensor's pose (docs/calibration.md). Offline: `trimo "
+      "calibrate REC --method wand|two-position|skeleton --out FILE` from a "
+      "recording's wand observations or body frames. Live: `trimo calibrate "
+      "--port P --token T --clients N --seconds S --out FILE` waits for N "
+      "clients, has them look for the wand for S seconds and solves.");
+  struct Options {
+    std::string recording, method = "wand", out = "calibration.json";
+    CaptureServerOptions server;
+    int clients = 1;
+    double seconds = 25;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  o->server.port = 0;
+  cmd->add_option("recording", o->recording,
+                  "Recording to calibrate from (offline)");
+  cmd->add_option("--method", o->method,
+                  "wand (trimo's, moving wand), two-position (the thesis's) "
+                  "or skeleton (from people; default wand)")
+      ->check(CLI::IsMember({"wand", "two-position", "skeleton"}));
+  cmd->add_option("--out", o->out,
+                  "Calibration file to write (default calibration.json)");
+  cmd->add_option("--port", o->server.port, "Live: TCP port to listen on");
+  cmd->add_option("--bind", o->server.bind_address,
+                  "Live: address to listen on (default 0.0.0.0)");
+  cmd->add_option("--token", o->server.token, "Live: the clients' token");
+  cmd->add_option("--clients", o->clients,
+                  "Live: sensors to wait for (default 1)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--seconds", o->seconds,
+                  "Live: how long the wand is waved (default 25)")
+      ->check(CLI::Range(3.0, 3600.0));
+  cmd->add_flag("--json", o->json, "Print the result as JSON on stdout");
+  cmd->callback([o]() {
+    auto fail = [](const Status& s) {
+      std::cerr << "trimo calibrate: " << s.message() << "\n";
+      const StatusCode c = s.code();
+      std::exit(c == StatusCode::kInvalidArgument ||
+                        c == StatusCode::kNotFound ||
+                        c == StatusCode::kFailedPrecondition
+                    ? kExitBadInput
+                    : kExitFailed);
+    };
+    if (!o->recording.empty()) {
+      auto got = SamplesOf(o->recording, o->method);
+      if (!got.ok()) fail(got.status());
+      std::map<uint32_t, PinholeCamera> cameras;
+      std::map<uint32_t, Rigid3> truth;
+      for (const auto& [id, s] : got->second) {
+        cameras[id] = s.camera;
+        if (s.truth) truth[id] = *s.truth;
+      }
+      StatusOr<Calibration> c =
+          o->method == "wand" ? CalibrateWithWand(got->first, cameras)
+          : o->method == "two-position"
+              ? CalibrateTwoPosition(got->first, cameras)
+              : CalibrateFromSkeletons(got->first, cameras);
+      if (!c.ok()) fail(c.status());
+      const Status w = WriteCalibrationFile(*c, o->out);
+      if (!w.ok()) fail(w);
+      Print(*c, truth, o->out, o->json);
+      std::exit(kExitOk);
+    }
+    if (o->server.token.empty())
+      fail(InvalidArgumentError(
+          "give a recording, or --token (and --port) to calibrate live"));
+    if (o->method != "wand")
+      fail(InvalidArgumentError("live calibration uses --method wand"));
+    boost::asio::io_context io;
+    o->server.fuse = false;
+    o->server.calibration_out = o->out;
+    CaptureServer server(io, o->server);
+    const Status s = server.Start();
+    if (!s.ok()) fail(s);
+    std::cerr << fmt::format("trimo calibrate: listening on {}:{}\n",
+                             o->server.bind_address, server.port())
+              << std::flush;
+    std::optional<StatusOr<Calibration>> result;
+    std::map<uint32_t, Rigid3> truth;
+    boost::asio::steady_timer tick(io);
+    int64_t started = 0;
+    std::function<void()> step = [&]() {
+      const int64_t now = SteadyNowNanos();
+      if (!server.calibrating()) {
+        if (server.connected_sensors() >= o->clients && started == 0) {
+          started = now;
+          server.StartCalibration(o->seconds);
+        }
+      } else if (now - started > SecondsToNanos(o->seconds)) {
+        truth = server.SimulatedPoses();
+        result = server.FinishCalibration();
+        server.Stop();
+        boost::asio::post(io, [&]() { io.stop(); });
+        return;
+      } else {
+        std::string line;
+        for (const auto& [id, n] : server.CalibrationProgress())
+          line += fmt::format(" sensor {}: {}", id, n);
+        std::cerr << "calibrating," << line << " wand positions\n";
+      }
+      tick.expires_after(std::chrono::seconds(1));
+      tick.async_wait([&](boost::system::error_code ec) {
+        if (!ec) step();
+      });
+    };
+    step();
+    boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+    signals.async_wait([&](boost::system::error_code ec, int) {
+      if (ec) return;
+      server.Stop();
+      boost::asio::post(io, [&]() { io.stop(); });
+    });
+    io.run();
+    if (!result) fail(UnavailableError("stopped before calibrating"));
+    if (!result->ok()) fail(result->status());
+    Print(**result, truth, o->out, o->json);
+    std::exit(kExitOk);
+  });
+}
+
+}  // namespace trimo

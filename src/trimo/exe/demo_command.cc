@@ -1,0 +1,478 @@
+// `trimo demo`: a whole simulated session, every part of trimo in turn:
+// the server and four client processes over TCP on loopback, clock sync,
+// wand calibration from rendered depth frames, live fusion, the viewer,
+// the recording, the exports and the accuracy against the ground truth.
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <spdlog/spdlog.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "trimo/exe/commands.h"
+#include "trimo/io/export.h"
+#include "trimo/io/scenario.h"
+#include "trimo/protocol/convert.h"
+#include "trimo/server/capture_server.h"
+#include "trimo/util/data_dir.h"
+#include "trimo/util/time.h"
+#include "trimo/viz/viewer_server.h"
+
+extern char** environ;
+
+namespace trimo {
+namespace {
+
+struct DemoOptions {
+  double seconds = 20;
+  double calibration_seconds = 20;
+  bool viewer = true;
+  uint16_t viewer_port = 8080;
+  std::string out = "out/demo";
+  std::string motion;  // default: the CMU walk in data/
+  std::string rig = "thesis4";
+  uint64_t seed = 1;
+  bool json = false;
+};
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(
+      v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
+  return v[i];
+}
+
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> argv;
+  for (const std::string& a : args)
+    argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr,
+                             argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+// Waits up to `seconds` for every child, then kills what is left.
+void Reap(std::vector<pid_t>& pids, double seconds) {
+  const int64_t until = SteadyNowNanos() + SecondsToNanos(seconds);
+  while (!pids.empty()) {
+    std::erase_if(pids, [](pid_t p) {
+      int status = 0;
+      return waitpid(p, &status, WNOHANG) == p;
+    });
+    if (pids.empty() || SteadyNowNanos() > until) break;
+    usleep(50'000);
+  }
+  for (pid_t p : pids) {
+    kill(p, SIGKILL);
+    int status = 0;
+    waitpid(p, &status, 0);
+  }
+  pids.clear();
+}
+
+int RunDemo(const DemoOptions& o) {
+  const std::filesystem::path out = o.out;
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::cerr << "trimo demo: cannot create " << out << ": " << ec.message()
+              << "\n";
+    return kExitFailed;
+  }
+  const std::string motion = o.motion.empty()
+                                 ? (DataDir() / "mocap/cmu/35_01.amc").string()
+                                 : o.motion;
+  Scenario scenario;
+  scenario.rig = o.rig;
+  scenario.seed = o.seed;
+  scenario.people = {PersonScenario{motion}};
+  auto scene = BuildScene(scenario);
+  auto rig = LoadRig(o.rig);
+  if (!scene.ok() || !rig.ok()) {
+    std::cerr << "trimo demo: "
+              << (scene.ok() ? rig.status() : scene.status()).message() << "\n";
+    return kExitBadInput;
+  }
+  const auto say = [&](const std::string& line) {
+    if (!o.json) std::cout << line << std::endl;
+    spdlog::info("{}", line);
+  };
+
+  boost::asio::io_context io;
+  CaptureServerOptions so;
+  so.bind_address = "127.0.0.1";
+  so.port = 0;
+  so.token = "trimo-demo";
+  so.record_path = (out / "session.trec").string();
+  so.overwrite = true;
+  so.calibration_out = (out / "calibration.json").string();
+  so.fuse = false;  // until calibrated
+  CaptureServer server(io, so);
+  if (Status s = server.Start(); !s.ok()) {
+    std::cerr << "trimo demo: " << s.message() << "\n";
+    return kExitFailed;
+  }
+  std::unique_ptr<ViewerServer> viewer;
+  if (o.viewer) {
+    viewer = std::make_unique<ViewerServer>(io, server);
+    if (Status s = viewer->Start("127.0.0.1", o.viewer_port); !s.ok()) {
+      std::cerr << "trimo demo: viewer: " << s.message()
+                << " (use --viewer-port or --no-viewer)\n";
+      return kExitFailed;
+    }
+    say(fmt::format("viewer: http://127.0.0.1:{}/", viewer->port()));
+  }
+  say(fmt::format("server on 127.0.0.1:{}, recording to {}", server.port(),
+                  so.record_path));
+
+  // The clients: one process per sensor of the rig.
+  std::vector<pid_t> children;
+  const double client_seconds = o.calibration_seconds + o.seconds + 30;
+  for (size_t i = 0; i < rig->sensors.size(); ++i) {
+    const std::vector<std::string> args = {
+        "trimo",     "client",
+        "--server",  fmt::format("127.0.0.1:{}", server.port()),
+        "--token",   so.token,
+        "--source",  "sim",
+        "--rig",     o.rig,
+        "--sensor",  std::to_string(i),
+        "--motion",  motion,
+        "--seed",    std::to_string(o.seed),
+        "--seconds", fmt::format("{:.0f}", client_seconds)};
+    const pid_t pid =
+        Spawn(args, (out / fmt::format("client-{}.log", i + 1)).string());
+    if (pid < 0) {
+      std::cerr << "trimo demo: cannot start client " << i + 1 << "\n";
+      Reap(children, 0);
+      return kExitFailed;
+    }
+    children.push_back(pid);
+  }
+  say(fmt::format("started {} client processes", children.size()));
+
+  // Ground truth of the capture, for the accuracy.
+  struct Sample {
+    double t_s;
+    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+  };
+  std::vector<Sample> fused;
+  enum class Phase { kWaiting, kSyncing, kCalibrating, kCapturing, kDone };
+  Phase phase = Phase::kWaiting;
+  int64_t phase_start = SteadyNowNanos();
+  int64_t capture_start = 0;
+  std::optional<StatusOr<Calibration>> calibration;
+  std::string failure;
+  server.OnFused([&](const wire::FusedFrame& f) {
+    if (phase != Phase::kCapturing || f.people().empty()) return;
+    // The person seen by most sensors.
+    const wire::FusedPersonMsg* best = &f.people(0);
+    for (const auto& p : f.people())
+      if (p.sensors() > best->sensors()) best = &p;
+    Sample s;
+    s.t_s = NanosToSeconds(f.t_server_ns() - server.session_start_ns());
+    for (int j = 0; j < std::min(kJointCount, best->joints_size()); ++j)
+      if (best->joints(j).valid())
+        s.joints[static_cast<size_t>(j)] = ToEigen(best->joints(j).position());
+    fused.push_back(s);
+  });
+
+  boost::asio::steady_timer tick(io);
+  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  auto finish = [&](const std::string& why) {
+    if (!why.empty()) failure = why;
+    phase = Phase::kDone;
+    server.Stop();
+    if (viewer) viewer->Stop();
+    boost::system::error_code ignored;
+    signals.cancel(ignored);
+    tick.cancel();
+    boost::asio::post(io, [&]() { io.stop(); });
+  };
+  signals.async_wait([&](boost::system::error_code wait_ec, int) {
+    if (!wait_ec) finish("interrupted");
+  });
+  int last_report = -1;
+  std::function<void()> step = [&]() {
+    const int64_t now = SteadyNowNanos();
+    const double in_phase = NanosToSeconds(now - phase_start);
+    auto next = [&](Phase p) {
+      phase = p;
+      phase_start = now;
+      last_report = -1;
+    };
+    switch (phase) {
+      case Phase::kWaiting:
+        if (server.connected_sensors() == static_cast<int>(children.size())) {
+          say(fmt::format("{} sensors connected; syncing clocks",
+                          children.size()));
+          next(Phase::kSyncing);
+        } else if (in_phase > 30) {
+          finish(
+              fmt::format("only {} of {} clients connected within 30 s (see "
+                          "{}/client-*.log)",
+                          server.connected_sensors(), children.size(), o.out));
+          return;
+        }
+        break;
+      case Phase::kSyncing:
+        if (in_phase > 2) {
+          server.StartCalibration(o.calibration_seconds);
+          say(fmt::format(
+              "calibrating: the wand is set on the floor marks, then waved "
+              "for {:.0f} s",
+              o.calibration_seconds));
+          next(Phase::kCalibrating);
+        }
+        break;
+      case Phase::kCalibrating: {
+        const int report = static_cast<int>(in_phase / 5);
+        if (report != last_report) {
+          last_report = report;
+          std::string line;
+          for (const auto& [id, n] : server.CalibrationProgress())
+            line += fmt::format("  sensor {}: {}", id, n);
+          say(fmt::format("  {:4.0f} s wand positions:{}", in_phase, line));
+        }
+        if (in_phase > o.calibration_seconds + 0.5) {
+          calibration = server.FinishCalibration();
+          if (!calibration->ok()) {
+            finish("calibration failed: " + calibration->status().message());
+            return;
+          }
+          say(fmt::format("calibrated: residual {:.1f} mm RMS ({})",
+                          (*calibration)->residual_rms_m * 1000,
+                          so.calibration_out));
+          server.set_fuse(true);
+          capture_start = now;
+          say(fmt::format("capturing for {:.0f} s", o.seconds));
+          next(Phase::kCapturing);
+        }
+        break;
+      }
+      case Phase::kCapturing: {
+        const int report = static_cast<int>(in_phase / 5);
+        if (report != last_report) {
+          last_report = report;
+          say(fmt::format("  {:4.0f} s {} fused frames", in_phase,
+                          fused.size()));
+        }
+        if (in_phase > o.seconds) {
+          finish("");
+          return;
+        }
+        break;
+      }
+      case Phase::kDone:
+        return;
+    }
+    tick.expires_after(std::chrono::milliseconds(100));
+    tick.async_wait([&](boost::system::error_code wait_ec) {
+      if (!wait_ec) step();
+    });
+  };
+  // Reports and truth poses while the clients are still connected.
+  std::map<uint64_t, ClientReport> reports;
+  std::map<uint32_t, Rigid3> true_poses;
+  server.OnFused([&](const wire::FusedFrame&) {
+    if (true_poses.empty()) true_poses = server.SimulatedPoses();
+  });
+  step();
+  io.run();
+  reports = server.Reports();
+  Reap(children, 5);
+  if (!failure.empty()) {
+    std::cerr << "trimo demo: " << failure << "\n";
+    return kExitFailed;
+  }
+
+  // Accuracy against the ground truth.
+  std::array<double, kJointCount> err_sum{};
+  std::array<int, kJointCount> err_n{};
+  for (const Sample& s : fused) {
+    const JointPositions truth = scene->PoseInWorld(0, s.t_s);
+    for (int j = 0; j < kJointCount; ++j) {
+      const auto& p = s.joints[static_cast<size_t>(j)];
+      if (!p) continue;
+      err_sum[static_cast<size_t>(j)] +=
+          (*p - truth[static_cast<size_t>(j)]).norm();
+      ++err_n[static_cast<size_t>(j)];
+    }
+  }
+  double all_sum = 0;
+  int all_n = 0;
+  for (int j = 0; j < kJointCount; ++j) {
+    all_sum += err_sum[static_cast<size_t>(j)];
+    all_n += err_n[static_cast<size_t>(j)];
+  }
+  std::vector<double> sync_abs;
+  for (const auto& [key, r] : reports) {
+    // After the first second (the clock filter converging).
+    for (size_t i = 30; i < r.sync_errors_s.size(); ++i)
+      sync_abs.push_back(std::abs(r.sync_errors_s[i]));
+  }
+
+  // Exports.
+  nlohmann::json outputs = {{"recording", so.record_path},
+                            {"calibration", so.calibration_out}};
+  std::string export_problem;
+  if (auto rec = ReadRecording(so.record_path); rec.ok()) {
+    if (auto frames = FusedFramesOf(*rec); frames.ok()) {
+      const auto csv = out / "session.csv";
+      const auto json_path = out / "session.json";
+      Status s = WriteCsv(*frames, csv);
+      if (s.ok()) s = WriteJson(*frames, json_path);
+      if (auto track = ResampleTrack(*frames, 30); track.ok() && s.ok()) {
+        s = WriteTrc(*track, out / "session.trc");
+        if (s.ok()) s = WriteBvh(*track, out / "session.bvh");
+      }
+      if (s.ok()) {
+        outputs["trc"] = (out / "session.trc").string();
+        outputs["csv"] = csv.string();
+        outputs["json"] = json_path.string();
+        outputs["bvh"] = (out / "session.bvh").string();
+      } else {
+        export_problem = s.message();
+      }
+    } else {
+      export_problem = frames.status().message();
+    }
+  } else {
+    export_problem = rec.status().message();
+  }
+
+  nlohmann::json summary;
+  summary["sensors"] = nlohmann::json::array();
+  const Calibration* calib =
+      calibration && calibration->ok() ? &**calibration : nullptr;
+  for (const auto& [key, r] : reports) {
+    nlohmann::json js = {{"sensor_id", r.sensor_id},
+                         {"body_frames", r.body_frames},
+                         {"wand_observations", r.wand_observations},
+                         {"dropped_frames", r.dropped_frames},
+                         {"clock_offset_s", r.clock_offset_s},
+                         {"clock_drift_ppm", r.clock_drift * 1e6}};
+    if (calib) {
+      if (const SensorCalibration* sc = calib->Find(r.sensor_id)) {
+        js["calibration_residual_m"] = sc->residual_rms_m;
+        auto t = true_poses.find(r.sensor_id);
+        if (t != true_poses.end()) {
+          js["pose_error_m"] =
+              (sc->world_from_sensor.translation - t->second.translation)
+                  .norm();
+          js["pose_error_deg"] =
+              RotationAngleBetween(sc->world_from_sensor, t->second) * 180 /
+              M_PI;
+        }
+      }
+    }
+    summary["sensors"].push_back(js);
+  }
+  summary["sync_p99_ms"] = Percentile(sync_abs, 0.99) * 1000;
+  summary["sync_p50_ms"] = Percentile(sync_abs, 0.5) * 1000;
+  summary["calibration_rms_m"] = calib ? calib->residual_rms_m : 0;
+  summary["fused_frames"] = fused.size();
+  summary["mean_mae_m"] = all_n ? all_sum / all_n : 0;
+  summary["joints"] = nlohmann::json::object();
+  for (int j = 0; j < kJointCount; ++j) {
+    const size_t k = static_cast<size_t>(j);
+    summary["joints"][std::string(JointName(JointAt(j)))] = {
+        {"mae_m", err_n[k] ? err_sum[k] / err_n[k] : 0}, {"frames", err_n[k]}};
+  }
+  summary["latency_p99_ms"] = {
+      {"arrival_to_fused",
+       Percentile(server.latency().arrival_to_fused_s, 0.99) * 1000},
+      {"capture_to_fused",
+       Percentile(server.latency().capture_to_fused_s, 0.99) * 1000}};
+  summary["outputs"] = outputs;
+  if (!export_problem.empty()) summary["export_problem"] = export_problem;
+
+  if (o.json) {
+    std::cout << summary.dump(2) << "\n";
+  } else {
+    fmt::print("\nsummary\n");
+    fmt::print("  sensors: {}\n", reports.size());
+    for (const auto& js : summary["sensors"]) {
+      fmt::print(
+          "    sensor {}: {} frames, {} dropped, clock offset {:+.3f} s, "
+          "residual {:.1f} mm, pose error {:.1f} mm {:.2f} deg\n",
+          js["sensor_id"].get<uint32_t>(), js["body_frames"].get<uint64_t>(),
+          js["dropped_frames"].get<uint64_t>(),
+          js["clock_offset_s"].get<double>(),
+          js.value("calibration_residual_m", 0.0) * 1000,
+          js.value("pose_error_m", 0.0) * 1000,
+          js.value("pose_error_deg", 0.0));
+    }
+    fmt::print("  clock sync error: p50 {:.3f} ms, p99 {:.3f} ms\n",
+               summary["sync_p50_ms"].get<double>(),
+               summary["sync_p99_ms"].get<double>());
+    fmt::print("  calibration residual: {:.1f} mm RMS\n",
+               summary["calibration_rms_m"].get<double>() * 1000);
+    fmt::print(
+        "  latency p99: arrival to fused {:.2f} ms, capture to fused "
+        "{:.2f} ms\n",
+        summary["latency_p99_ms"]["arrival_to_fused"].get<double>(),
+        summary["latency_p99_ms"]["capture_to_fused"].get<double>());
+    fmt::print("  fused MAE against ground truth: {:.2f} cm over {} frames\n",
+               summary["mean_mae_m"].get<double>() * 100, fused.size());
+    for (int j = 0; j < kJointCount; ++j) {
+      const size_t k = static_cast<size_t>(j);
+      fmt::print("    {:<14} {:6.2f} cm\n", JointName(JointAt(j)),
+                 err_n[k] ? 100 * err_sum[k] / err_n[k] : 0.0);
+    }
+    fmt::print("  files:\n");
+    for (const auto& [k, v] : outputs.items())
+      fmt::print("    {:<12} {}\n", k, v.get<std::string>());
+    if (!export_problem.empty()) fmt::print("  export: {}\n", export_problem);
+  }
+  return fused.empty() ? kExitFailed : kExitOk;
+}
+
+}  // namespace
+
+void RegisterDemoCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "demo",
+      "A whole simulated session: the server and one client process per "
+      "sensor (thesis4: four) over TCP on loopback, clock sync, wand "
+      "calibration from rendered depth frames, live fusion of a CMU walk, "
+      "the live viewer, the recording, TRC/CSV/JSON/BVH exports and the "
+      "accuracy against the ground truth. About a minute.");
+  auto o = std::make_shared<DemoOptions>();
+  cmd->add_option("--seconds", o->seconds, "Capture length (default 20)")
+      ->check(CLI::Range(1.0, 3600.0));
+  cmd->add_option("--calibration-seconds", o->calibration_seconds,
+                  "How long the wand is shown and waved (default 20)")
+      ->check(CLI::Range(10.0, 600.0));
+  cmd->add_flag("!--no-viewer", o->viewer, "Do not serve the live viewer");
+  cmd->add_option("--viewer-port", o->viewer_port,
+                  "Port of the viewer (default 8080; 0: any free one)");
+  cmd->add_option("--out", o->out,
+                  "Folder for the recording, calibration and exports "
+                  "(default out/demo)");
+  cmd->add_option("--motion", o->motion,
+                  "Motion (default: the CMU walk data/mocap/cmu/35_01.amc)");
+  cmd->add_option("--rig", o->rig, "Sensor layout (default thesis4)");
+  cmd->add_option("--seed", o->seed, "Scene seed (default 1)");
+  cmd->add_flag("--json", o->json,
+                "Print the summary as one JSON object on stdout");
+  cmd->callback([o]() { std::exit(RunDemo(*o)); });
+}
+
+}  // namespace trimo

@@ -1,0 +1,90 @@
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "trimo/exe/commands.h"
+#include "trimo/io/export.h"
+#include "trimo/util/progress.h"
+
+namespace trimo {
+
+void RegisterExportCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "export",
+      "Export a recording's fused skeletons: trc (OpenSim markers, one "
+      "person, mm), csv and json (every person and joint with its views and "
+      "sigma), bvh (one person's rotations for animation tools). "
+      "docs/formats.md describes each.");
+  struct Options {
+    std::string in, out, format, method;
+    double rate_hz = 30;
+    uint64_t person = 0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("recording", o->in, "Recording with fused frames")
+      ->required();
+  cmd->add_option("--format", o->format, "trc, csv, json or bvh")
+      ->required()
+      ->check(CLI::IsMember({"trc", "csv", "json", "bvh"}));
+  cmd->add_option("--out", o->out, "File to write")->required();
+  cmd->add_option("--method", o->method,
+                  "Only fused frames of this method (default: any)");
+  cmd->add_option("--rate", o->rate_hz,
+                  "trc, bvh: frames per second of the output (default 30)")
+      ->check(CLI::Range(1.0, 1000.0));
+  cmd->add_option("--person", o->person,
+                  "trc, bvh: the person id to write (default: the one in "
+                  "most frames)");
+  cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
+  cmd->callback([o]() {
+    auto fail = [](const Status& s) {
+      std::cerr << "trimo export: " << s.message() << "\n";
+      const StatusCode c = s.code();
+      std::exit(c == StatusCode::kInvalidArgument ||
+                        c == StatusCode::kNotFound ||
+                        c == StatusCode::kFailedPrecondition
+                    ? kExitBadInput
+                    : kExitFailed);
+    };
+    Progress bar("trimo export");
+    auto rec = ReadRecording(o->in);
+    if (!rec.ok()) fail(rec.status());
+    bar.Update(0.5);
+    auto frames = FusedFramesOf(*rec, o->method);
+    if (!frames.ok()) fail(frames.status());
+    Status written = Status::Ok();
+    size_t out_frames = frames->size();
+    uint64_t person = 0;
+    if (o->format == "trc" || o->format == "bvh") {
+      auto track = ResampleTrack(*frames, o->rate_hz, o->person);
+      if (!track.ok()) fail(track.status());
+      out_frames = track->frames.size();
+      person = track->person_id;
+      written = o->format == "trc" ? WriteTrc(*track, o->out)
+                                   : WriteBvh(*track, o->out);
+    } else if (o->format == "csv") {
+      written = WriteCsv(*frames, o->out);
+    } else {
+      written = WriteJson(*frames, o->out);
+    }
+    if (!written.ok()) fail(written);
+    bar.Done();
+    if (o->json) {
+      nlohmann::json j = {{"in", o->in},
+                          {"out", o->out},
+                          {"format", o->format},
+                          {"frames", out_frames}};
+      if (person) j["person"] = person;
+      std::cout << j.dump(2) << "\n";
+    } else {
+      fmt::print("wrote {} ({} frames{})\n", o->out, out_frames,
+                 person ? fmt::format(", person {}", person) : "");
+    }
+    std::exit(kExitOk);
+  });
+}
+
+}  // namespace trimo

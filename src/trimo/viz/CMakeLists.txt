@@ -1,0 +1,4 @@
+trimo_add_library(NAME trimo_viz
+  SRCS viewer_server.cc
+  DEPS trimo_server trimo_protocol trimo_util
+  PRIVATE_DEPS Boost::boost fmt::fmt spdlog::spdlog nlohmann_json::nlohmann_json)
