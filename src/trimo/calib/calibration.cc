@@ -409,10 +409,10 @@ std::vector<Rest> FindRests(
     std::span<const std::pair<double, Eigen::Vector3d>> trajectory,
     double min_s, double radius_m) {
   // A rest: points near their running mean, the segment ending once no
-  // point has come near it for 0.6 s. Stray points in between (wrong
+  // point has come near it for 1 s. Stray points in between (wrong
   // detections while a person hides the wand from most sensors) do not
   // end it, as long as at least half the segment's points are near.
-  constexpr double kGapS = 0.6;
+  constexpr double kGapS = 1.0;
   std::vector<Rest> rests;
   size_t i = 0;
   while (i < trajectory.size()) {

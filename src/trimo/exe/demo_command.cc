@@ -368,6 +368,12 @@ int RunDemo(const DemoOptions& o) {
                          {"dropped_frames", r.dropped_frames},
                          {"clock_offset_s", r.clock_offset_s},
                          {"clock_drift_ppm", r.clock_drift * 1e6}};
+    {
+      std::vector<double> mine;
+      for (size_t i = 30; i < r.sync_errors_s.size(); ++i)
+        mine.push_back(std::abs(r.sync_errors_s[i]));
+      js["sync_p99_ms"] = Percentile(mine, 0.99) * 1000;
+    }
     if (calib) {
       if (const SensorCalibration* sc = calib->Find(r.sensor_id)) {
         js["calibration_residual_m"] = sc->residual_rms_m;

@@ -36,8 +36,8 @@ void RegisterExportCommand(CLI::App& app) {
                   "trc, bvh: frames per second of the output (default 30)")
       ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--person", o->person,
-                  "trc, bvh: the person id to write (default: the one in "
-                  "most frames)");
+                  "trc, bvh: the person id to write (default: in each frame "
+                  "the person with most joints)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->callback([o]() {
     auto fail = [](const Status& s) {

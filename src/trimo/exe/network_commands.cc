@@ -1,12 +1,17 @@
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "trimo/calib/calibration_file.h"
 #include "trimo/client/sources.h"
 #include "trimo/exe/commands.h"
 #include "trimo/server/capture_server.h"
+#include "trimo/util/time.h"
+#include "trimo/viz/viewer_server.h"
 
 namespace trimo {
 
@@ -24,6 +29,10 @@ void RegisterServerCommand(CLI::App& app) {
     CaptureServerOptions server;
     double seconds = 0;
     bool json = false;
+    std::string calibration;
+    int viewer_port = -1;
+    double calibrate_seconds = 0;
+    int calibrate_clients = 1;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--port", o->server.port,
@@ -42,7 +51,34 @@ void RegisterServerCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_flag("--json", o->json,
                 "At the end, print a JSON report of the clients on stdout");
+  cmd->add_option("--calibration", o->calibration,
+                  "Calibration file with the sensors' poses (default: none; "
+                  "simulated sensors use their true pose until calibrated)");
+  cmd->add_option("--calibrate-seconds", o->calibrate_seconds,
+                  "Calibrate with the wand first, for this long, once "
+                  "--calibrate-clients sensors are connected")
+      ->check(CLI::Range(3.0, 3600.0));
+  cmd->add_option("--calibrate-clients", o->calibrate_clients,
+                  "Sensors to wait for before calibrating (default 1)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--calibration-out", o->server.calibration_out,
+                  "Where a new calibration is written (default "
+                  "calibration.json when calibrating)");
+  cmd->add_option("--viewer-port", o->viewer_port,
+                  "Serve the live viewer on this port (0: any free one; "
+                  "default: no viewer); prints 'viewer on http://...'")
+      ->check(CLI::Range(0, 65535));
   cmd->callback([o]() {
+    if (!o->calibration.empty()) {
+      auto c = ReadCalibrationFile(o->calibration);
+      if (!c.ok()) {
+        std::cerr << "trimo server: " << c.status().message() << "\n";
+        std::exit(kExitBadInput);
+      }
+      o->server.calibration = *c;
+    }
+    if (o->calibrate_seconds > 0 && o->server.calibration_out.empty())
+      o->server.calibration_out = "calibration.json";
     boost::asio::io_context io;
     CaptureServer server(io, o->server);
     const Status s = server.Start();
@@ -54,10 +90,58 @@ void RegisterServerCommand(CLI::App& app) {
     std::cerr << fmt::format("trimo server: listening on {}:{}\n",
                              o->server.bind_address, server.port())
               << std::flush;
+    std::unique_ptr<ViewerServer> viewer;
+    if (o->viewer_port >= 0) {
+      viewer = std::make_unique<ViewerServer>(io, server);
+      const Status vs = viewer->Start(o->server.bind_address,
+                                      static_cast<uint16_t>(o->viewer_port));
+      if (!vs.ok()) {
+        std::cerr << "trimo server: viewer: " << vs.message() << "\n";
+        std::exit(kExitFailed);
+      }
+      std::cerr << fmt::format("trimo server: viewer on http://{}:{}/\n",
+                               o->server.bind_address == "0.0.0.0"
+                                   ? "127.0.0.1"
+                                   : o->server.bind_address,
+                               viewer->port())
+                << std::flush;
+    }
+    // Wand calibration first, when asked.
+    boost::asio::steady_timer calibration_timer(io);
+    int64_t calibration_started = 0;
+    std::function<void()> calibration_step = [&]() {
+      if (o->calibrate_seconds <= 0) return;
+      const int64_t now = SteadyNowNanos();
+      if (calibration_started == 0) {
+        if (server.connected_sensors() >= o->calibrate_clients) {
+          calibration_started = now;
+          server.set_fuse(false);
+          server.StartCalibration(o->calibrate_seconds);
+        }
+      } else if (now - calibration_started >
+                 SecondsToNanos(o->calibrate_seconds)) {
+        auto c = server.FinishCalibration();
+        if (!c.ok()) {
+          spdlog::error("calibration failed: {}", c.status().message());
+        } else {
+          spdlog::info("calibrated: {:.1f} mm RMS, written to {}",
+                       c->residual_rms_m * 1000, o->server.calibration_out);
+        }
+        server.set_fuse(true);
+        return;
+      }
+      calibration_timer.expires_after(std::chrono::milliseconds(200));
+      calibration_timer.async_wait([&](boost::system::error_code ec) {
+        if (!ec) calibration_step();
+      });
+    };
+    calibration_step();
     boost::asio::signal_set signals(io, SIGINT, SIGTERM);
     boost::asio::steady_timer deadline(io);
     auto stop = [&]() {
       server.Stop();
+      if (viewer) viewer->Stop();
+      calibration_timer.cancel();
       signals.cancel();
       deadline.cancel();
       // Let the goodbyes go out, then end.
@@ -87,8 +171,21 @@ void RegisterServerCommand(CLI::App& app) {
                                 {"depth_frames", r.depth_frames},
                                 {"clock_offset_s", r.clock_offset_s},
                                 {"clock_drift", r.clock_drift},
+                                {"sync_bound_s", r.sync_bound_s},
+                                {"wand_observations", r.wand_observations},
+                                {"dropped_frames", r.dropped_frames},
+                                {"pose_source", r.pose_source},
                                 {"closed_because", r.closed_because}});
       }
+      j["fused_frames"] = server.fused_frames();
+      auto p99 = [](std::vector<double> v) {
+        if (v.empty()) return 0.0;
+        std::sort(v.begin(), v.end());
+        return v[std::min(v.size() - 1, v.size() * 99 / 100)];
+      };
+      j["latency_p99_s"] = {
+          {"arrival_to_fused", p99(server.latency().arrival_to_fused_s)},
+          {"capture_to_fused", p99(server.latency().capture_to_fused_s)}};
       std::cout << j.dump(2) << "\n";
     } else {
       for (const auto& [key, r] : reports) {

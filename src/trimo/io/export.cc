@@ -88,28 +88,31 @@ StatusOr<UniformTrack> ResampleTrack(const std::vector<ExportFrame>& frames,
                                      double rate_hz, uint64_t person_id) {
   if (!(rate_hz > 0 && rate_hz <= 1000))
     return InvalidArgumentError("rate must be in (0, 1000] Hz");
-  if (person_id == 0) {
-    std::map<uint64_t, int> count;
-    for (const ExportFrame& f : frames)
-      for (const ExportPerson& p : f.people) ++count[p.id];
-    int best = 0;
-    for (const auto& [id, n] : count)
-      if (n > best) {
-        best = n;
-        person_id = id;
-      }
-  }
-  // The person's frames only.
+  // The person's frames; without an id, each frame's person with the
+  // most valid joints (one subject whose id may change when tracking is
+  // lost).
   std::vector<std::pair<double, const ExportPerson*>> mine;
-  for (const ExportFrame& f : frames)
-    for (const ExportPerson& p : f.people)
-      if (p.id == person_id) mine.emplace_back(f.t_s, &p);
+  for (const ExportFrame& f : frames) {
+    const ExportPerson* pick = nullptr;
+    int pick_valid = -1;
+    for (const ExportPerson& p : f.people) {
+      if (person_id != 0 && p.id != person_id) continue;
+      int valid = 0;
+      for (const ExportJoint& j : p.joints) valid += j.valid ? 1 : 0;
+      if (valid > pick_valid) {
+        pick = &p;
+        pick_valid = valid;
+      }
+    }
+    if (pick) mine.emplace_back(f.t_s, pick);
+  }
   if (mine.empty())
     return FailedPreconditionError(
-        fmt::format("no fused frames of person {}", person_id));
+        person_id ? fmt::format("no fused frames of person {}", person_id)
+                  : std::string("no fused frames with a person in them"));
   UniformTrack track;
   track.rate_hz = rate_hz;
-  track.person_id = person_id;
+  track.person_id = person_id ? person_id : mine.front().second->id;
   track.t0_s = mine.front().first;
   const double period = 1.0 / rate_hz;
   size_t k = 0;

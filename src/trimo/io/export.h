@@ -43,7 +43,8 @@ struct UniformTrack {
   uint64_t person_id = 0;
   std::vector<std::array<std::optional<Eigen::Vector3d>, kJointCount>> frames;
 };
-// `person_id` 0: the person in most frames.
+// `person_id` 0: in each frame the person with most valid joints (one
+// subject, whose id may change where tracking was lost).
 StatusOr<UniformTrack> ResampleTrack(const std::vector<ExportFrame>& frames,
                                      double rate_hz, uint64_t person_id = 0);
 

@@ -136,6 +136,18 @@ std::vector<MappingProfile> MakeProfiles() {
     }
     profiles.push_back(std::move(p));
   }
+  {
+    // trimo's own BVH export: the Kinect hierarchy under the SDK's names.
+    MappingProfile p{
+        "kinect", {"spinebase", "hipleft", "hipright", "kneeleft"}, {}};
+    for (int j = 0; j < kJointCount; ++j) {
+      std::string name(JointName(JointAt(j)));
+      std::transform(name.begin(), name.end(), name.begin(),
+                     [](unsigned char c) { return std::tolower(c); });
+      p.rules.push_back(Point(JointAt(j), name));
+    }
+    profiles.push_back(std::move(p));
+  }
   for (MappingProfile& p : profiles) AppendFallbacks(&p.rules);
   return profiles;
 }

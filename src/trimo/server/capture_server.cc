@@ -260,7 +260,9 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       Record(c, m);
       if (!w.found()) return;
       const Eigen::Vector3d tip = ToEigen(w.tip_in_sensor());
-      if (!tip.allFinite() || !c.sync.ready()) return;
+      if (!tip.allFinite() || !c.sync.ready() ||
+          c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s))
+        return;
       ++c.report.wand_found;
       if (calibrating_) {
         wand_samples_.push_back(
@@ -337,7 +339,10 @@ void CaptureServer::PlaceSensor(Client& c) {
 
 void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame,
                                 int64_t arrival_ns) {
-  if (!c.sync.ready()) return;  // no clock yet: recorded only
+  // No clock yet, or not yet a good one: recorded only.
+  if (!c.sync.ready() ||
+      c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s))
+    return;
   const int64_t t_capture = c.sync.ClientToServer(frame.t_client_ns);
   if (c.first_frame_ns == 0) c.first_frame_ns = arrival_ns;
   if (arrival_ns > c.first_frame_ns) {

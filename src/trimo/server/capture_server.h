@@ -27,6 +27,9 @@ struct CaptureServerOptions {
   double heartbeat_s = 1.0;  // a heartbeat to every client this often
   double timeout_s = 5.0;    // a client silent this long is disconnected
   bool fuse = true;          // fuse body frames as they arrive
+  // A client's frames are used (fused, calibrated with) once its clock is
+  // known this well (half the best round trip); before, only recorded.
+  double max_sync_bound_s = 0.002;
   // Sensor poses; sensors it does not list use their simulated truth (if
   // they are simulated) until a calibration places them.
   std::optional<Calibration> calibration;

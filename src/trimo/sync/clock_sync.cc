@@ -24,15 +24,19 @@ void ClockSync::Add(const SyncSample& s) {
     const int64_t t_new =
         s.t1_server_ns + (s.t4_server_ns - s.t1_server_ns) / 2;
     const double predicted = OffsetAt(t_new);
-    if (std::abs(static_cast<double>(s.OffsetNs()) - predicted) >
-        static_cast<double>(options_.jump_threshold_ns)) {
+    // The exchange only bounds the offset to within half its round trip: a
+    // slow exchange (a busy client or network) is no evidence of a jump.
+    const double off = std::abs(static_cast<double>(s.OffsetNs()) - predicted) -
+                       0.5 * static_cast<double>(s.RoundTripNs());
+    if (off > static_cast<double>(options_.jump_threshold_ns)) {
       if (++off_line_ >= options_.jump_count) {
         ++jumps_;
         off_line_ = 0;
         points_.clear();
         recent_.clear();
         recent_.push_back(s);
-        points_.push_back({t_new, static_cast<double>(s.OffsetNs())});
+        points_.push_back({t_new, static_cast<double>(s.OffsetNs()),
+                           static_cast<double>(s.RoundTripNs())});
         Fit();
       }
       return;
@@ -40,7 +44,8 @@ void ClockSync::Add(const SyncSample& s) {
     off_line_ = 0;
   }
   if (points_.empty() || points_.back().t_server_ns != t_mid) {
-    points_.push_back({t_mid, static_cast<double>(best->OffsetNs())});
+    points_.push_back({t_mid, static_cast<double>(best->OffsetNs()),
+                       static_cast<double>(best->RoundTripNs())});
     while (static_cast<int>(points_.size()) > options_.window)
       points_.pop_front();
   }
@@ -50,23 +55,35 @@ void ClockSync::Add(const SyncSample& s) {
 void ClockSync::Fit() {
   if (points_.empty()) return;
   t_ref_ = points_.back().t_server_ns;
+  // Each point's offset is known to half its round trip: weighted least
+  // squares, so the slow exchanges of a busy start do not bend the line
+  // long after the fast ones arrive.
+  auto weight = [](const Point& p) {
+    const double bound = 0.5 * p.round_trip_ns + 50'000.0;
+    return 1.0 / (bound * bound);
+  };
   if (points_.size() < 4) {
-    intercept_ = points_.back().offset_ns;
+    // Too few for a drift: the best point's offset.
+    const Point* best = &points_.front();
+    for (const Point& p : points_)
+      if (p.round_trip_ns < best->round_trip_ns) best = &p;
+    intercept_ = best->offset_ns;
     slope_ = 0;
     return;
   }
-  double st = 0, so = 0, stt = 0, sto = 0;
-  const double n = static_cast<double>(points_.size());
+  double sw = 0, st = 0, so = 0, stt = 0, sto = 0;
   for (const Point& p : points_) {
+    const double w = weight(p);
     const double t = static_cast<double>(p.t_server_ns - t_ref_);
-    st += t;
-    so += p.offset_ns;
-    stt += t * t;
-    sto += t * p.offset_ns;
+    sw += w;
+    st += w * t;
+    so += w * p.offset_ns;
+    stt += w * t * t;
+    sto += w * t * p.offset_ns;
   }
-  const double denom = n * stt - st * st;
-  slope_ = denom > 0 ? (n * sto - st * so) / denom : 0;
-  intercept_ = (so - slope_ * st) / n;
+  const double denom = sw * stt - st * st;
+  slope_ = denom > 0 ? (sw * sto - st * so) / denom : 0;
+  intercept_ = (so - slope_ * st) / sw;
 }
 
 double ClockSync::OffsetAt(int64_t t_server_ns) const {

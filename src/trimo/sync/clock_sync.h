@@ -54,7 +54,7 @@ class ThesisClockSync {
 class ClockSync {
  public:
   struct Options {
-    int filter_size = 8;
+    int filter_size = 16;
     int window = 64;                         // filtered points in the drift fit
     int64_t jump_threshold_ns = 20'000'000;  // 20 ms off the line...
     int jump_count = 3;                      // ... this many times in a row
@@ -79,6 +79,7 @@ class ClockSync {
   struct Point {
     int64_t t_server_ns;
     double offset_ns;
+    double round_trip_ns;
   };
   void Fit();
 

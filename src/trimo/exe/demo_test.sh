@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# `trimo demo` end to end, short: four client processes, wand calibration,
+# live fusion, exports; the summary's numbers against the ground truth
+# within what the error model allows, and no process left behind.
+set -euo pipefail
+trimo="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+timeout 300 "$trimo" demo --seconds 6 --calibration-seconds 18 --no-viewer \
+  --out "$dir/out" --json > "$dir/summary.json" 2> "$dir/demo.err" || {
+  echo "demo failed: $(tail -20 "$dir/demo.err")" >&2; exit 1; }
+python3 - "$dir/summary.json" <<'PY'
+import json, os, sys
+s = json.load(open(sys.argv[1]))
+for key in ["sensors", "sync_p99_ms", "calibration_rms_m", "mean_mae_m",
+            "joints", "outputs"]:
+    assert key in s, key
+assert len(s["sensors"]) == 4, s["sensors"]
+# The thesis's clock target is 2 ms; trimo's is 0.2 ms p99 on loopback.
+assert s["sync_p99_ms"] < 2.0, s["sync_p99_ms"]
+# Wand detections carry a few mm of noise: residuals of a few mm.
+assert 0.001 < s["calibration_rms_m"] < 0.02, s["calibration_rms_m"]
+for sensor in s["sensors"]:
+    assert sensor["pose_error_m"] < 0.03, sensor
+    assert sensor["pose_error_deg"] < 1.0, sensor
+# Offline fusion of this walk with true poses gives about 7 cm.
+assert s["mean_mae_m"] < 0.15, s["mean_mae_m"]
+assert len(s["joints"]) == 25 and all("mae_m" in j for j in s["joints"].values())
+for kind in ["recording", "calibration", "trc", "csv", "json", "bvh"]:
+    path = s["outputs"][kind]
+    assert os.path.getsize(path) > 0, path
+print("demo: MAE %.1f cm, sync p99 %.3f ms, calibration %.1f mm"
+      % (100 * s["mean_mae_m"], s["sync_p99_ms"], 1000 * s["calibration_rms_m"]))
+PY
+"$trimo" info "$dir/out/session.trc" > /dev/null
+"$trimo" info "$dir/out/session.bvh" > /dev/null
+# The clients ended with the demo.
+if pgrep -f "trimo client --server 127.0.0.1:.* --token trimo-demo" > /dev/null; then
+  echo "client processes left behind" >&2; exit 1
+fi
