@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs every Debian package that trimo's build, tests and demo need.
-# Idempotent: running it again on a machine that has everything does nothing
-# but refresh the package lists.
+# Installs every Debian package that trimo's build, tests and demo need,
+# and the viewer's npm packages (three.js; playwright-core for the browser
+# test) into web/node_modules. Idempotent: on a machine that has
+# everything it changes nothing.
 set -euo pipefail
 
 packages=(
@@ -12,8 +13,12 @@ packages=(
   libprotobuf-dev protobuf-compiler python3-protobuf
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3
+  python3 chromium
 )
+# Node.js and npm from Debian unless the machine has them already.
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
+  packages+=(nodejs npm)
+fi
 
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then
@@ -28,11 +33,18 @@ for p in "${packages[@]}"; do
 done
 
 if [ "${#missing[@]}" -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages already installed"
-  exit 0
+  echo "install-deps: all ${#packages[@]} Debian packages already installed"
+else
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -q
+  "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -q
-"${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+# The viewer's web packages, pinned by web/package-lock.json.
+web="$(dirname "$0")/../web"
+if [ ! -f "$web/node_modules/three/build/three.module.js" ] ||
+   [ ! -d "$web/node_modules/playwright-core" ]; then
+  echo "install-deps: installing the viewer's npm packages in web/"
+  (cd "$web" && npm ci --no-audit --no-fund)
+fi

@@ -98,6 +98,13 @@ const history = [];  // [t, y] of the chosen joint
 jointSelect.onchange = () => { history.length = 0; };
 
 window.trimoState = null;  // the latest message, for tests and the console
+// What is drawn, for tests: a person's joint spheres.
+window.trimoViewer = {
+  jointPositions(id) {
+    const p = people.get(id);
+    return p ? p.spheres.map(s => [s.position.x, s.position.y, s.position.z]) : null;
+  },
+};
 function apply(state) {
   window.trimoState = state;
   const seen = new Set();
