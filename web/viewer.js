@@ -59,6 +59,10 @@ function personMeshes(id) {
   return p;
 }
 
+const rawLines = new THREE.LineSegments(new THREE.BufferGeometry(),
+  new THREE.LineBasicMaterial({ vertexColors: true }));
+scene.add(rawLines);
+
 const sensors = new Map();  // id -> group
 function sensorMeshes(s) {
   if (sensors.has(s.id)) return sensors.get(s.id);
@@ -130,6 +134,27 @@ function apply(state) {
     pos.needsUpdate = true;
   }
   for (const [id, m] of people) if (!seen.has(id)) m.group.visible = false;
+
+  // Each sensor's own skeletons, thin and coloured by sensor.
+  const showRaw = document.getElementById('raw').checked;
+  const raw = state.raw || [];
+  rawLines.visible = showRaw;
+  if (showRaw) {
+    const pos = [], col = [];
+    for (const b of raw) {
+      const c = new THREE.Color().setHSL((b.sensor * 0.17) % 1, 0.7, 0.6);
+      for (const [a, e] of BONES) {
+        const ja = b.joints[a], je = b.joints[e];
+        if (!ja || !je) continue;
+        pos.push(...ja, ...je);
+        col.push(c.r, c.g, c.b, c.r, c.g, c.b);
+      }
+    }
+    rawLines.geometry.setAttribute('position',
+      new THREE.Float32BufferAttribute(pos, 3));
+    rawLines.geometry.setAttribute('color',
+      new THREE.Float32BufferAttribute(col, 3));
+  }
 
   const tbody = document.querySelector('#sensors tbody');
   tbody.innerHTML = '';

@@ -40,6 +40,10 @@ try {
   if (check.compared < 20 || check.worst > 1e-6) {
     throw new Error(`drawn joints differ from the server's: ${JSON.stringify(check)}`);
   }
+  // Each sensor's own skeleton, when asked for.
+  await page.check('#raw');
+  await page.waitForFunction(() => (window.trimoState.raw || []).length > 0,
+    null, { timeout: 5000 });
   // And the message itself is what the server serves.
   const server = await (await fetch(new URL('/state.json', url))).json();
   if (server.sensors.length !== Number(sensorsWanted)) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -30,7 +31,17 @@ StatusOr<std::unique_ptr<SimSource>> SimSource::Create(
   Scenario scenario;
   scenario.rig = o.rig;
   scenario.seed = o.seed;
+  if (o.people < 1 || o.people > 6)
+    return InvalidArgumentError("people must be 1 to 6 (Kinect v2 tracks 6)");
   scenario.people = {PersonScenario{o.motion}};
+  for (int k = 1; k < o.people; ++k) {
+    PersonScenario p{o.motion};
+    const double a = 2 * M_PI * k / (o.people - 1 + 1e-9);
+    p.position_xz = {1.5 * std::sin(a), 1.5 * std::cos(a)};
+    p.heading_deg = 60.0 * k;
+    p.time_offset_s = 1.7 * k;
+    scenario.people.push_back(p);
+  }
   TRIMO_ASSIGN_OR_RETURN(Scene scene, BuildScene(scenario));
   return std::unique_ptr<SimSource>(
       new SimSource(o, std::move(scenario), std::move(scene),

@@ -20,6 +20,7 @@ struct SimSourceOptions {
   int sensor_index = 0;  // which sensor of the rig
   std::string motion = "walk_arm_swing";
   uint64_t seed = 1;
+  int people = 1;            // more: copies of the motion around a 1.5 m circle
   double seconds = 10;       // how long to stream, from the first connection
   double wand_rate_hz = 15;  // depth frames searched for the wand
 };

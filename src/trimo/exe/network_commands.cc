@@ -238,6 +238,10 @@ void RegisterClientCommand(CLI::App& app) {
   cmd->add_option("--motion", o->sim.motion,
                   "sim: motion name or mocap file (default walk_arm_swing)");
   cmd->add_option("--seed", o->sim.seed, "sim: scene seed (default 1)");
+  cmd->add_option("--people", o->sim.people,
+                  "sim: people in the scene, 1-6 (default 1; more walk the "
+                  "same motion around a 1.5 m circle)")
+      ->check(CLI::Range(1, 6));
   cmd->add_option("--seconds", o->sim.seconds,
                   "sim: how long to stream (default 10)")
       ->check(CLI::Range(0.0, 1e7));

@@ -102,6 +102,9 @@ class CaptureServer {
   uint64_t fused_frames() const { return fusion_.fused_frames(); }
   // The sensors' poses as fusion uses them now.
   std::map<uint32_t, Rigid3> Poses() const { return fusion_.Poses(); }
+  std::vector<LiveFusion::RawBody> RawBodies() const {
+    return fusion_.RawBodies();
+  }
   // Intrinsics and (for simulated sensors) true poses of connected sensors.
   std::map<uint32_t, PinholeCamera> Cameras() const;
   std::map<uint32_t, Rigid3> SimulatedPoses() const;

@@ -59,6 +59,24 @@ std::optional<wire::FusedFrame> LiveFusion::Push(BodyFrame frame,
   return out;
 }
 
+std::vector<LiveFusion::RawBody> LiveFusion::RawBodies() const {
+  std::vector<RawBody> out;
+  for (const auto& [id, s] : sensors_) {
+    if (!s.latest) continue;
+    for (const Body& b : s.latest->bodies) {
+      RawBody raw{id, {}};
+      for (int j = 0; j < kJointCount; ++j) {
+        const JointObservation& o = b.joints[static_cast<size_t>(j)];
+        if (o.state == TrackingState::kNotTracked) continue;
+        raw.joints[static_cast<size_t>(j)] =
+            s.world_from_sensor * o.position_in_sensor;
+      }
+      out.push_back(raw);
+    }
+  }
+  return out;
+}
+
 void ToWire(const FusedPerson& p, wire::FusedPersonMsg* m) {
   m->set_person_id(p.id);
   m->set_sensors(static_cast<uint32_t>(p.sensors));

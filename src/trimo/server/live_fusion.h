@@ -1,9 +1,11 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "trimo/fusion/people_tracker.h"
 #include "trimo/geometry/camera.h"
@@ -42,6 +44,14 @@ class LiveFusion {
   // nothing when it was dropped or its sensor has no pose.
   std::optional<wire::FusedFrame> Push(BodyFrame frame,
                                        int64_t t_capture_server_ns);
+
+  // Each sensor's newest bodies as it saw them, in world coordinates
+  // (NotTracked joints left out), for the viewer.
+  struct RawBody {
+    uint32_t sensor_id;
+    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+  };
+  std::vector<RawBody> RawBodies() const;
 
   const std::map<uint32_t, uint64_t>& dropped() const { return dropped_; }
   uint64_t fused_frames() const { return fused_frames_; }

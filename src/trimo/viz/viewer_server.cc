@@ -314,6 +314,19 @@ std::string ViewerServer::StateJson() const {
     if (pr != progress.end()) js["wand_positions"] = pr->second;
     j["sensors"].push_back(std::move(js));
   }
+  j["raw"] = json::array();
+  for (const LiveFusion::RawBody& b : server_.RawBodies()) {
+    json joints = json::array();
+    for (const auto& p : b.joints) {
+      if (p) {
+        joints.push_back({p->x(), p->y(), p->z()});
+      } else {
+        joints.push_back(nullptr);
+      }
+    }
+    j["raw"].push_back(
+        {{"sensor", b.sensor_id}, {"joints", std::move(joints)}});
+  }
   j["calibrating"] = server_.calibrating();
   if (calibration) j["calibration_rms_mm"] = calibration->residual_rms_m * 1000;
   return j.dump();
