@@ -23,6 +23,10 @@ struct SimSourceOptions {
   int people = 1;            // more: copies of the motion around a 1.5 m circle
   double seconds = 10;       // how long to stream, from the first connection
   double wand_rate_hz = 15;  // depth frames searched for the wand
+  // The simulated client clock's spread (negative: the simulator's
+  // defaults, +-3 s and 20 ppm).
+  double clock_max_offset_s = -1;
+  double clock_drift_sigma_ppm = -1;
 };
 
 // One virtual Kinect of a simulated scene: every client given the same

@@ -11,6 +11,8 @@ trap 'rm -rf "$dir"' EXIT
 "$trimo" eval solver --sets 300 --json > "$dir/solver.json"
 "$trimo" eval tracking --seconds 4 --json > "$dir/tracking.json"
 "$trimo" eval occlusion --seconds 3 --json > "$dir/occlusion.json"
+"$trimo" eval calibration --rig thesis4 --seconds 8 --json > "$dir/calibration.json" 2>/dev/null
+"$trimo" eval sync --seconds 5 --json > "$dir/sync.json" 2>/dev/null
 python3 - "$dir" <<'PY'
 import json, sys, os
 d = sys.argv[1]
@@ -34,6 +36,22 @@ for name in ("tracking.json", "occlusion.json"):
     for row in t["rows"]:
         assert "method" in row and "mae_m" in row, row
         assert row["mae_m"] >= 0
+c = load("calibration.json")
+poses = [r for r in c["rows"] if r["part"] == "sensor pose" and r.get("sensor") not in ("all", None)]
+assert {r["method"] for r in poses} == {"wand", "two-position", "skeleton"}, poses
+for row in poses:
+    for key in ("method", "sensor", "position_error_m", "rotation_error_deg"):
+        assert key in row, (key, row)
+# With the moving wand every sensor is placed to centimetres and a degree
+# even with a short session (the targets, 5 mm and 0.3 deg, are for 20 s).
+for row in poses:
+    if row["method"] == "wand":
+        assert row["position_error_m"] < 0.03 and row["rotation_error_deg"] < 1, row
+sync = load("sync.json")
+for row in sync["rows"]:
+    for key in ("p50_ms", "p99_ms", "max_ms", "converge_s"):
+        assert key in row, (key, row)
+assert any(r["network"].startswith("loopback") for r in sync["rows"])
 joints = {r["joint"] for r in load("tracking.json")["rows"]}
 assert {"head", "shoulder", "elbow", "wrist", "hip", "knee", "ankle"} <= joints, joints
 PY

@@ -156,6 +156,7 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
     }
   }
   c.handshaken = true;
+  c.handshake_ns = SteadyNowNanos();
   c.report.sensor_id = h.sensor_id();
   c.report.name = h.client_name();
   c.sensor = h.sensor();
@@ -357,6 +358,8 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame,
         (1 + t.clock_drift());
     c.report.sync_errors_s.push_back(NanosToSeconds(
         t_capture - session_start_ns_ - static_cast<int64_t>(true_session)));
+    c.report.sync_error_times_s.push_back(
+        NanosToSeconds(arrival_ns - c.handshake_ns));
   }
   if (!options_.fuse) return;
   auto fused = fusion_.Push(std::move(frame), t_capture);

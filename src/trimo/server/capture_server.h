@@ -57,6 +57,8 @@ struct ClientReport {
   // Simulated clients: the error of mapped frame time stamps against
   // their true clock (seconds; every frame's).
   std::vector<double> sync_errors_s;
+  // When each of those frames arrived, seconds after the handshake.
+  std::vector<double> sync_error_times_s;
 };
 
 // Latency of the live path, seconds.
@@ -134,6 +136,7 @@ class CaptureServer {
     std::unique_ptr<boost::asio::steady_timer> timer;
     int64_t last_heard_ns = 0;
     int64_t first_frame_ns = 0;
+    int64_t handshake_ns = 0;
   };
   void Accept();
   void OnMessage(uint64_t key, const wire::Envelope& m);
