@@ -11,6 +11,7 @@
 #include "trimo/exe/commands.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/util/time.h"
+#include "trimo/viz/osc_stream.h"
 #include "trimo/viz/viewer_server.h"
 
 namespace trimo {
@@ -31,6 +32,7 @@ void RegisterServerCommand(CLI::App& app) {
     bool json = false;
     std::string calibration;
     int viewer_port = -1;
+    std::string osc;
     double calibrate_seconds = 0;
     int calibrate_clients = 1;
   };
@@ -68,6 +70,9 @@ void RegisterServerCommand(CLI::App& app) {
                   "Serve the live viewer on this port (0: any free one; "
                   "default: no viewer); prints 'viewer on http://...'")
       ->check(CLI::Range(0, 65535));
+  cmd->add_option("--osc", o->osc,
+                  "Stream fused skeletons as OSC to HOST:PORT (UDP, 30 Hz; "
+                  "addresses in docs/protocol.md)");
   cmd->callback([o]() {
     if (!o->calibration.empty()) {
       auto c = ReadCalibrationFile(o->calibration);
@@ -105,6 +110,19 @@ void RegisterServerCommand(CLI::App& app) {
                                    : o->server.bind_address,
                                viewer->port())
                 << std::flush;
+    }
+    std::unique_ptr<OscStream> osc;
+    if (!o->osc.empty()) {
+      auto made = OscStream::Create(o->osc);
+      if (!made.ok()) {
+        std::cerr << "trimo server: " << made.status().message() << "\n";
+        std::exit(kExitBadInput);
+      }
+      osc = std::move(*made);
+      server.OnFused([&](const wire::FusedFrame& f) {
+        osc->Send(f,
+                  NanosToSeconds(f.t_server_ns() - server.session_start_ns()));
+      });
     }
     // Wand calibration first, when asked.
     boost::asio::steady_timer calibration_timer(io);
