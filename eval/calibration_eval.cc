@@ -355,11 +355,18 @@ StatusOr<EvalTable> EvalCalibration(const EvalOptions& options) {
                    {"rotation_error_deg", "rot err deg", 1, 2},
                    {"residual_rms_m", "residual mm", 1000, 1},
                    {"fused_mae_m", "fused MAE cm", 100, 2}};
+  auto progress = [&](double f) {
+    if (options.progress) options.progress(f);
+  };
   WandLocalizationRows(options, table);
   std::vector<std::string> rigs = {"thesis4", "ring8"};
   if (!options.rig.empty()) rigs = {options.rig};
-  for (const std::string& rig : rigs)
-    TRIMO_RETURN_IF_ERROR(PoseRows(options, rig, table));
+  progress(0.2);
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    TRIMO_RETURN_IF_ERROR(PoseRows(options, rigs[i], table));
+    progress(0.2 + 0.8 * static_cast<double>(i + 1) /
+                       static_cast<double>(rigs.size()));
+  }
   table.notes.insert(
       table.notes.begin(),
       {"Wand position: the thesis's method finds its own wand (a plain "

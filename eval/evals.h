@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "eval/table.h"
@@ -17,6 +18,8 @@ struct EvalOptions {
   // Session evaluations: a scenario file to start from (its error model,
   // rig, people); the options above override it.
   std::string scenario;
+  // Told the fraction done, for long evaluations (may be empty).
+  std::function<void(double)> progress;
 };
 
 // Thesis Table 3.1: Gauss-Newton's propagation error and time per solve

@@ -30,11 +30,16 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       "clients x {:.0f} s at 30 "
       "Hz, one exchange every 100 ms; share of frames per error range",
       clients, seconds);
-  t.columns = {{"network", "network"},         {"method", "method"},
-               {"frames", "frames", 1, 0},     {"bin_0_2ms", "(0,2) ms", 1, 4},
-               {"bin_2_4ms", "[2,4)", 1, 4},   {"bin_4_11ms", "[4,11)", 1, 4},
-               {"bin_11ms_up", ">= 11", 1, 4}, {"mae_s", "mean (ms)", 1e3, 3},
-               {"p99_s", "p99 (ms)", 1e3, 3},  {"max_s", "max (ms)", 1e3, 3},
+  t.columns = {{"network", "network"},
+               {"method", "method"},
+               {"frames", "frames", 1, 0},
+               {"bin_0_2ms", "(0,2) ms", 1, 4},
+               {"bin_2_4ms", "[2,4)", 1, 4},
+               {"bin_4_11ms", "[4,11)", 1, 4},
+               {"bin_11ms_up", ">= 11", 1, 4},
+               {"mae_s", "mean (ms)", 1e3, 3},
+               {"p99_s", "p99 (ms)", 1e3, 3},
+               {"max_s", "max (ms)", 1e3, 3},
                {"converge_s", "converge s", 1, 1},
                {"converge_after_jump_s", "after jump s", 1, 1}};
   struct Net {
@@ -57,10 +62,10 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
   symmetric.delay_s = 0;
   symmetric.delay_jitter_s = 0.0025;  // mean of uniform 0-5 ms
   symmetric.stall_probability = 0;
-  const Net nets[] = {{"lan (default)", lan},
-                      {"busy", busy},
-                      {"jitter 0-5 ms, +-10 s, 100 ppm, jump", symmetric, 10,
-                       50e-6, 0.25}};
+  const Net nets[] = {
+      {"lan (default)", lan},
+      {"busy", busy},
+      {"jitter 0-5 ms, +-10 s, 100 ppm, jump", symmetric, 10, 50e-6, 0.25}};
   for (const Net& net : nets) {
     std::vector<double> err_thesis, err_ours;
     double converge[2] = {0, 0}, rejump[2] = {0, 0};

@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <random>
 #include <numeric>
+#include <random>
 #include <thread>
 
 #include "eval/evals.h"
@@ -30,7 +30,8 @@ class DelayProxy {
   DelayProxy(boost::asio::io_context& io, uint16_t target_port, double jitter_s,
              uint64_t seed)
       : io_(io),
-        acceptor_(io, tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0)),
+        acceptor_(io,
+                  tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), 0)),
         target_port_(target_port),
         jitter_s_(jitter_s),
         rng_(seed) {
@@ -72,9 +73,9 @@ class DelayProxy {
     acceptor_.async_accept(link->a, [this, link](boost::system::error_code ec) {
       if (ec) return;
       boost::system::error_code cec;
-      link->b.connect(
-          tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), target_port_),
-          cec);
+      link->b.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"),
+                                    target_port_),
+                      cec);
       if (!cec) {
         link->a.set_option(tcp::no_delay(true), cec);
         link->b.set_option(tcp::no_delay(true), cec);
@@ -98,8 +99,8 @@ class DelayProxy {
         [this, link, &d](boost::system::error_code ec, size_t n) {
           if (ec) return link->Close();
           std::uniform_real_distribution<double> u(0, jitter_s_);
-          const int64_t release =
-              std::max(d.last_release, SteadyNowNanos() + SecondsToNanos(u(rng_)));
+          const int64_t release = std::max(
+              d.last_release, SteadyNowNanos() + SecondsToNanos(u(rng_)));
           d.last_release = release;
           d.queue.emplace_back(release, std::string(d.buffer.data(), n));
           Pump(link, d);
@@ -139,7 +140,7 @@ double ConvergeTime(const ClientReport& r, double limit) {
   for (size_t i = 0; i < r.sync_errors_s.size(); ++i) {
     if (std::abs(r.sync_errors_s[i]) >= limit) {
       t = i + 1 < r.sync_error_times_s.size() ? r.sync_error_times_s[i + 1]
-                                               : r.sync_error_times_s[i];
+                                              : r.sync_error_times_s[i];
     }
   }
   if (t == 0 && !r.sync_error_times_s.empty()) t = r.sync_error_times_s[0];
@@ -153,7 +154,9 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
   // most a minute.
   const double seconds =
       options.seconds > 0 ? std::min(options.seconds, 60.0) : 12.0;
+  int run = 0;
   for (double jitter_ms : {0.0, 1.0, 5.0}) {
+    if (options.progress) options.progress(0.1 + 0.3 * run++);
     boost::asio::io_context io;
     CaptureServerOptions so;
     so.bind_address = "127.0.0.1";
@@ -230,8 +233,9 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
     std::sort(e.begin(), e.end());
     const double n = static_cast<double>(e.size());
     auto share = [&](double lo, double hi) {
-      return static_cast<double>(std::count_if(
-                 e.begin(), e.end(), [&](double x) { return x >= lo && x < hi; })) /
+      return static_cast<double>(
+                 std::count_if(e.begin(), e.end(),
+                               [&](double x) { return x >= lo && x < hi; })) /
              n;
     };
     table.rows.push_back(

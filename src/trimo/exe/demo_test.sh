@@ -34,6 +34,14 @@ print("demo: MAE %.1f cm, sync p99 %.3f ms, calibration %.1f mm"
 PY
 "$trimo" info "$dir/out/session.trc" > /dev/null
 "$trimo" info "$dir/out/session.bvh" > /dev/null
+# The recording fused again offline with the calibration the demo wrote.
+"$trimo" fuse "$dir/out/session.trec" --calibration "$dir/out/calibration.json" \
+  --out "$dir/refused.trec" --json > "$dir/refused.json" 2>/dev/null
+python3 - "$dir/refused.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["fused_frames"] > 100, r
+PY
 # The clients ended with the demo.
 if pgrep -f "trimo client --server 127.0.0.1:.* --token trimo-demo" > /dev/null; then
   echo "client processes left behind" >&2; exit 1

@@ -5,6 +5,7 @@
 
 #include "eval/evals.h"
 #include "trimo/exe/commands.h"
+#include "trimo/util/progress.h"
 
 namespace trimo {
 
@@ -91,7 +92,10 @@ void RegisterEvalCommand(CLI::App& app) {
     cmd->add_flag("--json", *json,
                   "Print one JSON object with the rows instead of the table");
     cmd->callback([e, opts, json]() {
+      Progress bar(std::string("trimo eval ") + e.name);
+      opts->progress = [&bar](double f) { bar.Update(f); };
       auto table = e.run(*opts);
+      bar.Done();
       if (!table.ok()) {
         std::cerr << "trimo eval " << e.name << ": " << table.status().message()
                   << "\n";

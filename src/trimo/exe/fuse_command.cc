@@ -4,6 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "trimo/calib/calibration_file.h"
 #include "trimo/exe/commands.h"
 #include "trimo/server/offline_fusion.h"
 #include "trimo/util/progress.h"
@@ -17,12 +18,13 @@ void RegisterFuseCommand(CLI::App& app) {
                          "one of the thesis's) and write the "
                          "fused skeletons to a new recording; with ground "
                          "truth in the input, print the error. Sensor "
-                         "poses and clocks come from the recording's simulator "
-                         "ground truth (until calibration "
-                         "exists).");
+                         "poses come from --calibration or the recording's "
+                         "simulator truth; clocks from its recorded clock "
+                         "exchanges or the simulator's truth.");
   struct Options {
     std::string in, out;
     OfflineFusionOptions fusion;
+    std::string calibration;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -35,10 +37,21 @@ void RegisterFuseCommand(CLI::App& app) {
   cmd->add_option("--rate", o->fusion.rate_hz,
                   "Fused frames per second (default 30)")
       ->check(CLI::Range(0.1, 1000.0));
+  cmd->add_option("--calibration", o->calibration,
+                  "Calibration file with the sensors' poses (default: the "
+                  "recording's simulator truth)");
   cmd->add_flag("--overwrite", o->fusion.overwrite,
                 "Replace the output if it exists");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->callback([o]() {
+    if (!o->calibration.empty()) {
+      auto c = ReadCalibrationFile(o->calibration);
+      if (!c.ok()) {
+        std::cerr << "trimo fuse: " << c.status().message() << "\n";
+        std::exit(kExitBadInput);
+      }
+      o->fusion.calibration = *c;
+    }
     Progress bar("trimo fuse");
     o->fusion.progress = [&](double f) { bar.Update(f); };
     auto s = FuseRecordingOffline(o->in, o->out, o->fusion);

@@ -9,6 +9,7 @@
 #include "trimo/fusion/people_tracker.h"
 #include "trimo/io/recording.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/sync/clock_sync.h"
 #include "trimo/sync/frame_aligner.h"
 #include "trimo/util/time.h"
 
@@ -20,6 +21,9 @@ struct SensorState {
   PinholeCamera camera;
   int64_t clock_offset_ns = 0;
   double clock_drift = 0;
+  bool has_pose = false;
+  ClockSync sync;  // from recorded exchanges (server recordings)
+  bool has_sync = false;
 };
 
 // Truth joints of every person at time t, linear between samples.
@@ -91,10 +95,8 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     if (e.has_sensor_truth()) {
       const wire::SensorTruth& t = e.sensor_truth();
       SensorState& s = sensors[t.sensor_id()];
-      const wire::Pose3& pose = t.world_from_sensor();
-      s.world_from_sensor =
-          Rigid3(Eigen::Quaterniond(pose.qw(), pose.qx(), pose.qy(), pose.qz()),
-                 ToEigen(pose.translation()));
+      s.world_from_sensor = FromWire(t.world_from_sensor());
+      s.has_pose = true;
       s.camera.fx = t.intrinsics().fx();
       s.camera.fy = t.intrinsics().fy();
       s.camera.cx = t.intrinsics().cx();
@@ -105,13 +107,39 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       s.clock_drift = t.clock_drift();
     } else if (e.has_ground_truth()) {
       truth.Add(e.ground_truth());
+    } else if (e.has_message() && e.message().has_handshake()) {
+      // A server recording: the sensor as it described itself.
+      const wire::Handshake& h = e.message().handshake();
+      SensorState& s = sensors[h.sensor_id()];
+      s.camera = CameraFromWire(h.sensor());
+      if (h.sensor().has_simulated_truth() && !s.has_pose) {
+        s.world_from_sensor =
+            FromWire(h.sensor().simulated_truth().world_from_sensor());
+        s.has_pose = true;
+      }
+    } else if (e.has_message() && e.message().has_time_sync_reply()) {
+      auto it = sensors.find(e.sensor_id());
+      if (it == sensors.end()) continue;
+      const wire::TimeSyncReply& r = e.message().time_sync_reply();
+      it->second.sync.Add({r.t1_server_ns(), r.t2_client_ns(), r.t3_client_ns(),
+                           e.t_server_ns()});
+      it->second.has_sync = true;
     }
   }
+  if (options.calibration) {
+    for (auto& [id, s] : sensors) {
+      const SensorCalibration* c = options.calibration->Find(id);
+      if (!c) continue;
+      s.world_from_sensor = c->world_from_sensor;
+      s.has_pose = true;
+    }
+  }
+  std::erase_if(sensors, [](const auto& kv) { return !kv.second.has_pose; });
   if (sensors.empty()) {
-    return FailedPreconditionError(in.string() +
-                                   " has no sensor poses (SensorTruth "
-                                   "records); until calibration files exist, "
-                                   "trimo fuse needs a simulated recording");
+    return FailedPreconditionError(
+        in.string() +
+        " has no sensor poses: give a calibration file (--calibration) that "
+        "lists its sensors, or fuse a simulated recording");
   }
   summary.has_ground_truth = !truth.empty();
   TRIMO_ASSIGN_OR_RETURN(
@@ -226,10 +254,12 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     if (it == sensors.end()) continue;
     const SensorState& s = it->second;
     ++summary.body_frames;
-    // Client clock to server clock: t_client = offset + (1 + drift) t.
+    // Client clock to server clock: by the recorded exchanges, or the
+    // simulator's clock (t_client = offset + (1 + drift) t).
     const double t_capture =
-        NanosToSeconds(frame->t_client_ns - s.clock_offset_ns) /
-        (1 + s.clock_drift);
+        s.has_sync ? NanosToSeconds(s.sync.ClientToServer(frame->t_client_ns))
+                   : NanosToSeconds(frame->t_client_ns - s.clock_offset_ns) /
+                         (1 + s.clock_drift);
     const uint32_t id = frame->sensor_id.value;
     aligner.Push(id, {std::move(*frame), SecondsToNanos(t_capture)});
   }

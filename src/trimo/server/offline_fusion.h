@@ -3,8 +3,10 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 
+#include "trimo/calib/calibration.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -17,6 +19,8 @@ struct OfflineFusionOptions {
   double latency_s = 0.02;
   bool overwrite = false;
   std::function<void(double)> progress;  // fraction of the input done
+  // Sensor poses; without one, those of the recording (simulator truth).
+  std::optional<Calibration> calibration;
 };
 
 // Accuracy of one fused recording against its ground truth, where it has
@@ -37,9 +41,10 @@ struct OfflineFusionSummary {
 // each client's clock, goes through the FrameAligner and is fused at
 // `rate_hz` ticks (each sensor's newest frame of the last tick period) by
 // the chosen method, with several
-// people associated across sensors. Sensor poses and clocks come from the
-// recording's SensorTruth records (simulated recordings) until
-// calibration and clock sync write them. Writes a recording of the input's
+// people associated across sensors. Sensor poses come from the calibration
+// if one is given, else from the recording's simulator truth; clocks from
+// the recorded time-sync exchanges (server recordings) or the simulator's
+// truth. Writes a recording of the input's
 // ground truth and the FusedFrames.
 StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     const std::filesystem::path& in, const std::filesystem::path& out,
