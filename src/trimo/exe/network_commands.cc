@@ -17,15 +17,17 @@
 namespace trimo {
 
 void RegisterServerCommand(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("server",
-                         "Run the capture server: accept clients, check their "
-                         "handshakes (protocol version, token), "
-                         "keep every client's clock in step and record "
-                         "everything they send. Prints 'listening on "
-                         "ADDRESS:PORT' when ready; SIGINT or SIGTERM (or "
-                         "--seconds) ends it cleanly, the recording "
-                         "closed.");
+  auto* cmd = app.add_subcommand(
+      "server",
+      "Run the capture server: accept clients, check their handshakes "
+      "(protocol version, token), keep every client's clock in step, "
+      "exchange heartbeats, fuse body frames live with each sensor's "
+      "pose (--calibration, a wand calibration first with "
+      "--calibrate-seconds, or a simulated sensor's truth), serve the "
+      "live viewer (--viewer-port), stream over OSC (--osc) and record "
+      "everything (--record). Prints 'listening on ADDRESS:PORT' when "
+      "ready; SIGINT or SIGTERM (or --seconds) ends it cleanly, the "
+      "recording closed.");
   struct Options {
     CaptureServerOptions server;
     double seconds = 0;
