@@ -52,7 +52,7 @@ struct CalibrationOptions {
   // Every sensor's samples are interpolated to a common grid of server
   // times; neighbours further apart than this are not interpolated.
   double grid_rate_hz = 30;
-  double max_gap_s = 0.08;
+  double max_gap_s = 0.15;
   int min_samples = 30;  // per sensor, shared with the others
   double huber_m = 0.01;
   double tip_radius_m = 0.04;

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "trimo/exe/commands.h"
@@ -42,6 +43,9 @@ struct DemoOptions {
   uint64_t seed = 1;
   bool json = false;
 };
+
+// Wand positions each sensor should have before the demo solves.
+constexpr int kEnoughWandPositions = 120;
 
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
@@ -209,6 +213,7 @@ int RunDemo(const DemoOptions& o) {
     if (!wait_ec) finish("interrupted");
   });
   int last_report = -1;
+  int last_extended = -1;
   std::function<void()> step = [&]() {
     const int64_t now = SteadyNowNanos();
     const double in_phase = NanosToSeconds(now - phase_start);
@@ -233,7 +238,10 @@ int RunDemo(const DemoOptions& o) {
         break;
       case Phase::kSyncing:
         if (in_phase > 2) {
-          server.StartCalibration(o.calibration_seconds);
+          // Planned for the given time, kept going (up to three times as
+          // long) while a sensor still has too few wand positions: as a
+          // user is told to keep waving.
+          server.StartCalibration(3 * o.calibration_seconds);
           say(fmt::format(
               "calibrating: the wand is set on the floor marks, then waved "
               "for {:.0f} s",
@@ -250,7 +258,18 @@ int RunDemo(const DemoOptions& o) {
             line += fmt::format("  sensor {}: {}", id, n);
           say(fmt::format("  {:4.0f} s wand positions:{}", in_phase, line));
         }
-        if (in_phase > o.calibration_seconds + 0.5) {
+        int fewest = std::numeric_limits<int>::max();
+        for (const auto& [id, n] : server.CalibrationProgress())
+          fewest = std::min(fewest, n);
+        const bool enough = fewest >= kEnoughWandPositions;
+        if (in_phase > o.calibration_seconds + 0.5 && !enough &&
+            in_phase < 3 * o.calibration_seconds && report != last_extended) {
+          last_extended = report;
+          say(fmt::format("  a sensor has only {} wand positions: waving on",
+                          fewest));
+        }
+        if ((in_phase > o.calibration_seconds + 0.5 && enough) ||
+            in_phase > 3 * o.calibration_seconds) {
           calibration = server.FinishCalibration();
           if (!calibration->ok()) {
             finish("calibration failed: " + calibration->status().message());
