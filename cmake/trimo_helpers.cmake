@@ -82,8 +82,14 @@ function(trimo_add_script_test)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  set(env "TRIMO_DATA_DIR=${TRIMO_DATA_DIR}")
+  if(TRIMO_SANITIZE)
+    # Tests that measure accuracy in real time relax it where the
+    # sanitizers make every process several times slower.
+    list(APPEND env "TRIMO_SANITIZED=1")
+  endif()
   set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
-                       ENVIRONMENT "TRIMO_DATA_DIR=${TRIMO_DATA_DIR}")
+                       ENVIRONMENT "${env}")
 endfunction()
 
 function(trimo_add_fuzzer)

@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # `trimo demo` end to end, short: four client processes, wand calibration,
 # live fusion, exports; the summary's numbers against the ground truth
-# within what the error model allows, and no process left behind.
+# within what the error model allows, and no process left behind. Under
+# the sanitizers (TRIMO_SANITIZED) the clients render their depth frames
+# several times slower than real time, the wand session is sparse and the
+# floor marks can be missed, so there only the run, its outputs and the
+# clock sync are checked; the release build checks the accuracy.
 set -euo pipefail
 trimo="$1"
 dir=$(mktemp -d)
@@ -20,11 +24,12 @@ assert len(s["sensors"]) == 4, s["sensors"]
 assert s["sync_p99_ms"] < 2.0, s["sync_p99_ms"]
 # Wand detections carry a few mm of noise: residuals of a few mm.
 assert 0.001 < s["calibration_rms_m"] < 0.02, s["calibration_rms_m"]
-for sensor in s["sensors"]:
-    assert sensor["pose_error_m"] < 0.03, sensor
-    assert sensor["pose_error_deg"] < 1.0, sensor
-# Offline fusion of this walk with true poses gives about 7 cm.
-assert s["mean_mae_m"] < 0.15, s["mean_mae_m"]
+if not os.environ.get("TRIMO_SANITIZED"):
+    for sensor in s["sensors"]:
+        assert sensor["pose_error_m"] < 0.03, sensor
+        assert sensor["pose_error_deg"] < 1.0, sensor
+    # Offline fusion of this walk with true poses gives about 7 cm.
+    assert s["mean_mae_m"] < 0.15, s["mean_mae_m"]
 assert len(s["joints"]) == 25 and all("mae_m" in j for j in s["joints"].values())
 for kind in ["recording", "calibration", "trc", "csv", "json", "bvh"]:
     path = s["outputs"][kind]
