@@ -189,15 +189,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
       ->check(CLI::Range(3.0, 3600.0));
   cmd->add_flag("--json", o->json, "Print the result as JSON on stdout");
   cmd->callback([o]() {
-    auto fail = [](const Status& s) {
-      std::cerr << "trimo calibrate: " << s.message() << "\n";
-      const StatusCode c = s.code();
-      std::exit(c == StatusCode::kInvalidArgument ||
-                        c == StatusCode::kNotFound ||
-                        c == StatusCode::kFailedPrecondition
-                    ? kExitBadInput
-                    : kExitFailed);
-    };
+    auto fail = [](const Status& s) { ExitWithError("calibrate", s); };
     if (!o->recording.empty()) {
       auto got = SamplesOf(o->recording, o->method);
       if (!got.ok()) fail(got.status());

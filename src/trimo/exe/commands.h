@@ -1,6 +1,10 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
+#include <iostream>
+
+#include "trimo/util/status.h"
 
 namespace trimo {
 
@@ -22,5 +26,16 @@ void RegisterDemoCommand(CLI::App& app);
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailed = 1;
 inline constexpr int kExitBadInput = 2;
+
+// Prints "trimo COMMAND: message" on stderr and exits: 2 for bad options
+// or input (invalid, missing, not usable as given), 1 otherwise.
+[[noreturn]] inline void ExitWithError(const char* command, const Status& s) {
+  std::cerr << "trimo " << command << ": " << s.message() << "\n";
+  const StatusCode c = s.code();
+  std::exit(c == StatusCode::kInvalidArgument || c == StatusCode::kNotFound ||
+                    c == StatusCode::kFailedPrecondition
+                ? kExitBadInput
+                : kExitFailed);
+}
 
 }  // namespace trimo

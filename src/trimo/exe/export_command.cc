@@ -40,15 +40,7 @@ void RegisterExportCommand(CLI::App& app) {
                   "the person with most joints)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->callback([o]() {
-    auto fail = [](const Status& s) {
-      std::cerr << "trimo export: " << s.message() << "\n";
-      const StatusCode c = s.code();
-      std::exit(c == StatusCode::kInvalidArgument ||
-                        c == StatusCode::kNotFound ||
-                        c == StatusCode::kFailedPrecondition
-                    ? kExitBadInput
-                    : kExitFailed);
-    };
+    auto fail = [](const Status& s) { ExitWithError("export", s); };
     Progress bar("trimo export");
     auto rec = ReadRecording(o->in);
     if (!rec.ok()) fail(rec.status());
