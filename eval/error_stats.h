@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace trimo {
 
@@ -20,5 +21,12 @@ struct ErrorStats {
   }
   double Rmse() const { return n ? std::sqrt(sum2 / n) : 0; }
 };
+
+// The q-quantile (0..1) of values sorted ascending; 0 if there are none.
+inline double SortedQuantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  return sorted[static_cast<size_t>(q *
+                                    static_cast<double>(sorted.size() - 1))];
+}
 
 }  // namespace trimo

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <random>
 
+#include "eval/error_stats.h"
 #include "eval/evals.h"
+#include "trimo/server/capture_server.h"
 #include "trimo/sim/sensor_sim.h"
 #include "trimo/sync/clock_sync.h"
 #include "trimo/sync/simulated_exchange.h"
@@ -19,6 +21,15 @@ namespace trimo {
 // (sync_loopback_eval.cc).
 Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table);
 
+namespace {
+
+// Exchanges come as often as the capture server sends them: faster for a
+// while after connecting (and after a clock jump).
+const CaptureServerOptions kServer;
+const int64_t kBurstNs = SecondsToNanos(kServer.sync_burst_s);
+
+}  // namespace
+
 StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
   const double seconds =
       options.seconds > 0 ? options.seconds : 600;  // thesis: 600 s
@@ -27,9 +38,11 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
   t.name = "sync";
   t.title = fmt::format(
       "Table 4.5: clock error of frame time stamps mapped to server time, {} "
-      "clients x {:.0f} s at 30 "
-      "Hz, one exchange every 100 ms; share of frames per error range",
-      clients, seconds);
+      "clients x {:.0f} s at 30 Hz, one exchange every {:.0f} ms ({:.0f} ms "
+      "for {:.0f} s after connecting or a clock jump); share of frames per "
+      "error range",
+      clients, seconds, 1000 * kServer.sync_interval_s,
+      1000 * kServer.sync_burst_interval_s, kServer.sync_burst_s);
   t.columns = {{"network", "network"},
                {"method", "method"},
                {"frames", "frames", 1, 0},
@@ -39,6 +52,7 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
                {"bin_11ms_up", ">= 11", 1, 4},
                {"mae_s", "mean (ms)", 1e3, 3},
                {"p99_s", "p99 (ms)", 1e3, 3},
+               {"p99_steady_ms", "p99 after 2 s", 1, 3},
                {"max_s", "max (ms)", 1e3, 3},
                {"converge_s", "converge s", 1, 1},
                {"converge_after_jump_s", "after jump s", 1, 1}};
@@ -68,6 +82,8 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       {"jitter 0-5 ms, +-10 s, 100 ppm, jump", symmetric, 10, 50e-6, 0.25}};
   for (const Net& net : nets) {
     std::vector<double> err_thesis, err_ours;
+    // Frames 2 s or more after connecting or after the clock jumped.
+    std::vector<double> steady_thesis, steady_ours;
     double converge[2] = {0, 0}, rejump[2] = {0, 0};
     for (int c = 0; c < clients; ++c) {
       std::mt19937_64 rng(options.seed * 31 + static_cast<uint64_t>(c));
@@ -82,15 +98,20 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       ClockSync ours;
       ThesisClockSync thesis;
       int64_t next_sync = 0;
+      int64_t burst_from = 0;  // as the server: fast exchanges for 2 s
       double last_bad[2][2] = {{0, 0}, {0, 0}};  // method x (before, after)
       for (int64_t frame_t = 0; frame_t < end; frame_t += 33'333'333) {
         while (next_sync <= frame_t) {
           const ClientClock& clock = next_sync < jump_at ? before : after;
           const SyncSample s =
               SimulateSyncExchange(clock, net.params, next_sync, rng);
+          const int jumps = ours.jumps_detected();
           ours.Add(s);
           thesis.Add(s);
-          next_sync += 100'000'000;
+          if (ours.jumps_detected() != jumps) burst_from = next_sync;
+          next_sync += SecondsToNanos(next_sync - burst_from < kBurstNs
+                                          ? kServer.sync_burst_interval_s
+                                          : kServer.sync_interval_s);
         }
         const bool jumped = frame_t >= jump_at;
         const int64_t stamp = (jumped ? after : before).ToClient(frame_t);
@@ -102,6 +123,10 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
         err_ours.push_back(eo);
         const double since =
             NanosToSeconds(jumped ? frame_t - jump_at : frame_t);
+        if (since >= NanosToSeconds(kBurstNs)) {
+          steady_thesis.push_back(et);
+          steady_ours.push_back(eo);
+        }
         if (et >= 0.001) last_bad[0][jumped] = since;
         if (eo >= 0.001) last_bad[1][jumped] = since;
       }
@@ -111,10 +136,12 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       }
     }
     int method = 0;
-    for (auto [name, errs] : {std::pair<const char*, std::vector<double>*>{
-                                  "thesis (latest exchange)", &err_thesis},
-                              {"trimo (NTP filter + drift)", &err_ours}}) {
+    for (auto [name, errs, steady] :
+         {std::tuple<const char*, std::vector<double>*, std::vector<double>*>{
+              "thesis (latest exchange)", &err_thesis, &steady_thesis},
+          {"trimo (bounds + drift)", &err_ours, &steady_ours}}) {
       std::vector<double> e = *errs;
+      std::sort(steady->begin(), steady->end());
       std::sort(e.begin(), e.end());
       const double n = static_cast<double>(e.size());
       auto share = [&](double lo, double hi) {
@@ -128,6 +155,7 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       nlohmann::json extra = {
           {"p50_ms", 1000 * e[static_cast<size_t>(0.5 * (n - 1))]},
           {"p99_ms", 1000 * e[static_cast<size_t>(0.99 * (n - 1))]},
+          {"p99_steady_ms", 1000 * SortedQuantile(*steady, 0.99)},
           {"max_ms", 1000 * e.back()},
           {"converge_s", converge[method]}};
       if (net.jump_s != 0) extra["converge_after_jump_s"] = rejump[method];

@@ -13,6 +13,7 @@
 #include <random>
 #include <thread>
 
+#include "eval/error_stats.h"
 #include "eval/evals.h"
 #include "trimo/client/sources.h"
 #include "trimo/server/capture_server.h"
@@ -224,13 +225,19 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
     for (auto& t : clients) t.join();
     for (const Status& s : results) TRIMO_RETURN_IF_ERROR(s);
     std::vector<double> e;
+    std::vector<double> steady;  // frames 2 s or more after the handshake
     double converge = 0;
     for (const auto& [k, r] : reports) {
+      for (size_t i = 0; i < r.sync_errors_s.size(); ++i) {
+        if (r.sync_error_times_s[i] >= 2.0)
+          steady.push_back(std::abs(r.sync_errors_s[i]));
+      }
       for (double x : r.sync_errors_s) e.push_back(std::abs(x));
       converge = std::max(converge, ConvergeTime(r, 0.001));
     }
     if (e.empty()) return InternalError("no frames reached the server");
     std::sort(e.begin(), e.end());
+    std::sort(steady.begin(), steady.end());
     const double n = static_cast<double>(e.size());
     auto share = [&](double lo, double hi) {
       return static_cast<double>(
@@ -250,6 +257,7 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
          {"p50_ms", 1000 * e[static_cast<size_t>(0.5 * (n - 1))]},
          {"p99_s", e[static_cast<size_t>(0.99 * (n - 1))]},
          {"p99_ms", 1000 * e[static_cast<size_t>(0.99 * (n - 1))]},
+         {"p99_steady_ms", 1000 * SortedQuantile(steady, 0.99)},
          {"max_s", e.back()},
          {"max_ms", 1000 * e.back()},
          {"converge_s", converge}});

@@ -157,6 +157,7 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   }
   c.handshaken = true;
   c.handshake_ns = SteadyNowNanos();
+  c.sync_burst_from_ns = c.handshake_ns;
   c.report.sensor_id = h.sensor_id();
   c.report.name = h.client_name();
   c.sensor = h.sensor();
@@ -189,8 +190,10 @@ void CaptureServer::ScheduleSync(uint64_t key) {
   c.pending[c.next_sequence++] = t1;
   while (c.pending.size() > 64) c.pending.erase(c.pending.begin());
   if (!c.connection->Send(m)) return;
-  c.timer->expires_after(
-      std::chrono::nanoseconds(SecondsToNanos(options_.sync_interval_s)));
+  const bool burst =
+      t1 - c.sync_burst_from_ns < SecondsToNanos(options_.sync_burst_s);
+  c.timer->expires_after(std::chrono::nanoseconds(SecondsToNanos(
+      burst ? options_.sync_burst_interval_s : options_.sync_interval_s)));
   c.timer->async_wait([this, key](boost::system::error_code ec) {
     if (!ec) ScheduleSync(key);
   });
@@ -223,7 +226,12 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
         return;
       }
       c.pending.erase(p);
+      const int jumps = c.sync.jumps_detected();
       c.sync.Add({r.t1_server_ns(), r.t2_client_ns(), r.t3_client_ns(), t4});
+      if (c.sync.jumps_detected() != jumps) {
+        spdlog::warn("client {}: its clock jumped; re-synchronizing", c.key);
+        c.sync_burst_from_ns = t4;
+      }
       Record(c, m);
       return;
     }

@@ -22,7 +22,12 @@ struct CaptureServerOptions {
   std::string token;        // clients must send the same
   std::string record_path;  // empty: record nothing
   bool overwrite = false;
-  double sync_interval_s = 0.1;  // one time-sync exchange per client this often
+  double sync_interval_s = 0.05;  // one time-sync exchange per client this often
+  // ... and this often for the first seconds after a client connects (the
+  // estimate is only as good as its fastest exchanges: a burst of them
+  // gets it there soon, as NTP's iburst does).
+  double sync_burst_interval_s = 0.01;
+  double sync_burst_s = 5.0;
   double handshake_timeout_s = 5;
   double heartbeat_s = 1.0;  // a heartbeat to every client this often
   double timeout_s = 5.0;    // a client silent this long is disconnected
@@ -137,6 +142,7 @@ class CaptureServer {
     int64_t last_heard_ns = 0;
     int64_t first_frame_ns = 0;
     int64_t handshake_ns = 0;
+    int64_t sync_burst_from_ns = 0;  // exchanges come fast for a while after
   };
   void Accept();
   void OnMessage(uint64_t key, const wire::Envelope& m);

@@ -2,101 +2,109 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace trimo {
 
 void ClockSync::Add(const SyncSample& s) {
   if (s.RoundTripNs() < 0) return;  // impossible: a clock stepped mid-exchange
-  recent_.push_back(s);
-  while (static_cast<int>(recent_.size()) > options_.filter_size)
-    recent_.pop_front();
-  const auto best =
-      std::min_element(recent_.begin(), recent_.end(),
-                       [](const SyncSample& a, const SyncSample& b) {
-                         return a.RoundTripNs() < b.RoundTripNs();
-                       });
-  best_round_trip_ns_ = best->RoundTripNs();
-  const int64_t t_mid =
-      best->t1_server_ns + (best->t4_server_ns - best->t1_server_ns) / 2;
-  // A jump: the newest exchange's offset is far from the line, again and
-  // again (one slow exchange is not enough).
-  if (points_.size() >= 4) {
-    const int64_t t_new =
+  if (samples_.size() >= 4) {
+    // No line through the recent exchanges misses a consistent exchange's
+    // bounds by more than the current error bound: one that does, again
+    // and again, means the client's clock was set.
+    const int64_t t_mid =
         s.t1_server_ns + (s.t4_server_ns - s.t1_server_ns) / 2;
-    const double predicted = OffsetAt(t_new);
-    // The exchange only bounds the offset to within half its round trip: a
-    // slow exchange (a busy client or network) is no evidence of a jump.
-    const double off = std::abs(static_cast<double>(s.OffsetNs()) - predicted) -
-                       0.5 * static_cast<double>(s.RoundTripNs());
+    const double off =
+        std::abs(static_cast<double>(s.OffsetNs()) - OffsetAt(t_mid)) -
+        0.5 * static_cast<double>(s.RoundTripNs()) -
+        static_cast<double>(bound_ns_);
     if (off > static_cast<double>(options_.jump_threshold_ns)) {
-      if (++off_line_ >= options_.jump_count) {
+      suspects_.push_back(s);
+      if (static_cast<int>(suspects_.size()) >= options_.jump_count) {
         ++jumps_;
-        off_line_ = 0;
-        points_.clear();
-        recent_.clear();
-        recent_.push_back(s);
-        points_.push_back({t_new, static_cast<double>(s.OffsetNs()),
-                           static_cast<double>(s.RoundTripNs())});
+        samples_.assign(suspects_.begin(), suspects_.end());
+        suspects_.clear();
         Fit();
       }
       return;
     }
-    off_line_ = 0;
+    suspects_.clear();
   }
-  if (points_.empty() || points_.back().t_server_ns != t_mid) {
-    points_.push_back({t_mid, static_cast<double>(best->OffsetNs()),
-                       static_cast<double>(best->RoundTripNs())});
-    while (static_cast<int>(points_.size()) > options_.window)
-      points_.pop_front();
-  }
+  samples_.push_back(s);
+  while (static_cast<int>(samples_.size()) > options_.window ||
+         (samples_.size() > 1 &&
+          s.t4_server_ns - samples_.front().t1_server_ns > options_.window_ns))
+    samples_.pop_front();
   Fit();
 }
 
+void ClockSync::Room(double b, int64_t t_at, int64_t from, int64_t to,
+                     double& lowest_upper, double& highest_lower) const {
+  lowest_upper = std::numeric_limits<double>::infinity();
+  highest_lower = -std::numeric_limits<double>::infinity();
+  for (const SyncSample& s : samples_) {
+    if (s.t4_server_ns < from || s.t4_server_ns >= to) continue;
+    // theta <= T2 - T1 at T1 (the request took >= 0 to arrive) and
+    // theta >= T3 - T4 at T4 (so did the reply), each carried to t_at
+    // along the drift.
+    lowest_upper =
+        std::min(lowest_upper,
+                 static_cast<double>(s.t2_client_ns - s.t1_server_ns - base_) -
+                     b * static_cast<double>(s.t1_server_ns - t_at));
+    highest_lower =
+        std::max(highest_lower,
+                 static_cast<double>(s.t3_client_ns - s.t4_server_ns - base_) -
+                     b * static_cast<double>(s.t4_server_ns - t_at));
+  }
+}
+
 void ClockSync::Fit() {
-  if (points_.empty()) return;
-  t_ref_ = points_.back().t_server_ns;
-  // Each point's offset is known to half its round trip: weighted least
-  // squares, so the slow exchanges of a busy start do not bend the line
-  // long after the fast ones arrive.
-  auto weight = [](const Point& p) {
-    const double bound = 0.5 * p.round_trip_ns + 50'000.0;
-    return 1.0 / (bound * bound);
-  };
-  if (points_.size() < 4) {
-    // Too few for a drift: the best point's offset.
-    const Point* best = &points_.front();
-    for (const Point& p : points_)
-      if (p.round_trip_ns < best->round_trip_ns) best = &p;
-    intercept_ = best->offset_ns;
-    slope_ = 0;
-    return;
+  if (samples_.empty()) return;
+  t_ref_ = samples_.back().t4_server_ns;
+  base_ = samples_.back().OffsetNs();
+  const int64_t first = samples_.front().t4_server_ns;
+  const int64_t end = t_ref_ + 1;
+  // The drift: the middle of the room in the older half of the window
+  // against the newer half. Each is decided by the fastest messages of its
+  // half, and the halves are far apart, so the slope is known to about the
+  // jitter over the number of exchanges over the window's length. The
+  // drift inside each half matters little: a few rounds settle it.
+  slope_ = 0;
+  if (t_ref_ - first >= options_.min_drift_span_ns) {
+    const int64_t mid = first + (t_ref_ - first) / 2;
+    const int64_t m1 = first + (mid - first) / 2;
+    const int64_t m2 = mid + (end - mid) / 2;
+    for (int round = 0; round < 3; ++round) {
+      double u1, l1, u2, l2;
+      Room(slope_, m1, first, mid, u1, l1);
+      Room(slope_, m2, mid, end, u2, l2);
+      if (!std::isfinite(u1 + l1 + u2 + l2)) break;
+      slope_ = std::clamp(
+          0.5 * ((u2 + l2) - (u1 + l1)) / static_cast<double>(m2 - m1),
+          -options_.max_drift, options_.max_drift);
+    }
   }
-  double sw = 0, st = 0, so = 0, stt = 0, sto = 0;
-  for (const Point& p : points_) {
-    const double w = weight(p);
-    const double t = static_cast<double>(p.t_server_ns - t_ref_);
-    sw += w;
-    st += w * t;
-    so += w * p.offset_ns;
-    stt += w * t * t;
-    sto += w * t * p.offset_ns;
-  }
-  const double denom = sw * stt - st * st;
-  slope_ = denom > 0 ? (sw * sto - st * so) / denom : 0;
-  intercept_ = (so - slope_ * st) / sw;
+  // Now: the middle of the room all the exchanges leave.
+  double upper, lower;
+  Room(slope_, t_ref_, first, end, upper, lower);
+  intercept_ = 0.5 * (upper + lower);
+  // Crossed bounds (a clock that changed rate within the window) are no
+  // better known than by how far they cross.
+  bound_ns_ = static_cast<int64_t>(std::llround(0.5 * std::abs(upper - lower)));
 }
 
 double ClockSync::OffsetAt(int64_t t_server_ns) const {
-  return intercept_ + slope_ * static_cast<double>(t_server_ns - t_ref_);
+  return static_cast<double>(base_) + intercept_ +
+         slope_ * static_cast<double>(t_server_ns - t_ref_);
 }
 
 int64_t ClockSync::ClientToServer(int64_t t_client_ns) const {
-  // t_server = t_client - offset(t_server); solve with one fixed-point
-  // step (the drift is tiny).
-  const double guess = static_cast<double>(t_client_ns) - OffsetAt(t_client_ns);
-  return static_cast<int64_t>(
-      std::llround(static_cast<double>(t_client_ns) -
-                   OffsetAt(static_cast<int64_t>(guess))));
+  // t_server = t_client - (offset at t_ref + drift (t_server - t_ref)),
+  // solved exactly: a client clock seconds to hours off must not turn a
+  // small drift error into a large time error.
+  const double d =
+      static_cast<double>(t_client_ns - base_ - t_ref_) - intercept_;
+  return t_ref_ + static_cast<int64_t>(std::llround(d / (1 + slope_)));
 }
 
 }  // namespace trimo

@@ -42,55 +42,66 @@ class ThesisClockSync {
 };
 
 // trimo's estimate of one client's clock, from the exchanges repeated for
-// as long as it is connected:
-// - the NTP clock filter (RFC 5905 section 10): of the last 8 exchanges,
-//   the one with the smallest round trip has the least path asymmetry, so
-//   its offset is the one to trust;
-// - drift by a least-squares line through those filtered offsets over the
-//   last `window` of them;
-// - a clock that jumps (its offsets stop fitting the line by far, several
-//   times in a row) restarts the estimate.
+// as long as it is connected. Every exchange bounds the offset theta
+// (client minus server) from both sides, because no message arrives
+// before it is sent:
+//   T3 - T4 <= theta <= T2 - T1.
+// With a drifting clock, theta(t) = a + b t is a line, and each exchange
+// puts an upper bound on it at T1 and a lower bound at T4. trimo takes the
+// drift b from the older half of the window against the newer one, and
+// the middle of the room the bounds leave the line now. Only the fastest
+// message in each direction decides the answer, so the error shrinks like
+// the jitter over the number of exchanges, not over its square root, and
+// a slow or queued reply (a busy link or client) never moves it. This is
+// the NTP clock filter's idea (RFC 5905 section 10: trust the
+// least-delayed exchange) taken to each direction on its own.
+// A clock that jumps (exchanges that fall outside the room by far,
+// several in a row) restarts the estimate.
 // Not thread-safe; one per client.
 class ClockSync {
  public:
   struct Options {
-    int filter_size = 16;
-    int window = 64;                         // filtered points in the drift fit
-    int64_t jump_threshold_ns = 20'000'000;  // 20 ms off the line...
-    int jump_count = 3;                      // ... this many times in a row
+    int window = 1024;                        // exchanges kept at most...
+    int64_t window_ns = 30'000'000'000;       // ... and for at most this long
+    int64_t min_drift_span_ns = 500'000'000;  // drift 0 until this long
+    double max_drift = 1e-3;                  // |b| at most 1000 ppm
+    int64_t jump_threshold_ns = 1'000'000;    // this far outside the room...
+    int jump_count = 3;                       // ... this many times in a row
   };
   ClockSync() = default;
   explicit ClockSync(Options o) : options_(o) {}
 
   void Add(const SyncSample& sample);
-  bool ready() const { return !points_.empty(); }
+  bool ready() const { return !samples_.empty(); }
   // Server time of a client time stamp.
   int64_t ClientToServer(int64_t t_client_ns) const;
   // Client clock minus server clock at server time t, and the drift
   // (dimensionless: 2e-5 = 20 ppm).
   double OffsetAt(int64_t t_server_ns) const;
   double drift() const { return slope_; }
-  // Half the best round trip seen recently: the offset's error bound from
-  // path asymmetry alone.
-  int64_t ErrorBoundNs() const { return best_round_trip_ns_ / 2; }
+  // Half the room the bounds leave the offset: its error bound (a path
+  // that is slower one way at every exchange shifts the offset by up to
+  // half that difference, which no exchange can tell).
+  int64_t ErrorBoundNs() const { return bound_ns_; }
   int jumps_detected() const { return jumps_; }
+  int samples() const { return static_cast<int>(samples_.size()); }
 
  private:
-  struct Point {
-    int64_t t_server_ns;
-    double offset_ns;
-    double round_trip_ns;
-  };
+  // The room the exchanges whose T4 is in [from, to) leave a line of slope
+  // b: its lowest upper bound and highest lower bound at time t_at,
+  // relative to base_.
+  void Room(double b, int64_t t_at, int64_t from, int64_t to,
+            double& lowest_upper, double& highest_lower) const;
   void Fit();
 
   Options options_;
-  std::deque<SyncSample> recent_;
-  std::deque<Point> points_;
-  double intercept_ = 0;  // offset at t_ref_
+  std::deque<SyncSample> samples_;
+  std::deque<SyncSample> suspects_;  // exchanges outside the room
+  int64_t t_ref_ = 0;                // the newest exchange's T4
+  int64_t base_ = 0;                 // offsets relative to this, for precision
+  double intercept_ = 0;             // offset at t_ref_, relative to base_
   double slope_ = 0;
-  int64_t t_ref_ = 0;
-  int64_t best_round_trip_ns_ = 0;
-  int off_line_ = 0;
+  int64_t bound_ns_ = 0;
   int jumps_ = 0;
 };
 

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "trimo/sim/error_model.h"
 #include "trimo/sim/sensor_sim.h"
@@ -74,6 +76,100 @@ TEST(ClockSync, NoticesAJumpAndReconverges) {
   EXPECT_LT(std::abs(static_cast<double>(
                 sync.ClientToServer(clock.ToClient(t_true)) - t_true)),
             1e6);
+}
+
+// Exchanges over a path whose delay each way is base + uniform(0, jitter),
+// on the capture server's schedule: every 10 ms for 5 s, then every 50 ms.
+struct UniformPath {
+  ClientClock clock;
+  double base_s = 50e-6;
+  double jitter_s = 0.005;
+  double extra_reply_s = 0;  // added to every other reply (a queued uplink)
+  int64_t jump_at_ns = -1;   // the client clock steps by jump_ns then
+  int64_t jump_ns = 0;
+};
+
+// Mapped-time errors (s) of frames captured every 33 ms, for those
+// captured at least `settle_s` after the start.
+std::vector<double> RunUniform(const UniformPath& p, double seconds,
+                               double settle_s, ClockSync& sync,
+                               uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, p.jitter_s);
+  auto clock_at = [&](int64_t t) {
+    ClientClock c = p.clock;
+    if (p.jump_at_ns >= 0 && t >= p.jump_at_ns) c.offset_ns += p.jump_ns;
+    return c;
+  };
+  std::vector<double> errors;
+  int64_t next_sync = 0;
+  int k = 0;
+  for (int64_t t = 0; t < SecondsToNanos(seconds); t += 33'333'333) {
+    while (next_sync <= t) {
+      SyncSample s;
+      s.t1_server_ns = next_sync;
+      const int64_t arrive = next_sync + SecondsToNanos(p.base_s + u(rng));
+      s.t2_client_ns = clock_at(arrive).ToClient(arrive);
+      const int64_t reply = arrive + 50'000;
+      s.t3_client_ns = clock_at(arrive).ToClient(reply);
+      s.t4_server_ns =
+          reply +
+          SecondsToNanos(p.base_s + u(rng) + (k++ % 2 ? p.extra_reply_s : 0.0));
+      sync.Add(s);
+      next_sync += next_sync < 5'000'000'000 ? 10'000'000 : 50'000'000;
+    }
+    if (NanosToSeconds(t) < settle_s) continue;
+    errors.push_back(
+        NanosToSeconds(sync.ClientToServer(clock_at(t).ToClient(t)) - t));
+  }
+  return errors;
+}
+
+double AbsQuantile(std::vector<double> e, double q) {
+  for (double& x : e) x = std::abs(x);
+  std::sort(e.begin(), e.end());
+  return e[static_cast<size_t>(q * static_cast<double>(e.size() - 1))];
+}
+
+TEST(ClockSync, SymmetricJitterOfFiveMillisecondsMapsWithinTwoTenthsOfOne) {
+  // Uniform 0-5 ms each way: the fastest of n messages is late by about
+  // 5 ms / n, so after 2 s (about 200 exchanges) the middle of the room is
+  // within a few tens of microseconds; 0.2 ms is the target.
+  UniformPath p;
+  p.clock = {-9'876'543'210, 95e-6};
+  ClockSync sync;
+  const std::vector<double> e = RunUniform(p, 60, 2, sync, 11);
+  EXPECT_LT(AbsQuantile(e, 0.99), 0.2e-3);
+  EXPECT_NEAR(sync.drift(), 95e-6, 2e-6);
+  EXPECT_EQ(sync.jumps_detected(), 0);
+  // The bound it reports holds.
+  EXPECT_GT(NanosToSeconds(sync.ErrorBoundNs()), std::abs(e.back()));
+}
+
+TEST(ClockSync, RepliesQueuedBehindFramesDoNotBiasIt) {
+  // Every other reply waits 20 ms behind other traffic, which puts the
+  // middle of those exchanges 10 ms off; only the fastest message each way
+  // counts, so trimo's estimate does not move.
+  UniformPath p;
+  p.clock = {3'000'000'000, -40e-6};
+  p.jitter_s = 0.0005;
+  p.extra_reply_s = 0.020;
+  ClockSync sync;
+  EXPECT_LT(AbsQuantile(RunUniform(p, 30, 2, sync, 12), 0.99), 0.05e-3);
+}
+
+TEST(ClockSync, NoticesASmallJump) {
+  // A 5 ms step is far outside the room (tens of microseconds) long
+  // before it would be outside a round trip.
+  UniformPath p;
+  p.clock = {0, 10e-6};
+  p.jitter_s = 0.001;
+  p.jump_at_ns = 20'000'000'000;
+  p.jump_ns = 5'000'000;
+  ClockSync sync;
+  const std::vector<double> e = RunUniform(p, 30, 25, sync, 13);
+  EXPECT_EQ(sync.jumps_detected(), 1);
+  EXPECT_LT(AbsQuantile(e, 1.0), 0.5e-3);
 }
 
 }  // namespace
