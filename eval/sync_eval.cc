@@ -26,7 +26,6 @@ namespace {
 // Exchanges come as often as the capture server sends them: faster for a
 // while after connecting (and after a clock jump).
 const CaptureServerOptions kServer;
-const int64_t kBurstNs = SecondsToNanos(kServer.sync_burst_s);
 
 }  // namespace
 
@@ -109,9 +108,8 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
           ours.Add(s);
           thesis.Add(s);
           if (ours.jumps_detected() != jumps) burst_from = next_sync;
-          next_sync += SecondsToNanos(next_sync - burst_from < kBurstNs
-                                          ? kServer.sync_burst_interval_s
-                                          : kServer.sync_interval_s);
+          next_sync += SecondsToNanos(
+              SyncIntervalS(kServer, NanosToSeconds(next_sync - burst_from)));
         }
         const bool jumped = frame_t >= jump_at;
         const int64_t stamp = (jumped ? after : before).ToClient(frame_t);
@@ -123,7 +121,7 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
         err_ours.push_back(eo);
         const double since =
             NanosToSeconds(jumped ? frame_t - jump_at : frame_t);
-        if (since >= NanosToSeconds(kBurstNs)) {
+        if (since >= 2.0) {
           steady_thesis.push_back(et);
           steady_ours.push_back(eo);
         }

@@ -37,6 +37,7 @@ void RegisterServerCommand(CLI::App& app) {
     std::string osc;
     double calibrate_seconds = 0;
     int calibrate_clients = 1;
+    double fuse_delay_ms = 2;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--port", o->server.port,
@@ -72,6 +73,11 @@ void RegisterServerCommand(CLI::App& app) {
                   "Serve the live viewer on this port (0: any free one; "
                   "default: no viewer); prints 'viewer on http://...'")
       ->check(CLI::Range(0, 65535));
+  cmd->add_option("--fuse-delay-ms", o->fuse_delay_ms,
+                  "Fuse a frame this long after it arrives, together with "
+                  "the frames arriving meanwhile (less CPU, more latency; "
+                  "0: at once; default 2)")
+      ->check(CLI::Range(0.0, 33.0));
   cmd->add_option("--osc", o->osc,
                   "Stream fused skeletons as OSC to HOST:PORT (UDP, 30 Hz; "
                   "addresses in docs/protocol.md)");
@@ -84,6 +90,7 @@ void RegisterServerCommand(CLI::App& app) {
       }
       o->server.calibration = *c;
     }
+    o->server.fuse_delay_s = o->fuse_delay_ms / 1000;
     if (o->calibrate_seconds > 0 && o->server.calibration_out.empty())
       o->server.calibration_out = "calibration.json";
     boost::asio::io_context io;

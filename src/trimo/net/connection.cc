@@ -34,8 +34,10 @@ void Connection::ReadMore() {
           return;
         }
         decoder_.Feed(std::span<const uint8_t>(read_buffer_.data(), n));
-        wire::Envelope message;
         while (open_) {
+          // One message object for the connection's life: parsing into a
+          // cleared one reuses its joints instead of allocating them.
+          wire::Envelope& message = incoming_;
           auto next = decoder_.Next(&message);
           if (!next.ok()) {
             const bool oversized =

@@ -51,6 +51,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   boost::asio::ip::tcp::socket socket_;
   size_t max_queued_bytes_;
   FrameDecoder decoder_;
+  wire::Envelope incoming_;  // the message being read
   std::array<uint8_t, 64 * 1024> read_buffer_{};
   std::deque<std::string> write_queue_;
   size_t queued_bytes_ = 0;

@@ -16,7 +16,8 @@ CaptureServer::CaptureServer(boost::asio::io_context& io,
     : io_(io),
       options_(std::move(options)),
       acceptor_(io),
-      heartbeat_timer_(io) {}
+      heartbeat_timer_(io),
+      fuse_timer_(io) {}
 
 Status CaptureServer::Start() {
   boost::system::error_code ec;
@@ -53,6 +54,8 @@ void CaptureServer::Stop() {
   boost::system::error_code ec;
   acceptor_.close(ec);
   heartbeat_timer_.cancel();
+  fuse_timer_.cancel();
+  FuseWaiting();  // frames that arrived are fused and recorded
   std::vector<uint64_t> keys;
   for (auto& [key, c] : clients_) keys.push_back(key);
   for (uint64_t key : keys) {
@@ -179,6 +182,11 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   ScheduleSync(c.key);
 }
 
+double SyncIntervalS(const CaptureServerOptions& o, double since_start_s) {
+  return since_start_s < o.sync_burst_s ? o.sync_burst_interval_s
+                                        : o.sync_interval_s;
+}
+
 void CaptureServer::ScheduleSync(uint64_t key) {
   auto it = clients_.find(key);
   if (it == clients_.end()) return;
@@ -190,10 +198,8 @@ void CaptureServer::ScheduleSync(uint64_t key) {
   c.pending[c.next_sequence++] = t1;
   while (c.pending.size() > 64) c.pending.erase(c.pending.begin());
   if (!c.connection->Send(m)) return;
-  const bool burst =
-      t1 - c.sync_burst_from_ns < SecondsToNanos(options_.sync_burst_s);
   c.timer->expires_after(std::chrono::nanoseconds(SecondsToNanos(
-      burst ? options_.sync_burst_interval_s : options_.sync_interval_s)));
+      SyncIntervalS(options_, NanosToSeconds(t1 - c.sync_burst_from_ns)))));
   c.timer->async_wait([this, key](boost::system::error_code ec) {
     if (!ec) ScheduleSync(key);
   });
@@ -370,19 +376,37 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame,
         NanosToSeconds(arrival_ns - c.handshake_ns));
   }
   if (!options_.fuse) return;
-  auto fused = fusion_.Push(std::move(frame), t_capture);
-  if (!fused) return;
+  if (!fusion_.Add(std::move(frame), t_capture)) return;
+  awaiting_fusion_.push_back({arrival_ns, t_capture});
+  if (options_.fuse_delay_s <= 0) return FuseWaiting();
+  if (awaiting_fusion_.size() > 1) return;  // a fusion is already due
+  fuse_timer_.expires_after(
+      std::chrono::nanoseconds(SecondsToNanos(options_.fuse_delay_s)));
+  fuse_timer_.async_wait([this](boost::system::error_code ec) {
+    if (!ec) FuseWaiting();
+  });
+}
+
+void CaptureServer::FuseWaiting() {
+  if (awaiting_fusion_.empty()) return;
+  int64_t t = 0;
+  for (const Arrival& a : awaiting_fusion_) t = std::max(t, a.t_capture_ns);
+  const wire::FusedFrame fused = fusion_.Fuse(t);
   const int64_t done = SteadyNowNanos();
-  latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - arrival_ns));
-  latency_.capture_to_fused_s.push_back(NanosToSeconds(done - t_capture));
+  for (const Arrival& a : awaiting_fusion_) {
+    latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - a.arrival_ns));
+    latency_.capture_to_fused_s.push_back(
+        NanosToSeconds(done - a.t_capture_ns));
+  }
+  awaiting_fusion_.clear();
   if (recording_) {
     wire::RecordEntry e;
     e.set_t_server_ns(done);
-    *e.mutable_fused() = *fused;
+    *e.mutable_fused() = fused;
     const Status s = recording_->AppendEntry(e);
     if (!s.ok()) spdlog::error("recording: {}", s.message());
   }
-  for (const auto& h : on_fused_) h(*fused);
+  for (const auto& h : on_fused_) h(fused);
 }
 
 int CaptureServer::connected_sensors() const {

@@ -22,16 +22,22 @@ struct CaptureServerOptions {
   std::string token;        // clients must send the same
   std::string record_path;  // empty: record nothing
   bool overwrite = false;
-  double sync_interval_s = 0.05;  // one time-sync exchange per client this often
-  // ... and this often for the first seconds after a client connects (the
-  // estimate is only as good as its fastest exchanges: a burst of them
-  // gets it there soon, as NTP's iburst does).
+  // One time-sync exchange per client this often, and every 10 ms for the
+  // first seconds after a client connects or its clock jumps (the estimate
+  // is only as good as its fastest exchanges: a burst of them gets it there
+  // soon, as NTP's iburst does).
+  double sync_interval_s = 0.05;
   double sync_burst_interval_s = 0.01;
   double sync_burst_s = 5.0;
   double handshake_timeout_s = 5;
   double heartbeat_s = 1.0;  // a heartbeat to every client this often
   double timeout_s = 5.0;    // a client silent this long is disconnected
   bool fuse = true;          // fuse body frames as they arrive
+  // A frame's arrival fuses it with every sensor's newest frame this long
+  // after, together with the frames that arrive meanwhile: the server's
+  // CPU shrinks with the number of frames each fusion covers, the latency
+  // grows by at most this. 0: every arrival fuses at once.
+  double fuse_delay_s = 0.002;
   // A client's frames are used (fused, calibrated with) once its clock is
   // known this well (half the best round trip); before, only recorded.
   double max_sync_bound_s = 0.002;
@@ -41,6 +47,10 @@ struct CaptureServerOptions {
   std::string calibration_out;  // where a new calibration is written
   CalibrationOptions calibration_options;
 };
+
+// How long until the next time-sync exchange with a client whose clock
+// estimate started (or restarted after a jump) `since_start_s` ago.
+double SyncIntervalS(const CaptureServerOptions& o, double since_start_s);
 
 // What the server knows of one client.
 struct ClientReport {
@@ -151,6 +161,7 @@ class CaptureServer {
   void Heartbeat();
   void Record(const Client& c, const wire::Envelope& m);
   void OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns);
+  void FuseWaiting();  // fuses what awaiting_fusion_ holds
   void PlaceSensor(Client& c);
   void SendToAll(const wire::Envelope& m);
 
@@ -158,6 +169,12 @@ class CaptureServer {
   CaptureServerOptions options_;
   boost::asio::ip::tcp::acceptor acceptor_;
   boost::asio::steady_timer heartbeat_timer_;
+  boost::asio::steady_timer fuse_timer_;
+  struct Arrival {
+    int64_t arrival_ns;
+    int64_t t_capture_ns;
+  };
+  std::vector<Arrival> awaiting_fusion_;  // added, not yet fused
   uint16_t port_ = 0;
   int64_t session_start_ns_ = 0;
   std::unique_ptr<RecordingWriter> recording_;

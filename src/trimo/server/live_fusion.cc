@@ -25,21 +25,25 @@ const std::map<uint32_t, Rigid3> LiveFusion::Poses() const {
   return out;
 }
 
-std::optional<wire::FusedFrame> LiveFusion::Push(BodyFrame frame,
-                                                 int64_t t_capture_server_ns) {
+bool LiveFusion::Add(BodyFrame frame, int64_t t_capture_server_ns) {
   const uint32_t id = frame.sensor_id.value;
   auto it = sensors_.find(id);
-  if (it == sensors_.end()) return std::nullopt;
+  if (it == sensors_.end()) return false;
   Sensor& sensor = it->second;
   const int64_t window_ns = SecondsToNanos(options_.window_s);
   if ((sensor.latest && t_capture_server_ns <= sensor.latest_t_ns) ||
       t_capture_server_ns < newest_t_ns_ - window_ns) {
     ++dropped_[id];
-    return std::nullopt;
+    return false;
   }
   sensor.latest = std::move(frame);
   sensor.latest_t_ns = t_capture_server_ns;
   newest_t_ns_ = std::max(newest_t_ns_, t_capture_server_ns);
+  return true;
+}
+
+wire::FusedFrame LiveFusion::Fuse(int64_t t_capture_server_ns) {
+  const int64_t window_ns = SecondsToNanos(options_.window_s);
   std::vector<BodyView> views;
   for (const auto& [sid, s] : sensors_) {
     if (!s.latest || std::abs(s.latest_t_ns - t_capture_server_ns) > window_ns)
@@ -57,6 +61,12 @@ std::optional<wire::FusedFrame> LiveFusion::Push(BodyFrame frame,
   for (const FusedPerson& p : people) ToWire(p, out.add_people());
   ++fused_frames_;
   return out;
+}
+
+std::optional<wire::FusedFrame> LiveFusion::Push(BodyFrame frame,
+                                                 int64_t t_capture_server_ns) {
+  if (!Add(std::move(frame), t_capture_server_ns)) return std::nullopt;
+  return Fuse(t_capture_server_ns);
 }
 
 std::vector<LiveFusion::RawBody> LiveFusion::RawBodies() const {

@@ -40,8 +40,14 @@ class LiveFusion {
   bool HasSensor(uint32_t sensor_id) const { return sensors_.count(sensor_id); }
   const std::map<uint32_t, Rigid3> Poses() const;
 
-  // The fused frame that includes `frame`, stamped with its capture time;
-  // nothing when it was dropped or its sensor has no pose.
+  // Keeps `frame` as its sensor's newest; false when it was dropped or
+  // its sensor has no pose.
+  bool Add(BodyFrame frame, int64_t t_capture_server_ns);
+  // Fuses every sensor's newest frame captured within one window of t,
+  // stamped t.
+  wire::FusedFrame Fuse(int64_t t_capture_server_ns);
+  // Add, then the fused frame that includes `frame`, stamped with its
+  // capture time; nothing when it was dropped or its sensor has no pose.
   std::optional<wire::FusedFrame> Push(BodyFrame frame,
                                        int64_t t_capture_server_ns);
 

@@ -69,8 +69,12 @@ void ClockSync::Fit() {
   // half, and the halves are far apart, so the slope is known to about the
   // jitter over the number of exchanges over the window's length. The
   // drift inside each half matters little: a few rounds settle it.
-  slope_ = 0;
-  if (t_ref_ - first >= options_.min_drift_span_ns) {
+  // The drift changes slowly and costs a few passes over the window: it is
+  // refitted every few exchanges, the offset at every one.
+  if (t_ref_ - first < options_.min_drift_span_ns) {
+    slope_ = 0;
+  } else if (++adds_since_drift_ >= options_.drift_every) {
+    adds_since_drift_ = 0;
     const int64_t mid = first + (t_ref_ - first) / 2;
     const int64_t m1 = first + (mid - first) / 2;
     const int64_t m2 = mid + (end - mid) / 2;

@@ -64,9 +64,10 @@ class ClockSync {
     int window = 1024;                        // exchanges kept at most...
     int64_t window_ns = 30'000'000'000;       // ... and for at most this long
     int64_t min_drift_span_ns = 500'000'000;  // drift 0 until this long
-    double max_drift = 1e-3;                  // |b| at most 1000 ppm
-    int64_t jump_threshold_ns = 1'000'000;    // this far outside the room...
-    int jump_count = 3;                       // ... this many times in a row
+    int drift_every = 4;      // exchanges between refits of the drift
+    double max_drift = 1e-3;  // |b| at most 1000 ppm
+    int64_t jump_threshold_ns = 1'000'000;  // this far outside the room...
+    int jump_count = 3;                     // ... this many times in a row
   };
   ClockSync() = default;
   explicit ClockSync(Options o) : options_(o) {}
@@ -103,6 +104,7 @@ class ClockSync {
   double slope_ = 0;
   int64_t bound_ns_ = 0;
   int jumps_ = 0;
+  int adds_since_drift_ = 0;
 };
 
 }  // namespace trimo
