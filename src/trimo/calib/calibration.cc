@@ -463,6 +463,37 @@ StatusOr<Rigid3> WorldFromFloorMarks(const Eigen::Vector3d& origin_mark,
   return Rigid3(ref_from_world, origin).Inverse();
 }
 
+std::optional<FloorMarks> FindFloorMarks(
+    std::span<const Rest> rests,
+    std::span<const std::pair<double, Eigen::Vector3d>> trajectory,
+    double tip_radius_m) {
+  // The wand may also rest where it is no mark (held still before or
+  // between them): the marks are the first three rests, in time order,
+  // that lie in a plane the waving stays above, the second and third
+  // roughly at right angles from the first (the convention says 1 m along
+  // +x, then along +z; 30 degrees either way is allowed).
+  const size_t n = rests.size();
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = i + 1; j < n; ++j) {
+      for (size_t k = j + 1; k < n; ++k) {
+        const Eigen::Vector3d& o = rests[i].position;
+        const Eigen::Vector3d dx = rests[j].position - o;
+        const Eigen::Vector3d dz = rests[k].position - o;
+        if (std::abs(dx.normalized().dot(dz.normalized())) > 0.5) continue;
+        auto w = WorldFromFloorMarks(o, rests[j].position, rests[k].position,
+                                     tip_radius_m);
+        if (!w.ok()) continue;
+        size_t below = 0;
+        for (const auto& [t, p] : trajectory)
+          below += (*w * p).y() < -0.05 ? 1 : 0;
+        if (10 * below > trajectory.size()) continue;
+        return FloorMarks{*w, i, j, k};
+      }
+    }
+  }
+  return std::nullopt;
+}
+
 StatusOr<Calibration> CalibrateWithWand(
     std::span<const PointSample> samples,
     const std::map<uint32_t, PinholeCamera>& sensors,
@@ -477,15 +508,15 @@ StatusOr<Calibration> CalibrateWithWand(
       "sensor {}'s camera space (no floor marks found: set the wand tip on "
       "the floor at the origin, on +x, then on +z before waving it)",
       s.reference);
-  if (rests.size() >= 3) {
-    auto w = WorldFromFloorMarks(rests[0].position, rests[1].position,
-                                 rests[2].position, options.tip_radius_m);
-    if (w.ok()) {
-      world_from_ref = *w;
-      frame = fmt::format(
-          "floor marks at {:.1f} s, {:.1f} s and {:.1f} s: origin, +x, +z",
-          rests[0].start_s, rests[1].start_s, rests[2].start_s);
-    }
+  if (auto marks = FindFloorMarks(rests, path, options.tip_radius_m)) {
+    world_from_ref = marks->world_from_ref;
+    frame = fmt::format(
+        "floor marks at {:.1f} s, {:.1f} s and {:.1f} s: origin, +x, +z",
+        rests[marks->origin].start_s, rests[marks->x].start_s,
+        rests[marks->z].start_s);
+  } else if (!rests.empty()) {
+    frame += fmt::format(
+        "; {} still periods found, no three of them floor marks", rests.size());
   }
   return MakeCalibration(s, world_from_ref, sensors, "wand", frame);
 }

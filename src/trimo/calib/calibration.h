@@ -129,6 +129,18 @@ std::vector<Rest> FindRests(
 
 // The world frame of three floor marks (tip centres, `tip_radius_m` above
 // the floor): origin under the first, +x toward the second, +y up.
+// Of the rests of a wand trajectory (in the reference frame), the three
+// that are the floor marks, and the world frame they give; nothing when no
+// three fit.
+struct FloorMarks {
+  Rigid3 world_from_ref;
+  size_t origin, x, z;  // indices into the rests
+};
+std::optional<FloorMarks> FindFloorMarks(
+    std::span<const Rest> rests,
+    std::span<const std::pair<double, Eigen::Vector3d>> trajectory,
+    double tip_radius_m);
+
 StatusOr<Rigid3> WorldFromFloorMarks(const Eigen::Vector3d& origin_mark,
                                      const Eigen::Vector3d& x_mark,
                                      const Eigen::Vector3d& z_mark,

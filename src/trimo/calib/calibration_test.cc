@@ -160,6 +160,34 @@ TEST(CalibrationTest, WithoutFloorMarksTheFrameIsTheReferenceSensors) {
   EXPECT_LT((est.translation - truth.translation).norm(), 0.005);
 }
 
+TEST(CalibrationTest, AWandHeldStillInTheAirIsNoFloorMark) {
+  // The user holds the wand still at chest height before setting it on the
+  // marks, and again between the second and the third: the first three
+  // rests are not the marks, and taking them would tilt the world.
+  const Rig rig = *MakeRigPreset("thesis4");
+  WandSpec w;
+  w.waved = true;
+  w.tip_centre = {0, 1.1, 0};
+  const Eigen::Vector3d up(0, w.tip_radius_m, 0);
+  w.AddMarks(0.5, 1.5,
+             {Eigen::Vector3d(0.3, 1.3, 0.2), up, Eigen::Vector3d(1, 0, 0) + up,
+              Eigen::Vector3d(0.5, 1.0, 0.6), Eigen::Vector3d(0, 0, 1) + up});
+  const auto samples = WandSamples(rig, w, 30, 5);
+  auto c = CalibrateWithWand(samples, Cameras(rig));
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_NE(c->world_frame.find("floor marks at 2.5 s, 4.5 s and 8.5 s"),
+            std::string::npos)
+      << c->world_frame;
+  for (const VirtualSensor& s : rig.sensors) {
+    const SensorCalibration* sc = c->Find(s.id);
+    ASSERT_NE(sc, nullptr);
+    EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(), 0.01);
+    EXPECT_LT(RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
+                  180 / M_PI,
+              0.5);
+  }
+}
+
 TEST(CalibrationTest, FindRestsFindsStillPeriodsOnly) {
   std::vector<std::pair<double, Eigen::Vector3d>> path;
   for (int i = 0; i < 300; ++i) {

@@ -412,6 +412,7 @@ int RunDemo(const DemoOptions& o) {
   summary["sync_p99_ms"] = Percentile(sync_abs, 0.99) * 1000;
   summary["sync_p50_ms"] = Percentile(sync_abs, 0.5) * 1000;
   summary["calibration_rms_m"] = calib ? calib->residual_rms_m : 0;
+  if (calib) summary["calibration_world_frame"] = calib->world_frame;
   summary["fused_frames"] = fused.size();
   summary["mean_mae_m"] = all_n ? all_sum / all_n : 0;
   summary["joints"] = nlohmann::json::object();
@@ -449,6 +450,7 @@ int RunDemo(const DemoOptions& o) {
                summary["sync_p99_ms"].get<double>());
     fmt::print("  calibration residual: {:.1f} mm RMS\n",
                summary["calibration_rms_m"].get<double>() * 1000);
+    if (calib) fmt::print("  world frame: {}\n", calib->world_frame);
     fmt::print(
         "  latency p99: arrival to fused {:.2f} ms, capture to fused "
         "{:.2f} ms\n",

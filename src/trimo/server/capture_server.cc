@@ -477,6 +477,12 @@ StatusOr<Calibration> CaptureServer::FinishCalibration() {
     spdlog::info("sensor {}: residual {:.1f} mm over {} observations",
                  s.sensor_id, s.residual_rms_m * 1000, s.observations);
   }
+  // Poses relative to one sensor are right, but "up" and the origin are
+  // that sensor's: the user has to know.
+  if (c.world_frame.rfind("floor marks", 0) != 0)
+    spdlog::warn("calibration world frame: {}", c.world_frame);
+  else
+    spdlog::info("calibration world frame: {}", c.world_frame);
   return c;
 }
 
