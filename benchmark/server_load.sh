@@ -41,8 +41,10 @@ share = (cpu1 - cpu0) / ticks / (t1 - t0)
 frames = sum(c["body_frames"] for c in report["clients"])
 lat = report["latency_p99_s"]
 print("clients  people  fuse delay  body frames  fused frames  "
-      "server CPU (one core)  arrival->fused p99  capture->fused p99")
-print("%7s  %6s  %7s ms  %11d  %12d  %20.1f %%  %15.3f ms  %15.3f ms" % (
+      "server CPU (one core)  arrival->fusion p99  arrival->fused p99  "
+      "capture->fused p99")
+print("%7s  %6s  %7s ms  %11d  %12d  %20.1f %%  %16.3f ms  %15.3f ms  "
+      "%15.3f ms" % (
     clients, people, delay, frames, report["fused_frames"], 100 * share,
-    1000 * lat["arrival_to_fused"], 1000 * lat["capture_to_fused"]))
+    1000 * lat["arrival_to_handoff"], 1000 * lat["arrival_to_fused"], 1000 * lat["capture_to_fused"]))
 PY

@@ -422,6 +422,8 @@ int RunDemo(const DemoOptions& o) {
         {"mae_m", err_n[k] ? err_sum[k] / err_n[k] : 0}, {"frames", err_n[k]}};
   }
   summary["latency_p99_ms"] = {
+      {"arrival_to_handoff",
+       Percentile(server.latency().arrival_to_handoff_s, 0.99) * 1000},
       {"arrival_to_fused",
        Percentile(server.latency().arrival_to_fused_s, 0.99) * 1000},
       {"capture_to_fused",
@@ -452,8 +454,9 @@ int RunDemo(const DemoOptions& o) {
                summary["calibration_rms_m"].get<double>() * 1000);
     if (calib) fmt::print("  world frame: {}\n", calib->world_frame);
     fmt::print(
-        "  latency p99: arrival to fused {:.2f} ms, capture to fused "
-        "{:.2f} ms\n",
+        "  latency p99: arrival to fusion {:.2f} ms, arrival to fused "
+        "{:.2f} ms, capture to fused {:.2f} ms\n",
+        summary["latency_p99_ms"]["arrival_to_handoff"].get<double>(),
         summary["latency_p99_ms"]["arrival_to_fused"].get<double>(),
         summary["latency_p99_ms"]["capture_to_fused"].get<double>());
     fmt::print("  fused MAE against ground truth: {:.2f} cm over {} frames\n",

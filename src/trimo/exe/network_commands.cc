@@ -211,6 +211,7 @@ void RegisterServerCommand(CLI::App& app) {
         return v[std::min(v.size() - 1, v.size() * 99 / 100)];
       };
       j["latency_p99_s"] = {
+          {"arrival_to_handoff", p99(server.latency().arrival_to_handoff_s)},
           {"arrival_to_fused", p99(server.latency().arrival_to_fused_s)},
           {"capture_to_fused", p99(server.latency().capture_to_fused_s)}};
       std::cout << j.dump(2) << "\n";

@@ -377,6 +377,8 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame,
   }
   if (!options_.fuse) return;
   if (!fusion_.Add(std::move(frame), t_capture)) return;
+  latency_.arrival_to_handoff_s.push_back(
+      NanosToSeconds(SteadyNowNanos() - arrival_ns));
   awaiting_fusion_.push_back({arrival_ns, t_capture});
   if (options_.fuse_delay_s <= 0) return FuseWaiting();
   if (awaiting_fusion_.size() > 1) return;  // a fusion is already due

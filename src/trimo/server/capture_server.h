@@ -78,8 +78,9 @@ struct ClientReport {
 
 // Latency of the live path, seconds.
 struct LatencyStats {
-  std::vector<double> arrival_to_fused_s;  // frame arrives -> fused frame
-  std::vector<double> capture_to_fused_s;  // captured -> fused (server clock)
+  std::vector<double> arrival_to_handoff_s;  // frame arrives -> in fusion
+  std::vector<double> arrival_to_fused_s;    // frame arrives -> fused frame
+  std::vector<double> capture_to_fused_s;    // captured -> fused (server clock)
 };
 
 // The server side of a capture session over TCP: accepts clients, checks
