@@ -72,7 +72,7 @@ grep -q "client .* disconnected: nothing heard for 5.0 s" "$dir/first.err" || {
   echo "server did not log the timeout: $(cat "$dir/first.err")" >&2; exit 1; }
 # The server dies without a goodbye (the server itself, not `timeout`).
 pkill -9 -P "$server_pid" || true
-kill -9 "$server_pid"
+kill -9 "$server_pid" 2>/dev/null || true  # `timeout` may be gone with its child
 wait "$server_pid" 2>/dev/null || true
 server_pid=""
 sleep 1
