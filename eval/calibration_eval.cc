@@ -321,6 +321,18 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
     }
     for (const VirtualSensor& s : rig.sensors)
       poses[s.id] = true_from_est * c.Find(s.id)->world_from_sensor;
+    // How much of the error is the world frame (origin, up, heading) and
+    // how much the sensors' poses relative to each other: the positions'
+    // error after the best rigid fit onto the truth.
+    std::vector<Eigen::Vector3d> truth, estimate;
+    for (const VirtualSensor& s : rig.sensors) {
+      truth.push_back(s.position());
+      estimate.push_back(c.Find(s.id)->world_from_sensor.translation);
+    }
+    const Rigid3 fit = FitRigid(truth, estimate);
+    double relative_sum = 0;
+    for (size_t k = 0; k < truth.size(); ++k)
+      relative_sum += (fit * estimate[k] - truth[k]).norm();
     table.rows.push_back({{"part", "sensor pose"},
                           {"method", m.name},
                           {"rig", rig_name},
@@ -328,6 +340,8 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
                           {"position_error_m",
                            pos_sum / static_cast<double>(rig.sensors.size())},
                           {"rotation_error_deg", rot_max},
+                          {"relative_position_error_m",
+                           relative_sum / static_cast<double>(truth.size())},
                           {"residual_rms_m", c.residual_rms_m},
                           {"fused_mae_m", FusedMae(rig, walk_scene, walk_frames,
                                                    poses, walk_s)}});
@@ -353,6 +367,7 @@ StatusOr<EvalTable> EvalCalibration(const EvalOptions& options) {
                    {"found", "found %", 100, 0},
                    {"position_error_m", "pos err mm", 1000, 1},
                    {"rotation_error_deg", "rot err deg", 1, 2},
+                   {"relative_position_error_m", "rel err mm", 1000, 1},
                    {"residual_rms_m", "residual mm", 1000, 1},
                    {"fused_mae_m", "fused MAE cm", 100, 2}};
   auto progress = [&](double f) {
