@@ -34,10 +34,18 @@ void Connection::ReadMore() {
           return;
         }
         decoder_.Feed(std::span<const uint8_t>(read_buffer_.data(), n));
+        if (!arena_) {
+          constexpr size_t kBlock = 256 * 1024;
+          arena_block_ = std::make_unique<char[]>(kBlock);
+          google::protobuf::ArenaOptions options;
+          options.initial_block = arena_block_.get();
+          options.initial_block_size = kBlock;
+          arena_ = std::make_unique<google::protobuf::Arena>(options);
+        }
         while (open_) {
-          // One message object for the connection's life: parsing into a
-          // cleared one reuses its joints instead of allocating them.
-          wire::Envelope& message = incoming_;
+          wire::Envelope& message =
+              *google::protobuf::Arena::CreateMessage<wire::Envelope>(
+                  arena_.get());
           auto next = decoder_.Next(&message);
           if (!next.ok()) {
             const bool oversized =
@@ -50,6 +58,7 @@ void Connection::ReadMore() {
           if (!*next) break;
           if (on_message_) on_message_(message);
         }
+        arena_->Reset();
         if (open_ && !close_after_write_) ReadMore();
       });
 }

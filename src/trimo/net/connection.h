@@ -6,6 +6,8 @@
 // clang-format off
 #include <boost/asio.hpp>
 // clang-format on
+#include <google/protobuf/arena.h>
+
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -51,7 +53,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   boost::asio::ip::tcp::socket socket_;
   size_t max_queued_bytes_;
   FrameDecoder decoder_;
-  wire::Envelope incoming_;  // the message being read
+  // Messages are parsed on an arena that is emptied after each read: a body
+  // frame's 150 joints cost no allocation of their own.
+  std::unique_ptr<char[]> arena_block_;
+  std::unique_ptr<google::protobuf::Arena> arena_;
   std::array<uint8_t, 64 * 1024> read_buffer_{};
   std::deque<std::string> write_queue_;
   size_t queued_bytes_ = 0;

@@ -182,6 +182,10 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   ScheduleSync(c.key);
 }
 
+namespace {
+constexpr size_t kMaxPendingSyncs = 8;  // unanswered time-sync requests
+}  // namespace
+
 double SyncIntervalS(const CaptureServerOptions& o, double since_start_s) {
   return since_start_s < o.sync_burst_s ? o.sync_burst_interval_s
                                         : o.sync_interval_s;
@@ -191,15 +195,24 @@ void CaptureServer::ScheduleSync(uint64_t key) {
   auto it = clients_.find(key);
   if (it == clients_.end()) return;
   Client& c = *it->second;
-  wire::Envelope m;
-  m.mutable_time_sync_request()->set_sequence(c.next_sequence);
-  const int64_t t1 = SteadyNowNanos();
-  m.mutable_time_sync_request()->set_t1_server_ns(t1);
-  c.pending[c.next_sequence++] = t1;
-  while (c.pending.size() > 64) c.pending.erase(c.pending.begin());
-  if (!c.connection->Send(m)) return;
+  // A client that has not answered the last few requests is busy: more
+  // would only queue behind them (and their replies would be slow ones,
+  // which the estimate ignores anyway).
+  if (c.pending.size() < kMaxPendingSyncs) {
+    wire::Envelope m;
+    m.mutable_time_sync_request()->set_sequence(c.next_sequence);
+    const int64_t t1 = SteadyNowNanos();
+    m.mutable_time_sync_request()->set_t1_server_ns(t1);
+    c.pending[c.next_sequence++] = t1;
+    if (!c.connection->Send(m)) return;
+  } else if (SteadyNowNanos() - c.pending.begin()->second >
+             SecondsToNanos(options_.timeout_s)) {
+    // Never answered: given up on, so that the client gets new ones.
+    c.pending.erase(c.pending.begin());
+  }
+  const int64_t now = SteadyNowNanos();
   c.timer->expires_after(std::chrono::nanoseconds(SecondsToNanos(
-      SyncIntervalS(options_, NanosToSeconds(t1 - c.sync_burst_from_ns)))));
+      SyncIntervalS(options_, NanosToSeconds(now - c.sync_burst_from_ns)))));
   c.timer->async_wait([this, key](boost::system::error_code ec) {
     if (!ec) ScheduleSync(key);
   });
@@ -226,6 +239,8 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       const wire::TimeSyncReply& r = m.time_sync_reply();
       auto p = c.pending.find(r.sequence());
       if (p == c.pending.end() || p->second != r.t1_server_ns()) {
+        // A reply to a request given up on is late, not wrong.
+        if (r.sequence() < c.next_sequence && p == c.pending.end()) return;
         c.connection->Fail(
             wire::Error::OUT_OF_ORDER,
             fmt::format("time sync reply {} answers no request", r.sequence()));
@@ -393,7 +408,8 @@ void CaptureServer::FuseWaiting() {
   if (awaiting_fusion_.empty()) return;
   int64_t t = 0;
   for (const Arrival& a : awaiting_fusion_) t = std::max(t, a.t_capture_ns);
-  const wire::FusedFrame fused = fusion_.Fuse(t);
+  wire::FusedFrame& fused = fused_;
+  fusion_.Fuse(t, &fused);
   const int64_t done = SteadyNowNanos();
   for (const Arrival& a : awaiting_fusion_) {
     latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - a.arrival_ns));

@@ -176,6 +176,7 @@ class CaptureServer {
     int64_t t_capture_ns;
   };
   std::vector<Arrival> awaiting_fusion_;  // added, not yet fused
+  wire::FusedFrame fused_;                // the newest fused frame
   uint16_t port_ = 0;
   int64_t session_start_ns_ = 0;
   std::unique_ptr<RecordingWriter> recording_;

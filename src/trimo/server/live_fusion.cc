@@ -42,7 +42,7 @@ bool LiveFusion::Add(BodyFrame frame, int64_t t_capture_server_ns) {
   return true;
 }
 
-wire::FusedFrame LiveFusion::Fuse(int64_t t_capture_server_ns) {
+void LiveFusion::Fuse(int64_t t_capture_server_ns, wire::FusedFrame* out) {
   const int64_t window_ns = SecondsToNanos(options_.window_s);
   std::vector<BodyView> views;
   for (const auto& [sid, s] : sensors_) {
@@ -53,20 +53,23 @@ wire::FusedFrame LiveFusion::Fuse(int64_t t_capture_server_ns) {
                        NanosToSeconds(s.latest_t_ns)});
     }
   }
-  wire::FusedFrame out;
-  out.set_t_server_ns(t_capture_server_ns);
-  out.set_method("trimo");
+  // Cleared, not destroyed: the people and joints of the last frame are
+  // filled in again instead of allocated.
+  out->Clear();
+  out->set_t_server_ns(t_capture_server_ns);
+  out->set_method("trimo");
   const std::vector<FusedPerson> people =
       tracker_.Update(NanosToSeconds(t_capture_server_ns), views);
-  for (const FusedPerson& p : people) ToWire(p, out.add_people());
+  for (const FusedPerson& p : people) ToWire(p, out->add_people());
   ++fused_frames_;
-  return out;
 }
 
 std::optional<wire::FusedFrame> LiveFusion::Push(BodyFrame frame,
                                                  int64_t t_capture_server_ns) {
   if (!Add(std::move(frame), t_capture_server_ns)) return std::nullopt;
-  return Fuse(t_capture_server_ns);
+  wire::FusedFrame out;
+  Fuse(t_capture_server_ns, &out);
+  return out;
 }
 
 std::vector<LiveFusion::RawBody> LiveFusion::RawBodies() const {

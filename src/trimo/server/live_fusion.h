@@ -43,9 +43,9 @@ class LiveFusion {
   // Keeps `frame` as its sensor's newest; false when it was dropped or
   // its sensor has no pose.
   bool Add(BodyFrame frame, int64_t t_capture_server_ns);
-  // Fuses every sensor's newest frame captured within one window of t,
-  // stamped t.
-  wire::FusedFrame Fuse(int64_t t_capture_server_ns);
+  // Fuses every sensor's newest frame captured within one window of t into
+  // `out`, stamped t.
+  void Fuse(int64_t t_capture_server_ns, wire::FusedFrame* out);
   // Add, then the fused frame that includes `frame`, stamped with its
   // capture time; nothing when it was dropped or its sensor has no pose.
   std::optional<wire::FusedFrame> Push(BodyFrame frame,
