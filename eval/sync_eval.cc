@@ -21,18 +21,13 @@ namespace trimo {
 // (sync_loopback_eval.cc).
 Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table);
 
-namespace {
-
-// Exchanges come as often as the capture server sends them: faster for a
-// while after connecting (and after a clock jump).
-const CaptureServerOptions kServer;
-
-}  // namespace
-
 StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
   const double seconds =
       options.seconds > 0 ? options.seconds : 600;  // thesis: 600 s
   const int clients = 4;
+  // Exchanges come as often as the capture server sends them: faster for a
+  // while after connecting (and after a clock jump).
+  const CaptureServerOptions server;
   EvalTable t;
   t.name = "sync";
   t.title = fmt::format(
@@ -40,8 +35,8 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       "clients x {:.0f} s at 30 Hz, one exchange every {:.0f} ms ({:.0f} ms "
       "for {:.0f} s after connecting or a clock jump); share of frames per "
       "error range",
-      clients, seconds, 1000 * kServer.sync_interval_s,
-      1000 * kServer.sync_burst_interval_s, kServer.sync_burst_s);
+      clients, seconds, 1000 * server.sync_interval_s,
+      1000 * server.sync_burst_interval_s, server.sync_burst_s);
   t.columns = {{"network", "network"},
                {"method", "method"},
                {"frames", "frames", 1, 0},
@@ -97,7 +92,7 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       ClockSync ours;
       ThesisClockSync thesis;
       int64_t next_sync = 0;
-      int64_t burst_from = 0;  // as the server: fast exchanges for 2 s
+      int64_t burst_from = 0;  // when the estimate (re)started
       double last_bad[2][2] = {{0, 0}, {0, 0}};  // method x (before, after)
       for (int64_t frame_t = 0; frame_t < end; frame_t += 33'333'333) {
         while (next_sync <= frame_t) {
@@ -109,7 +104,7 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
           thesis.Add(s);
           if (ours.jumps_detected() != jumps) burst_from = next_sync;
           next_sync += SecondsToNanos(
-              SyncIntervalS(kServer, NanosToSeconds(next_sync - burst_from)));
+              SyncIntervalS(server, NanosToSeconds(next_sync - burst_from)));
         }
         const bool jumped = frame_t >= jump_at;
         const int64_t stamp = (jumped ? after : before).ToClient(frame_t);

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include "trimo/calib/calibration_file.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -36,6 +37,18 @@ inline constexpr int kExitBadInput = 2;
                     c == StatusCode::kFailedPrecondition
                 ? kExitBadInput
                 : kExitFailed);
+}
+
+// The calibration file at `path`; if it cannot be read, "trimo COMMAND:
+// why" on stderr and exit 2.
+inline Calibration ReadCalibrationOrExit(const char* command,
+                                         const std::string& path) {
+  auto c = ReadCalibrationFile(path);
+  if (!c.ok()) {
+    std::cerr << "trimo " << command << ": " << c.status().message() << "\n";
+    std::exit(kExitBadInput);
+  }
+  return *std::move(c);
 }
 
 }  // namespace trimo

@@ -44,14 +44,8 @@ void RegisterFuseCommand(CLI::App& app) {
                 "Replace the output if it exists");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->callback([o]() {
-    if (!o->calibration.empty()) {
-      auto c = ReadCalibrationFile(o->calibration);
-      if (!c.ok()) {
-        std::cerr << "trimo fuse: " << c.status().message() << "\n";
-        std::exit(kExitBadInput);
-      }
-      o->fusion.calibration = *c;
-    }
+    if (!o->calibration.empty())
+      o->fusion.calibration = ReadCalibrationOrExit("fuse", o->calibration);
     Progress bar("trimo fuse");
     o->fusion.progress = [&](double f) { bar.Update(f); };
     auto s = FuseRecordingOffline(o->in, o->out, o->fusion);

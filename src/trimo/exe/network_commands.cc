@@ -82,14 +82,8 @@ void RegisterServerCommand(CLI::App& app) {
                   "Stream fused skeletons as OSC to HOST:PORT (UDP, 30 Hz; "
                   "addresses in docs/protocol.md)");
   cmd->callback([o]() {
-    if (!o->calibration.empty()) {
-      auto c = ReadCalibrationFile(o->calibration);
-      if (!c.ok()) {
-        std::cerr << "trimo server: " << c.status().message() << "\n";
-        std::exit(kExitBadInput);
-      }
-      o->server.calibration = *c;
-    }
+    if (!o->calibration.empty())
+      o->server.calibration = ReadCalibrationOrExit("server", o->calibration);
     o->server.fuse_delay_s = o->fuse_delay_ms / 1000;
     if (o->calibrate_seconds > 0 && o->server.calibration_out.empty())
       o->server.calibration_out = "calibration.json";

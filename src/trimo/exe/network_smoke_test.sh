@@ -6,20 +6,12 @@
 set -euo pipefail
 trimo="$1"
 clients="${2:-4}"
-dir=$(mktemp -d)
-server_pid=""
-cleanup() {
-  [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null || true
-  rm -rf "$dir"
-}
-trap cleanup EXIT
 # shellcheck source=test_server.sh
 source "$(dirname "$0")/test_server.sh"
 
 start_server "$dir" --token secret --record "$dir/session.trec" \
   --seconds 12 --json
 
-pids=()
 # The last client is killed after a second and started again: it must
 # rejoin, and nobody else may lose a frame.
 victim=$((clients - 1))

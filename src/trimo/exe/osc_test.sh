@@ -4,13 +4,6 @@
 # hand) and checks the addresses and a plausible pelvis.
 set -euo pipefail
 trimo="$1"
-dir=$(mktemp -d)
-server_pid=""
-cleanup() {
-  [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null || true
-  rm -rf "$dir"
-}
-trap cleanup EXIT
 # shellcheck source=test_server.sh
 source "$(dirname "$0")/test_server.sh"
 osc_port=$(python3 -c 'import socket; s=socket.socket(socket.AF_INET, socket.SOCK_DGRAM); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')

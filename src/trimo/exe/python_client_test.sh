@@ -5,13 +5,6 @@
 set -euo pipefail
 trimo="$1"
 source_dir="$2"
-dir=$(mktemp -d)
-server_pid=""
-cleanup() {
-  [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null || true
-  rm -rf "$dir"
-}
-trap cleanup EXIT
 # shellcheck source=test_server.sh
 source "$(dirname "$0")/test_server.sh"
 protoc --python_out="$dir" -I "$source_dir/src/trimo/protocol" "$source_dir/src/trimo/protocol/trimo.proto"

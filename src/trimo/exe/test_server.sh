@@ -1,7 +1,18 @@
-# Sourced by the end-to-end tests: start_server DIR ARGS... starts
-# `$trimo server --port 0 --bind 127.0.0.1 ARGS...` in the background,
-# waits until it listens, and sets server_pid and port. The caller's
-# trap must kill $server_pid.
+# Sourced by the end-to-end tests. Makes the test's scratch folder $dir
+# and, on exit, kills $server_pid and every pid in $pids and removes $dir.
+# start_server DIR ARGS... starts `$trimo server --port 0 --bind 127.0.0.1
+# ARGS...` in the background, waits until it listens, and sets server_pid
+# and port.
+dir=$(mktemp -d)
+server_pid=""
+pids=()
+cleanup() {
+  [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null || true
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+
 start_server() {
   local dir="$1"; shift
   timeout 60 "$trimo" server --port 0 --bind 127.0.0.1 "$@" > "$dir/server.json" 2> "$dir/server.err" &

@@ -7,15 +7,6 @@ set -euo pipefail
 trimo="$1"
 source_dir="$2"
 artifacts="$3"
-dir=$(mktemp -d)
-server_pid=""
-pids=()
-cleanup() {
-  [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null || true
-  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-  rm -rf "$dir"
-}
-trap cleanup EXIT
 if [ ! -x /usr/bin/chromium ] || [ ! -d "$source_dir/web/node_modules/playwright-core" ]; then
   echo "chromium or playwright-core missing: run scripts/install-deps.sh" >&2
   exit 1

@@ -7,6 +7,12 @@ namespace trimo {
 Connection::Connection(boost::asio::ip::tcp::socket socket,
                        size_t max_queued_bytes)
     : socket_(std::move(socket)), max_queued_bytes_(max_queued_bytes) {
+  constexpr size_t kArenaBlock = 256 * 1024;
+  arena_block_ = std::make_unique<char[]>(kArenaBlock);
+  google::protobuf::ArenaOptions options;
+  options.initial_block = arena_block_.get();
+  options.initial_block_size = kArenaBlock;
+  arena_ = std::make_unique<google::protobuf::Arena>(options);
   boost::system::error_code ec;
   socket_.set_option(boost::asio::ip::tcp::no_delay(true), ec);
   const auto endpoint = socket_.remote_endpoint(ec);
@@ -34,14 +40,6 @@ void Connection::ReadMore() {
           return;
         }
         decoder_.Feed(std::span<const uint8_t>(read_buffer_.data(), n));
-        if (!arena_) {
-          constexpr size_t kBlock = 256 * 1024;
-          arena_block_ = std::make_unique<char[]>(kBlock);
-          google::protobuf::ArenaOptions options;
-          options.initial_block = arena_block_.get();
-          options.initial_block_size = kBlock;
-          arena_ = std::make_unique<google::protobuf::Arena>(options);
-        }
         while (open_) {
           wire::Envelope& message =
               *google::protobuf::Arena::CreateMessage<wire::Envelope>(

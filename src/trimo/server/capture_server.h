@@ -39,7 +39,7 @@ struct CaptureServerOptions {
   // grows by at most this. 0: every arrival fuses at once.
   double fuse_delay_s = 0.002;
   // A client's frames are used (fused, calibrated with) once its clock is
-  // known this well (half the best round trip); before, only recorded.
+  // known this well (ClockSync::ErrorBoundNs); before, only recorded.
   double max_sync_bound_s = 0.002;
   // Sensor poses; sensors it does not list use their simulated truth (if
   // they are simulated) until a calibration places them.
@@ -64,7 +64,7 @@ struct ClientReport {
   uint64_t dropped_frames = 0;  // by the fusion's time check
   double clock_offset_s = 0;    // client minus server
   double clock_drift = 0;
-  double sync_bound_s = 0;  // half the best round trip
+  double sync_bound_s = 0;  // ClockSync::ErrorBoundNs
   double frame_rate_hz = 0;
   std::string pose_source;  // "calibration", "simulated truth" or "none"
   bool connected = false;
