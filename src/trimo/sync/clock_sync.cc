@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace trimo {
 
@@ -38,63 +39,122 @@ void ClockSync::Add(const SyncSample& s) {
   Fit();
 }
 
-void ClockSync::Room(double b, int64_t t_at, int64_t from, int64_t to,
-                     double& lowest_upper, double& highest_lower) const {
-  lowest_upper = std::numeric_limits<double>::infinity();
-  highest_lower = -std::numeric_limits<double>::infinity();
-  for (const SyncSample& s : samples_) {
-    if (s.t4_server_ns < from || s.t4_server_ns >= to) continue;
-    // theta <= T2 - T1 at T1 (the request took >= 0 to arrive) and
-    // theta >= T3 - T4 at T4 (so did the reply), each carried to t_at
-    // along the drift.
-    lowest_upper =
-        std::min(lowest_upper,
-                 static_cast<double>(s.t2_client_ns - s.t1_server_ns - base_) -
-                     b * static_cast<double>(s.t1_server_ns - t_at));
-    highest_lower =
-        std::max(highest_lower,
-                 static_cast<double>(s.t3_client_ns - s.t4_server_ns - base_) -
-                     b * static_cast<double>(s.t4_server_ns - t_at));
+namespace {
+
+// A bound on the offset line: at time first (ns from the newest exchange)
+// the line is at most (upper) or at least (lower) second (ns from base_).
+using BoundPoint = std::pair<double, double>;
+
+double Turn(const BoundPoint& o, const BoundPoint& a, const BoundPoint& b) {
+  return (a.first - o.first) * (b.second - o.second) -
+         (a.second - o.second) * (b.first - o.first);
+}
+
+// Only the corners of the convex hull can bind a line: the lower hull of
+// the upper bounds, the upper hull of the lower bounds.
+void Hull(std::vector<BoundPoint>& p, bool lower) {
+  // Exchanges are answered in order, so this is almost never needed.
+  if (!std::is_sorted(p.begin(), p.end())) std::sort(p.begin(), p.end());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && (lower ? Turn(p[k - 2], p[k - 1], p[i]) <= 0
+                            : Turn(p[k - 2], p[k - 1], p[i]) >= 0))
+      --k;
+    p[k++] = p[i];
   }
+  p.resize(k);
+}
+
+}  // namespace
+
+double ClockSync::LowestUpper(double b) const {
+  double u = std::numeric_limits<double>::infinity();
+  for (const auto& [x, y] : upper_) u = std::min(u, y - b * x);
+  return u;
+}
+
+double ClockSync::HighestLower(double b) const {
+  double l = -std::numeric_limits<double>::infinity();
+  for (const auto& [x, y] : lower_) l = std::max(l, y - b * x);
+  return l;
 }
 
 void ClockSync::Fit() {
   if (samples_.empty()) return;
   t_ref_ = samples_.back().t4_server_ns;
   base_ = samples_.back().OffsetNs();
-  const int64_t first = samples_.front().t4_server_ns;
-  const int64_t end = t_ref_ + 1;
-  // The drift: the middle of the room in the older half of the window
-  // against the newer half. Each is decided by the fastest messages of its
-  // half, and the halves are far apart, so the slope is known to about the
-  // jitter over the number of exchanges over the window's length. The
-  // drift inside each half matters little: a few rounds settle it.
-  // The drift changes slowly and costs a few passes over the window: it is
-  // refitted every few exchanges, the offset at every one.
-  if (t_ref_ - first < options_.min_drift_span_ns) {
-    slope_ = 0;
-  } else if (++adds_since_drift_ >= options_.drift_every) {
-    adds_since_drift_ = 0;
-    const int64_t mid = first + (t_ref_ - first) / 2;
-    const int64_t m1 = first + (mid - first) / 2;
-    const int64_t m2 = mid + (end - mid) / 2;
-    for (int round = 0; round < 3; ++round) {
-      double u1, l1, u2, l2;
-      Room(slope_, m1, first, mid, u1, l1);
-      Room(slope_, m2, mid, end, u2, l2);
-      if (!std::isfinite(u1 + l1 + u2 + l2)) break;
-      slope_ = std::clamp(
-          0.5 * ((u2 + l2) - (u1 + l1)) / static_cast<double>(m2 - m1),
-          -options_.max_drift, options_.max_drift);
-    }
+  // theta <= T2 - T1 at T1 (the request took >= 0 to arrive) and
+  // theta >= T3 - T4 at T4 (so did the reply).
+  upper_.clear();
+  lower_.clear();
+  int64_t first = t_ref_;
+  for (const SyncSample& s : samples_) {
+    upper_.push_back(
+        {static_cast<double>(s.t1_server_ns - t_ref_),
+         static_cast<double>(s.t2_client_ns - s.t1_server_ns - base_)});
+    lower_.push_back(
+        {static_cast<double>(s.t4_server_ns - t_ref_),
+         static_cast<double>(s.t3_client_ns - s.t4_server_ns - base_)});
+    first = std::min(first, s.t1_server_ns);
   }
-  // Now: the middle of the room all the exchanges leave.
-  double upper, lower;
-  Room(slope_, t_ref_, first, end, upper, lower);
+  Hull(upper_, true);
+  Hull(lower_, false);
+  // The room a line of slope b has now; concave in b, since the lowest
+  // upper bound is concave and the highest lower bound convex.
+  auto room = [this](double b) { return LowestUpper(b) - HighestLower(b); };
+  const double max_b = options_.max_drift;
+  // The drift: the line with the most room, deepest inside every
+  // exchange's bounds (golden-section search). Until the exchanges span
+  // long enough to tell, no drift.
+  double b = 0;
+  if (t_ref_ - first >= options_.min_drift_span_ns) {
+    const double g = 0.5 * (std::sqrt(5.0) - 1);
+    double lo = -max_b, hi = max_b;
+    double c = hi - g * (hi - lo), d = lo + g * (hi - lo);
+    double rc = room(c), rd = room(d);
+    for (int i = 0; i < 48; ++i) {
+      if (rc < rd) {
+        lo = c;
+        c = d;
+        rc = rd;
+        d = lo + g * (hi - lo);
+        rd = room(d);
+      } else {
+        hi = d;
+        d = c;
+        rd = rc;
+        c = hi - g * (hi - lo);
+        rc = room(c);
+      }
+    }
+    b = 0.5 * (lo + hi);
+  }
+  slope_ = b;
+  const double upper = LowestUpper(b), lower = HighestLower(b);
   intercept_ = 0.5 * (upper + lower);
-  // Crossed bounds (a clock that changed rate within the window) are no
-  // better known than by how far they cross.
-  bound_ns_ = static_cast<int64_t>(std::llround(0.5 * std::abs(upper - lower)));
+  if (upper < lower) {
+    // Crossed bounds (a clock that changed rate within the window) are no
+    // better known than by how far they cross.
+    bound_ns_ = static_cast<int64_t>(std::llround(0.5 * (lower - upper)));
+    return;
+  }
+  // The true line is one of those that keep to every bound, so the error
+  // now is at most how far the others reach. Both bounds rise with b (every
+  // exchange lies in the past), so the highest offset comes with the
+  // steepest line that still has room, the lowest with the flattest.
+  auto last_with_room = [&](double from, double to) {
+    if (room(to) >= 0) return to;
+    for (int i = 0; i < 48; ++i) {
+      const double mid = 0.5 * (from + to);
+      (room(mid) >= 0 ? from : to) = mid;
+    }
+    return from;
+  };
+  const double b_hi = last_with_room(b, max_b);
+  const double b_lo = last_with_room(b, -max_b);
+  const double reach =
+      std::max(LowestUpper(b_hi) - intercept_, intercept_ - HighestLower(b_lo));
+  bound_ns_ = static_cast<int64_t>(std::ceil(reach));
 }
 
 double ClockSync::OffsetAt(int64_t t_server_ns) const {

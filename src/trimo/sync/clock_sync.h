@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <utility>
+#include <vector>
 
 namespace trimo {
 
@@ -48,13 +50,17 @@ class ThesisClockSync {
 //   T3 - T4 <= theta <= T2 - T1.
 // With a drifting clock, theta(t) = a + b t is a line, and each exchange
 // puts an upper bound on it at T1 and a lower bound at T4. trimo takes the
-// drift b from the older half of the window against the newer one, and
-// the middle of the room the bounds leave the line now. Only the fastest
-// message in each direction decides the answer, so the error shrinks like
-// the jitter over the number of exchanges, not over its square root, and
-// a slow or queued reply (a busy link or client) never moves it. This is
-// the NTP clock filter's idea (RFC 5905 section 10: trust the
-// least-delayed exchange) taken to each direction on its own.
+// line with the most room between the bounds of the window's exchanges
+// (the one deepest inside all of them), and reports as its error bound
+// how far any other line that keeps to them all reaches now: the true
+// line is one of them. Only the fastest message in each direction decides
+// the answer, so the error shrinks like the jitter over the number of
+// exchanges, not over its square root, and a slow or queued reply (a busy
+// link or client) never moves it. This is the NTP clock filter's idea
+// (RFC 5905 section 10: trust the least-delayed exchange) taken to each
+// direction on its own, and the drift found as in Moon, Skelly and
+// Towsley's linear-programming skew estimate, from both directions at
+// once.
 // A clock that jumps (exchanges that fall outside the room by far,
 // several in a row) restarts the estimate.
 // Not thread-safe; one per client.
@@ -64,10 +70,9 @@ class ClockSync {
     int window = 1024;                        // exchanges kept at most...
     int64_t window_ns = 30'000'000'000;       // ... and for at most this long
     int64_t min_drift_span_ns = 500'000'000;  // drift 0 until this long
-    int drift_every = 4;      // exchanges between refits of the drift
-    double max_drift = 1e-3;  // |b| at most 1000 ppm
-    int64_t jump_threshold_ns = 1'000'000;  // this far outside the room...
-    int jump_count = 3;                     // ... this many times in a row
+    double max_drift = 1e-3;                  // |b| at most 1000 ppm
+    int64_t jump_threshold_ns = 1'000'000;    // this far outside the room...
+    int jump_count = 3;                       // ... this many times in a row
   };
   ClockSync() = default;
   explicit ClockSync(Options o) : options_(o) {}
@@ -80,19 +85,19 @@ class ClockSync {
   // (dimensionless: 2e-5 = 20 ppm).
   double OffsetAt(int64_t t_server_ns) const;
   double drift() const { return slope_; }
-  // Half the room the bounds leave the offset: its error bound (a path
-  // that is slower one way at every exchange shifts the offset by up to
-  // half that difference, which no exchange can tell).
+  // How far the offset now can be from the estimate, given every
+  // exchange's bounds and a drift within max_drift (a path that is slower
+  // one way at every exchange shifts the offset within the room, which no
+  // exchange can tell).
   int64_t ErrorBoundNs() const { return bound_ns_; }
   int jumps_detected() const { return jumps_; }
   int samples() const { return static_cast<int>(samples_.size()); }
 
  private:
-  // The room the exchanges whose T4 is in [from, to) leave a line of slope
-  // b: its lowest upper bound and highest lower bound at time t_at,
-  // relative to base_.
-  void Room(double b, int64_t t_at, int64_t from, int64_t to,
-            double& lowest_upper, double& highest_lower) const;
+  // The lowest upper bound and the highest lower bound the exchanges put
+  // on a line of slope b now (at t_ref_, relative to base_).
+  double LowestUpper(double b) const;
+  double HighestLower(double b) const;
   void Fit();
 
   Options options_;
@@ -104,7 +109,10 @@ class ClockSync {
   double slope_ = 0;
   int64_t bound_ns_ = 0;
   int jumps_ = 0;
-  int adds_since_drift_ = 0;
+  // The corners of the bounds that can bind a line: (ns from t_ref_, ns
+  // from base_).
+  std::vector<std::pair<double, double>> upper_;
+  std::vector<std::pair<double, double>> lower_;
 };
 
 }  // namespace trimo

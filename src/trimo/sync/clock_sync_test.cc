@@ -87,15 +87,23 @@ struct UniformPath {
   double extra_reply_s = 0;  // added to every other reply (a queued uplink)
   int64_t jump_at_ns = -1;   // the client clock steps by jump_ns then
   int64_t jump_ns = 0;
+  // Until this time the client is busy (rendering depth frames on an
+  // overloaded machine): a request waits up to busy_wait_s before the
+  // client reads it, and a reply up to busy_reply_s before the server does.
+  int64_t busy_until_ns = -1;
+  double busy_wait_s = 0;
+  double busy_reply_s = 0;
 };
 
 // Mapped-time errors (s) of frames captured every 33 ms, for those
 // captured at least `settle_s` after the start.
 std::vector<double> RunUniform(const UniformPath& p, double seconds,
-                               double settle_s, ClockSync& sync,
-                               uint64_t seed) {
+                               double settle_s, ClockSync& sync, uint64_t seed,
+                               std::vector<double>* bounds = nullptr) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, p.jitter_s);
+  std::uniform_real_distribution<double> busy_wait(0, p.busy_wait_s);
+  std::uniform_real_distribution<double> busy_reply(0, p.busy_reply_s);
   auto clock_at = [&](int64_t t) {
     ClientClock c = p.clock;
     if (p.jump_at_ns >= 0 && t >= p.jump_at_ns) c.offset_ns += p.jump_ns;
@@ -108,19 +116,24 @@ std::vector<double> RunUniform(const UniformPath& p, double seconds,
     while (next_sync <= t) {
       SyncSample s;
       s.t1_server_ns = next_sync;
-      const int64_t arrive = next_sync + SecondsToNanos(p.base_s + u(rng));
+      const bool busy = next_sync < p.busy_until_ns;
+      const int64_t arrive =
+          next_sync +
+          SecondsToNanos(p.base_s + u(rng) + (busy ? busy_wait(rng) : 0.0));
       s.t2_client_ns = clock_at(arrive).ToClient(arrive);
       const int64_t reply = arrive + 50'000;
       s.t3_client_ns = clock_at(arrive).ToClient(reply);
       s.t4_server_ns =
           reply +
-          SecondsToNanos(p.base_s + u(rng) + (k++ % 2 ? p.extra_reply_s : 0.0));
+          SecondsToNanos(p.base_s + u(rng) + (k++ % 2 ? p.extra_reply_s : 0.0) +
+                         (busy ? busy_reply(rng) : 0.0));
       sync.Add(s);
       next_sync += next_sync < 5'000'000'000 ? 10'000'000 : 50'000'000;
     }
     if (NanosToSeconds(t) < settle_s) continue;
     errors.push_back(
         NanosToSeconds(sync.ClientToServer(clock_at(t).ToClient(t)) - t));
+    if (bounds) bounds->push_back(NanosToSeconds(sync.ErrorBoundNs()));
   }
   return errors;
 }
@@ -170,6 +183,36 @@ TEST(ClockSync, NoticesASmallJump) {
   const std::vector<double> e = RunUniform(p, 30, 25, sync, 13);
   EXPECT_EQ(sync.jumps_detected(), 1);
   EXPECT_LT(AbsQuantile(e, 1.0), 0.5e-3);
+}
+
+TEST(ClockSync, AClientBusyForTheFirstSecondsLeavesItsBoundTrue) {
+  // For 15 s the client reads each request up to 30 ms late and its
+  // replies wait up to 3 ms (four clients rendering depth on two cores),
+  // then the machine is quiet. The busy half's room is lopsided; its
+  // middle is milliseconds off, and a drift through it would carry that
+  // across the window. The truth stays inside every exchange's bounds, so
+  // an estimate that keeps to them errs no more than the bound it reports.
+  UniformPath p;
+  p.clock = {1'000'000'000, 100e-6};
+  p.jitter_s = 0.0005;
+  p.busy_until_ns = 15'000'000'000;
+  p.busy_wait_s = 0.030;
+  p.busy_reply_s = 0.003;
+  ClockSync sync;
+  std::vector<double> bounds;
+  const std::vector<double> e = RunUniform(p, 40, 1, sync, 14, &bounds);
+  int outside = 0;
+  double worst = 0;
+  for (size_t i = 0; i < e.size(); ++i) {
+    // The mapping rounds to whole nanoseconds.
+    if (std::abs(e[i]) > bounds[i] + 2e-9) ++outside;
+    worst = std::max(worst, std::abs(e[i]));
+  }
+  EXPECT_EQ(outside, 0);
+  // 3 ms of uplink jitter, the fastest of hundreds of replies: well under
+  // the 2 ms the server asks of a clock before it fuses.
+  EXPECT_LT(AbsQuantile(e, 0.99), 0.2e-3) << "worst " << worst;
+  EXPECT_EQ(sync.jumps_detected(), 0);
 }
 
 }  // namespace
