@@ -214,17 +214,17 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
     rng_state_ ^= rng_state_ << 17;
     return rng_state_;
   };
-  double best_quality = -1;
-  int32_t next_label = 0;
-  int candidates = 0;
+  // Label every component first: the tests of a candidate look at what
+  // lies around it, and single pixels of noise (a floor seen at a grazing
+  // angle) say nothing about it.
+  components_.clear();
   for (size_t seed = 0; seed < n; ++seed) {
     if (label_[seed] != -1) continue;
-    const int32_t lab = next_label++;
-    // Flood fill the component of `seed`.
+    const int32_t lab = static_cast<int32_t>(components_.size());
+    std::vector<int32_t>& members = components_.emplace_back();
     stack_.clear();
     stack_.push_back(static_cast<int32_t>(seed));
     label_[seed] = lab;
-    std::vector<int32_t> members;
     while (!stack_.empty()) {
       const int32_t i = stack_.back();
       stack_.pop_back();
@@ -243,6 +243,54 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
         stack_.push_back(j);
       }
     }
+  }
+  // Pieces smaller than this are noise to the tests around a candidate.
+  constexpr size_t kMinPiece = 4;
+  // The foreground around a sphere centred at c, between 1.3 and 2.5
+  // radii from it: what the sphere is attached to. From the whole
+  // foreground, not only the candidate's component: far off, noise breaks
+  // the shaft into pieces, and a piece from its middle has more shaft on
+  // both sides, where the tip has it on one. Lateral noise moves a pixel's
+  // depth to a neighbour's and scatters a sphere's pixels around its
+  // outline: the band starts beyond the scatter.
+  auto collect_band = [&](const Eigen::Vector3d& c) {
+    const double lateral_m =
+        options_.lateral_noise_px * std::max(c.z(), 0.1) / camera_.fx;
+    const double band_in = 1.3 * r + 2 * lateral_m;
+    const double band_out = 2.5 * r + 2 * lateral_m;
+    band_points_.clear();
+    if (auto px = camera_.Project(c)) {
+      const double rad_px =
+          camera_.fx * band_out / std::max(c.z() - band_out, 0.1);
+      const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
+      const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
+      const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
+      const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
+      for (int v = v0; v <= v1; ++v) {
+        for (int u = u0; u <= u1; ++u) {
+          const size_t i = static_cast<size_t>(v * w + u);
+          if (label_[i] < 0 ||
+              components_[static_cast<size_t>(label_[i])].size() < kMinPiece)
+            continue;
+          const Eigen::Vector3d p =
+              camera_.Unproject(u, v, depth.depth_mm[i] / 1000.0);
+          const double dist = (p - c).norm();
+          if (dist <= band_in || dist >= band_out) continue;
+          // Behind the sphere, on a ray through its outline: a flying
+          // pixel between the tip and what is behind it (the floor under
+          // a floor mark), not something the tip is attached to.
+          const Eigen::Vector3d ray = p.normalized();
+          if ((c - c.dot(ray) * ray).norm() < r + 2 * lateral_m &&
+              p.norm() > c.norm() - 0.5 * r)
+            continue;
+          band_points_.push_back(p);
+        }
+      }
+    }
+  };
+  double best_quality = -1;
+  int candidates = 0;
+  for (const std::vector<int32_t>& members : components_) {
     if (static_cast<int>(members.size()) < options_.min_pixels) continue;
     double z_sum = 0;
     for (int32_t i : members) z_sum += depth.depth_mm[static_cast<size_t>(i)];
@@ -279,10 +327,15 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       hi = std::max(hi, x);
     }
     const bool elongated = hi - lo > 5 * r;
-    auto at_an_end = [&](const Eigen::Vector3d& c) {
-      if (!elongated) return true;
+    // Which end a sphere is at (0 or 1), or -1 for neither. Each end gets
+    // its own candidate: far off, the shaft's bare end can hold more of a
+    // sphere's points than the tip, and only the rest of the tests tell.
+    auto end_of = [&](const Eigen::Vector3d& c) {
+      if (!elongated) return 0;
       const double x = (c - centroid).dot(main_axis);
-      return x - lo < 2 * r || hi - x < 2 * r;
+      if (x - lo < 2 * r) return 0;
+      if (hi - x < 2 * r) return 1;
+      return -1;
     };
     auto count_inliers = [&](const Eigen::Vector3d& c) {
       int in = 0;
@@ -290,8 +343,9 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
         if (std::abs((p - c).norm() - r) < tol) ++in;
       return in;
     };
-    Eigen::Vector3d best_c = Eigen::Vector3d::Zero();
-    int best_in = 0;
+    Eigen::Vector3d end_c[2] = {Eigen::Vector3d::Zero(),
+                                Eigen::Vector3d::Zero()};
+    int end_in[2] = {0, 0};
     for (int it = 0; it < options_.ransac_iterations; ++it) {
       // The other two points near the first: a component may hold the
       // whole shaft, and three points must all lie on the tip.
@@ -324,120 +378,141 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       Eigen::Vector3d c = o + off * normal;
       const Eigen::Vector3d c2 = o - off * normal;
       if (c2.norm() > c.norm()) c = c2;
-      if (!at_an_end(c)) continue;
+      const int end = end_of(c);
+      if (end < 0) continue;
       const int in = count_inliers(c);
-      if (in > best_in) {
-        best_in = in;
-        best_c = c;
+      if (in > end_in[end]) {
+        end_in[end] = in;
+        end_c[end] = c;
       }
     }
-    if (best_in < 4) continue;
-    // The fit uses every pixel on the sphere's camera-facing shell, not only
-    // the foreground's: where the tip touches something (the floor) the
-    // background test cuts its lower part off and would bias the centre.
-    fit_points_.clear();
-    // Where the shaft leaves the sphere (within 35 degrees of it) its
-    // surface is near the shell too; those pixels are left out.
-    Eigen::Vector3d shaft_dir = Eigen::Vector3d::Zero();
-    int shaft_points = 0;
-    for (const auto& p : points_) {
-      const double dist = (p - best_c).norm();
-      if (dist > 1.3 * r && dist < 2.5 * r) {
-        shaft_dir += (p - best_c) / dist;
-        ++shaft_points;
-      }
-    }
-    const bool has_shaft = shaft_points >= 10 && shaft_dir.norm() > 1e-9;
-    if (has_shaft) shaft_dir.normalize();
-    if (auto px = camera_.Project(best_c)) {
-      const double rad_px =
-          1.3 * camera_.fx * r / std::max(best_c.z() - r, 0.1);
-      const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
-      const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
-      const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
-      const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
-      for (int v = v0; v <= v1; ++v) {
-        for (int u = u0; u <= u1; ++u) {
-          const uint16_t mm = depth.at(u, v);
-          if (mm == 0) continue;
-          const Eigen::Vector3d p = camera_.Unproject(u, v, mm / 1000.0);
-          const Eigen::Vector3d d = p - best_c;
-          if (std::abs(d.norm() - r) > 2 * tol || d.dot(p) > 0) continue;
-          if (has_shaft && d.dot(shaft_dir) > 0.82 * d.norm()) continue;
-          fit_points_.push_back(p);
+    for (int end = 0; end < 2; ++end) {
+      if (end_in[end] < 4) continue;
+      const Eigen::Vector3d best_c = end_c[end];
+      // The fit uses every pixel on the sphere's camera-facing shell, not only
+      // the foreground's: where the tip touches something (the floor) the
+      // background test cuts its lower part off and would bias the centre.
+      fit_points_.clear();
+      // Where the shaft leaves the sphere (within 35 degrees of it) its
+      // surface is near the shell too; those pixels are left out.
+      collect_band(best_c);
+      Eigen::Vector3d shaft_dir = Eigen::Vector3d::Zero();
+      for (const auto& p : band_points_) shaft_dir += (p - best_c).normalized();
+      const bool has_shaft =
+          band_points_.size() >= 10 && shaft_dir.norm() > 1e-9;
+      if (has_shaft) shaft_dir.normalize();
+      if (auto px = camera_.Project(best_c)) {
+        const double rad_px =
+            1.3 * camera_.fx * r / std::max(best_c.z() - r, 0.1);
+        const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
+        const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
+        const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
+        const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
+        for (int v = v0; v <= v1; ++v) {
+          for (int u = u0; u <= u1; ++u) {
+            const uint16_t mm = depth.at(u, v);
+            if (mm == 0) continue;
+            const Eigen::Vector3d p = camera_.Unproject(u, v, mm / 1000.0);
+            const Eigen::Vector3d d = p - best_c;
+            if (std::abs(d.norm() - r) > 2 * tol || d.dot(p) > 0) continue;
+            if (has_shaft && d.dot(shaft_dir) > 0.82 * d.norm()) continue;
+            fit_points_.push_back(p);
+          }
         }
       }
-    }
-    const std::vector<Eigen::Vector3d>& fit =
-        fit_points_.size() >= 4 ? fit_points_ : points_;
-    // Gauss-Newton on the centre, radius fixed, over the shell's points.
-    Eigen::Vector3d c = best_c;
-    for (int it = 0; it < 6; ++it) {
-      Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
-      Eigen::Vector3d jte = Eigen::Vector3d::Zero();
-      for (const auto& p : fit) {
-        const Eigen::Vector3d d = p - c;
-        const double dist = d.norm();
-        const double e = dist - r;
-        if (std::abs(e) > 2 * tol || dist < 1e-9) continue;
-        const Eigen::Vector3d j = -d / dist;
-        jtj += j * j.transpose();
-        jte += j * e;
+      const std::vector<Eigen::Vector3d>& fit =
+          fit_points_.size() >= 4 ? fit_points_ : points_;
+      // Gauss-Newton on the centre, radius fixed, over the shell's points.
+      Eigen::Vector3d c = best_c;
+      for (int it = 0; it < 6; ++it) {
+        Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+        Eigen::Vector3d jte = Eigen::Vector3d::Zero();
+        for (const auto& p : fit) {
+          const Eigen::Vector3d d = p - c;
+          const double dist = d.norm();
+          const double e = dist - r;
+          if (std::abs(e) > 2 * tol || dist < 1e-9) continue;
+          const Eigen::Vector3d j = -d / dist;
+          jtj += j * j.transpose();
+          jte += j * e;
+        }
+        const Eigen::Vector3d step = jtj.ldlt().solve(-jte);
+        if (!step.allFinite()) break;
+        c += step;
+        if (step.norm() < 1e-6) break;
       }
-      const Eigen::Vector3d step = jtj.ldlt().solve(-jte);
-      if (!step.allFinite()) break;
-      c += step;
-      if (step.norm() < 1e-6) break;
-    }
-    int inliers = 0, near = 0;
-    for (const auto& p : points_) {
-      const double dist = (p - c).norm();
-      if (dist < 1.5 * r) ++near;
-      if (std::abs(dist - r) < tol) ++inliers;
-    }
-    if (near == 0) continue;
-    // What the sphere is attached to: the wand's tip sits on a thinner
-    // shaft, a hand or a foot on a limb about as thick as itself. Points
-    // of the component between 1.3 and 2.5 radii from the centre must lie
-    // close to one line through it.
-    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-    int band = 0;
-    for (const auto& p : points_) {
-      const double dist = (p - c).norm();
-      if (dist > 1.3 * r && dist < 2.5 * r) {
-        axis += (p - c) / dist;
-        ++band;
-      }
-    }
-    double neck = 1;
-    // A few points (the shaft split off by a depth step) say nothing.
-    if (band >= 10 && axis.norm() > 1e-9) {
-      axis.normalize();
-      double perp2 = 0;
+      int inliers = 0, near = 0;
       for (const auto& p : points_) {
-        const Eigen::Vector3d d = p - c;
-        const double dist = d.norm();
-        if (dist > 1.3 * r && dist < 2.5 * r)
-          perp2 += (d - d.dot(axis) * axis).squaredNorm();
+        const double dist = (p - c).norm();
+        if (dist < 1.5 * r) ++near;
+        if (std::abs(dist - r) < tol) ++inliers;
       }
-      const double perp = std::sqrt(perp2 / band);
-      const double thin = 0.5 * wand_.shaft_diameter_m;
-      // Full credit up to the shaft's radius plus 1 cm (noise and flying
-      // pixels), none past 1.8 cm; a limb's surface is 3.5 cm or more out.
-      neck = std::clamp((thin + 0.018 - perp) / 0.008, 0.0, 1.0);
-    }
-    const double shell = static_cast<double>(inliers) / near;
-    const double shown =
-        static_cast<double>(inliers) * static_cast<double>(stride) / expected;
-    const double quality = shell * std::min(1.0, shown / 0.6) * neck;
-    if (quality > best_quality) {
-      best_quality = quality;
-      out.tip_in_sensor = c;
-      out.quality = quality;
-      out.pixel_count = static_cast<int>(members.size());
+      if (near == 0) continue;
+      // What the sphere is attached to: the wand's tip sits on a thinner
+      // shaft, a hand or a foot on a limb about as thick as itself. Points
+      // between 1.3 and 2.5 radii from the centre must lie close to one
+      // line through it, on one side.
+      collect_band(c);
+      Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+      for (const auto& p : band_points_) axis += (p - c).normalized();
+      const int band = static_cast<int>(band_points_.size());
+      double neck = 1;
+      // A few points (the shaft split off by a depth step) say nothing.
+      if (band >= 10 && axis.norm() > 1e-9) {
+        // All of them one way from the centre: the mean of their
+        // directions is nearly a unit vector (0.9 or more for a shaft).
+        const double one_way = axis.norm() / band;
+        axis.normalize();
+        double perp2 = 0;
+        for (const auto& p : band_points_) {
+          const Eigen::Vector3d d = p - c;
+          perp2 += (d - d.dot(axis) * axis).squaredNorm();
+        }
+        const double perp = std::sqrt(perp2 / band);
+        const double thin = 0.5 * wand_.shaft_diameter_m;
+        // Full credit up to the shaft's radius plus 1 cm (noise and flying
+        // pixels), none past 1.8 cm; a limb's surface is 3.5 cm or more out.
+        neck = std::clamp((thin + 0.018 - perp) / 0.008, 0.0, 1.0) *
+               std::clamp((one_way - 0.5) / 0.3, 0.0, 1.0);
+      }
+      // How much of a sphere the image shows here, against a whole one:
+      // every pixel (foreground or not, so that a tip on the floor is not
+      // cut short) whose point lies within 1.5 radii of the centre. The
+      // shaft's bare end, which can fit a sphere's shell as well as the
+      // tip far off, shows half as much.
+      double size = 1;
       if (auto px = camera_.Project(c)) {
-        out.pixel_u = px->x();
-        out.pixel_v = px->y();
+        const double rad_px = 1.5 * camera_.fx * r / std::max(c.z() - r, 0.1);
+        int inside = 0;
+        const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
+        const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
+        const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
+        const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
+        for (int v = v0; v <= v1; ++v) {
+          for (int u = u0; u <= u1; ++u) {
+            const uint16_t mm = depth.at(u, v);
+            if (mm == 0) continue;
+            if ((camera_.Unproject(u, v, mm / 1000.0) - c).squaredNorm() <
+                2.25 * r * r)
+              ++inside;
+          }
+        }
+        size = static_cast<double>(inside) / expected;
+      }
+      const double shell = static_cast<double>(inliers) / near;
+      const double shown =
+          static_cast<double>(inliers) * static_cast<double>(stride) / expected;
+      const double whole = std::clamp((size - 0.6) / 0.35, 0.0, 1.0);
+      const double quality = shell * std::min(1.0, shown / 0.6) * neck * whole;
+      if (quality > best_quality) {
+        best_quality = quality;
+        out.tip_in_sensor = c;
+        out.quality = quality;
+        out.pixel_count = static_cast<int>(members.size());
+        if (auto px = camera_.Project(c)) {
+          out.pixel_u = px->x();
+          out.pixel_v = px->y();
+        }
       }
     }
   }

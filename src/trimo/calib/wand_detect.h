@@ -95,6 +95,9 @@ class WandDetector {
     int ransac_iterations = 120;
     double shell_tolerance_m = 0.006;  // inlier distance from the shell
     double min_quality = 0.45;
+    // The depth camera's lateral noise (Kinect v2: about 1.6 px): how far
+    // its pixels scatter around an outline.
+    double lateral_noise_px = 1.6;
     uint64_t seed = 1;
   };
   WandDetector(PinholeCamera camera, WandGeometry wand);
@@ -119,8 +122,10 @@ class WandDetector {
   // Scratch, kept between frames.
   std::vector<int32_t> label_;
   std::vector<int32_t> stack_;
+  std::vector<std::vector<int32_t>> components_;
   std::vector<Eigen::Vector3d> points_;
   std::vector<Eigen::Vector3d> fit_points_;
+  std::vector<Eigen::Vector3d> band_points_;
 };
 
 }  // namespace trimo
