@@ -165,6 +165,7 @@ void WandDetector::AddBackground(const DepthMapView& depth) {
   background_samples_.push_back(std::move(frame));
   ++background_frames_;
   UpdateBackground();
+  floor_stale_ = true;
 }
 
 void WandDetector::UpdateBackground() {
@@ -183,6 +184,76 @@ void WandDetector::UpdateBackground() {
                      values.end());
     background_mm_[i] = values[values.size() / 2];
   }
+}
+
+const std::optional<Eigen::Vector4d>& WandDetector::floor() const {
+  if (floor_stale_) FitFloor();
+  return floor_;
+}
+
+void WandDetector::FitFloor() const {
+  floor_stale_ = false;
+  floor_.reset();
+  if (background_mm_.empty()) return;
+  const int w = camera_.width, h = camera_.height;
+  std::vector<Eigen::Vector3d> pts;
+  for (int v = 0; v < h; v += 4)
+    for (int u = 0; u < w; u += 4)
+      if (const uint16_t mm = background_mm_[static_cast<size_t>(v * w + u)])
+        pts.push_back(camera_.Unproject(u, v, mm / 1000.0));
+  if (pts.size() < 100) return;
+  uint64_t state = options_.seed * 0xD1B54A32D192ED03ull + 7;
+  auto next = [&state]() {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  // RANSAC over planes that face up and pass below the camera.
+  constexpr double kInlier = 0.015;
+  size_t best = 0;
+  Eigen::Vector4d best_plane = Eigen::Vector4d::Zero();
+  for (int it = 0; it < 300; ++it) {
+    const Eigen::Vector3d& a = pts[next() % pts.size()];
+    const Eigen::Vector3d& b = pts[next() % pts.size()];
+    const Eigen::Vector3d& c = pts[next() % pts.size()];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    if (n.y() < 0) n = -n;
+    const double d = -n.dot(a);
+    if (n.y() < std::cos(M_PI / 4) || d <= 0) continue;
+    size_t in = 0;
+    for (const auto& p : pts)
+      if (std::abs(n.dot(p) + d) < kInlier) ++in;
+    if (in > best) {
+      best = in;
+      best_plane << n, d;
+    }
+  }
+  if (best < pts.size() / 20 || best < 100) return;
+  // Least squares on the inliers, twice with a tighter band.
+  Eigen::Vector4d plane = best_plane;
+  for (double band : {kInlier, 0.008}) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    std::vector<const Eigen::Vector3d*> in;
+    for (const auto& p : pts)
+      if (std::abs(plane.head<3>().dot(p) + plane[3]) < band) {
+        in.push_back(&p);
+        mean += p;
+      }
+    if (in.size() < 50) return;
+    mean /= static_cast<double>(in.size());
+    Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d* p : in)
+      scatter += (*p - mean) * (*p - mean).transpose();
+    Eigen::Vector3d n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter)
+                            .eigenvectors()
+                            .col(0);
+    if (n.y() < 0) n = -n;
+    plane << n, -n.dot(mean);
+  }
+  floor_ = plane;
 }
 
 WandDetection WandDetector::Detect(const DepthMapView& depth) {
@@ -518,6 +589,11 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
   }
   if (best_quality >= options_.min_quality) {
     out.found = true;
+    if (const auto& f = floor()) {
+      const Eigen::Vector3d up = f->head<3>();
+      const double above = up.dot(out.tip_in_sensor) + (*f)[3] - r;
+      if (std::abs(above) < 0.025) out.tip_in_sensor -= above * up;
+    }
     return out;
   }
   out.found = false;

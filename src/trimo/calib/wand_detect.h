@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -106,11 +107,20 @@ class WandDetector {
   // Adds a frame without the wand in view to the background model.
   void AddBackground(const DepthMapView& depth);
   int background_frames() const { return background_frames_; }
+  // The floor in the background, in camera space: unit normal n (up) and
+  // offset d with n.p + d = 0 on it; found when the background shows a
+  // plane below the camera that faces up within 45 degrees of the camera's
+  // up, and holds the most background pixels of those. A tip found within
+  // two and a half centimetres of resting on it is resting on it (a floor
+  // mark): its height is then taken from the floor, which is known far
+  // better than from the tip's lower side, hidden in the floor's depth.
+  const std::optional<Eigen::Vector4d>& floor() const;
 
   WandDetection Detect(const DepthMapView& depth);
 
  private:
   void UpdateBackground();
+  void FitFloor() const;
 
   PinholeCamera camera_;
   WandGeometry wand_;
@@ -119,6 +129,8 @@ class WandDetector {
   std::vector<std::vector<uint16_t>> background_samples_;  // per frame
   std::vector<uint16_t> background_mm_;                    // per pixel
   int background_frames_ = 0;
+  mutable std::optional<Eigen::Vector4d> floor_;
+  mutable bool floor_stale_ = true;
   // Scratch, kept between frames.
   std::vector<int32_t> label_;
   std::vector<int32_t> stack_;
