@@ -571,10 +571,18 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
         size = static_cast<double>(inside) / expected;
       }
       const double shell = static_cast<double>(inliers) / near;
+      // Counted over the shell's pixels too, foreground or not: a tip on
+      // the floor shows all of its upper side, though the background test
+      // cuts its lower part off the component.
+      int shell_pixels = 0;
+      for (const auto& p : fit_points_)
+        if (std::abs((p - c).norm() - r) < tol) ++shell_pixels;
       const double shown =
-          static_cast<double>(inliers) * static_cast<double>(stride) / expected;
+          std::max(static_cast<double>(inliers) * static_cast<double>(stride),
+                   static_cast<double>(shell_pixels)) /
+          expected;
       const double whole = std::clamp((size - 0.6) / 0.35, 0.0, 1.0);
-      const double quality = shell * std::min(1.0, shown / 0.6) * neck * whole;
+      const double quality = shell * std::min(1.0, shown / 0.45) * neck * whole;
       if (quality > best_quality) {
         best_quality = quality;
         out.tip_in_sensor = c;
