@@ -139,6 +139,67 @@ TEST(ThesisWandTest, CombineDropsTheMeasurementThatDisagrees) {
 namespace trimo {
 namespace {
 
+// The floor in the background of a cluttered room, as the true pose puts
+// it: world y = 0 seen from the sensor.
+TEST(WandDetectorTest, FindsTheFloorInTheBackground) {
+  for (double h : {1.0, 2.2}) {
+    VirtualSensor sensor;
+    sensor.world_from_sensor = LookAt({0.5, h, 2.8}, {0, 0.8, 0});
+    DepthRenderer renderer(sensor, RoomSpec::WithClutter(), DepthNoiseParams());
+    std::mt19937_64 rng(9);
+    WandDetector detector(sensor.camera, WandGeometry());
+    EXPECT_FALSE(detector.floor().has_value());
+    for (int i = 0; i < 10; ++i)
+      detector.AddBackground(View(renderer.Render(Scene(), 0.1 * i, rng)));
+    ASSERT_TRUE(detector.floor().has_value()) << "sensor height " << h;
+    const Eigen::Vector3d up_in_sensor =
+        sensor.world_from_sensor.rotation.inverse() * Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d n = detector.floor()->head<3>();
+    // Millimetre depth noise over thousands of floor pixels: a few
+    // hundredths of a degree and a millimetre.
+    EXPECT_LT(std::acos(std::min(1.0, n.dot(up_in_sensor))) * 180 / M_PI, 0.1)
+        << "sensor height " << h;
+    EXPECT_NEAR((*detector.floor())[3], h, 0.002) << "sensor height " << h;
+  }
+}
+
+// Far off the shaft is a few pixels wide and lateral noise breaks it into
+// pieces; the tip, not a piece or the shaft's bare end, is what is found.
+TEST(WandDetectorTest, FindsTheTipThreeAndAHalfMetresAway) {
+  RoomSpec open;
+  open.walls = false;
+  open.floor = false;
+  VirtualSensor sensor;
+  sensor.world_from_sensor = LookAt({0, 1, 0}, {0, 1, 5});
+  Scene scene;
+  WandSpec wand;
+  wand.tip_centre = {0.6, 1.0, 3.45};
+  wand.enter_s = 1.0;
+  scene.SetWand(wand);
+  DepthRenderer renderer(sensor, open, DepthNoiseParams());
+  std::mt19937_64 rng(11);
+  WandDetector detector(sensor.camera, WandGeometry());
+  for (int i = 0; i < 5; ++i)
+    detector.AddBackground(View(renderer.Render(scene, 0.1 * i, rng)));
+  int found = 0;
+  double worst = 0, sum = 0;
+  for (int i = 0; i < 30; ++i) {
+    const double t = 2.0 + 0.066 * i;
+    const WandDetection d =
+        detector.Detect(View(renderer.Render(scene, t, rng)));
+    if (!d.found) continue;
+    ++found;
+    const double e = (d.tip_in_sensor - TrueTip(sensor, scene, t)).norm();
+    sum += e;
+    worst = std::max(worst, e);
+  }
+  EXPECT_GE(found, 15);
+  // The tip covers a disk 4 px in radius, with 1.6 px of lateral noise:
+  // a centimetre in the worst frame; the shaft's end is 0.8 m away.
+  EXPECT_LT(worst, 0.03);
+  EXPECT_LT(sum / found, 0.012);
+}
+
 // A floor mark: the tip set on the floor, the shaft upright.
 TEST(WandDetectorTest, FindsTheTipRestingOnTheFloor) {
   for (double h : {1.0, 2.0}) {
