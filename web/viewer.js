@@ -183,7 +183,9 @@ function apply(state) {
     `t = ${state.t_s.toFixed(1)} s`;
   document.getElementById('calibration').textContent = state.calibrating
     ? 'calibrating: ' + state.sensors.map(
-      s => `${s.id}: ${s.wand_positions || 0}`).join(', ') + ' wand positions'
+      s => `${s.id}: ${s.wand_positions || 0}` +
+        ` (${Math.round(100 * (s.wand_coverage || 0))} % of its view)`)
+      .join(', ') + ' wand positions'
     : (state.calibration_rms_mm !== undefined
       ? `calibrated, residual ${state.calibration_rms_mm.toFixed(1)} mm RMS`
       : 'not calibrated');

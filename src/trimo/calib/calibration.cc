@@ -386,6 +386,27 @@ void AppendSkeletonLandmarks(uint32_t sensor_id, double t_s, const Body& body,
   }
 }
 
+double ViewCoverage(const PinholeCamera& camera,
+                    std::span<const Eigen::Vector3d> tips) {
+  constexpr int kParts = 3;
+  bool seen[kParts][kParts][kParts] = {};
+  int cells = 0;
+  for (const Eigen::Vector3d& p : tips) {
+    const auto px = camera.Project(p);
+    if (!px || !camera.InImage(*px) || p.z() < 0.5) continue;
+    const int u =
+        std::min(kParts - 1, static_cast<int>(kParts * px->x() / camera.width));
+    const int v = std::min(kParts - 1,
+                           static_cast<int>(kParts * px->y() / camera.height));
+    const int z = p.z() < 1.5 ? 0 : (p.z() < 2.5 ? 1 : 2);
+    if (!seen[u][v][z]) {
+      seen[u][v][z] = true;
+      ++cells;
+    }
+  }
+  return static_cast<double>(cells) / (kParts * kParts * kParts);
+}
+
 const SensorCalibration* Calibration::Find(uint32_t sensor_id) const {
   for (const SensorCalibration& s : sensors)
     if (s.sensor_id == sensor_id) return &s;

@@ -66,6 +66,14 @@ struct CalibrationOptions {
   bool refine = true;
 };
 
+// How much of a sensor's view the wand has been through, 0..1: the share
+// of its 27 regions (3 x 3 parts of the image, each at 0.5-1.5 m, 1.5-2.5
+// m and beyond 2.5 m) holding at least one of `tips` (camera space). A
+// calibration is well conditioned when the wand went everywhere the
+// sensors look, not only through the middle; shown live while waving.
+double ViewCoverage(const PinholeCamera& camera,
+                    std::span<const Eigen::Vector3d> tips);
+
 // trimo's moving-wand calibration (docs/calibration.md): the samples of
 // all sensors are matched by server time (interpolated to one grid); each
 // sensor's pose is found in closed form (Umeyama) against the sensors

@@ -202,6 +202,26 @@ TEST(CalibrationTest, FindRestsFindsStillPeriodsOnly) {
   EXPECT_NEAR(rests[0].start_s, 2, 0.04);
 }
 
+TEST(CalibrationTest, ViewCoverageCountsTheRegionsTheWandWentThrough) {
+  PinholeCamera cam;
+  cam.width = 300;
+  cam.height = 300;
+  cam.fx = cam.fy = 150;
+  cam.cx = cam.cy = 150;
+  // At 1 m the image spans x and y in [-1, 1]: thirds end at +-1/3.
+  const std::vector<Eigen::Vector3d> tips = {
+      {0, 0, 1.0},        // centre, near
+      {0.05, 0.05, 1.2},  // same region
+      {0.8, 0.8, 1.0},    // top right, near
+      {0, 0, 2.0},        // centre, middle
+      {0, 0, 4.0},        // centre, far
+      {5, 0, 1.0},        // outside the image
+      {0, 0, 0.3},        // nearer than 0.5 m
+  };
+  EXPECT_DOUBLE_EQ(ViewCoverage(cam, tips), 4.0 / 27);
+  EXPECT_DOUBLE_EQ(ViewCoverage(cam, {}), 0.0);
+}
+
 TEST(CalibrationFileTest, RoundTripsAndNamesBadFields) {
   const Rig rig = *MakeRigPreset("thesis4");
   auto c = CalibrateWithWand(WandSamples(rig, WavedWandWithMarks(), 20, 5),

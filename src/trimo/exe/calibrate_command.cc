@@ -243,9 +243,13 @@ void RegisterCalibrateCommand(CLI::App& app) {
         return;
       } else {
         std::string line;
-        for (const auto& [id, n] : server.CalibrationProgress())
-          line += fmt::format(" sensor {}: {}", id, n);
-        std::cerr << "calibrating," << line << " wand positions\n";
+        const auto coverage = server.CalibrationCoverage();
+        for (const auto& [id, n] : server.CalibrationProgress()) {
+          auto cov = coverage.find(id);
+          line += fmt::format(" sensor {}: {} ({:.0f} % of its view)", id, n,
+                              cov != coverage.end() ? 100 * cov->second : 0.0);
+        }
+        std::cerr << "calibrating, wand positions:" << line << "\n";
       }
       tick.expires_after(std::chrono::seconds(1));
       tick.async_wait([&](boost::system::error_code ec) {

@@ -254,9 +254,14 @@ int RunDemo(const DemoOptions& o) {
         if (report != last_report) {
           last_report = report;
           std::string line;
-          for (const auto& [id, n] : server.CalibrationProgress())
-            line += fmt::format("  sensor {}: {}", id, n);
-          say(fmt::format("  {:4.0f} s wand positions:{}", in_phase, line));
+          const auto coverage = server.CalibrationCoverage();
+          for (const auto& [id, n] : server.CalibrationProgress()) {
+            auto cov = coverage.find(id);
+            line += fmt::format("  sensor {}: {} ({:.0f} %)", id, n,
+                                cov != coverage.end() ? 100 * cov->second : 0);
+          }
+          say(fmt::format("  {:4.0f} s wand positions (view covered):{}",
+                          in_phase, line));
         }
         int fewest = std::numeric_limits<int>::max();
         for (const auto& [id, n] : server.CalibrationProgress())

@@ -476,6 +476,16 @@ std::map<uint32_t, int> CaptureServer::CalibrationProgress() const {
   return out;
 }
 
+std::map<uint32_t, double> CaptureServer::CalibrationCoverage() const {
+  std::map<uint32_t, std::vector<Eigen::Vector3d>> tips;
+  for (const PointSample& p : wand_samples_)
+    tips[p.sensor_id].push_back(p.in_sensor);
+  std::map<uint32_t, double> out;
+  for (const auto& [id, camera] : Cameras())
+    out[id] = ViewCoverage(camera, tips[id]);
+  return out;
+}
+
 StatusOr<Calibration> CaptureServer::FinishCalibration() {
   calibrating_ = false;
   wire::Envelope m;

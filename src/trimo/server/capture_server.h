@@ -132,6 +132,8 @@ class CaptureServer {
   bool calibrating() const { return calibrating_; }
   // Observations per sensor so far (found wand tips).
   std::map<uint32_t, int> CalibrationProgress() const;
+  // How much of each sensor's view they cover so far (ViewCoverage).
+  std::map<uint32_t, double> CalibrationCoverage() const;
   // Stops the clients' wand detection, solves, writes the calibration file
   // (if configured) and gives fusion the new poses.
   StatusOr<Calibration> FinishCalibration();

@@ -282,6 +282,7 @@ std::string ViewerServer::StateJson() const {
   const auto cameras = server_.Cameras();
   const auto& calibration = server_.calibration();
   const auto progress = server_.CalibrationProgress();
+  const auto coverage = server_.CalibrationCoverage();
   j["sensors"] = json::array();
   for (const auto& [key, r] : server_.Reports()) {
     if (!r.connected) continue;
@@ -312,6 +313,8 @@ std::string ViewerServer::StateJson() const {
     }
     auto pr = progress.find(r.sensor_id);
     if (pr != progress.end()) js["wand_positions"] = pr->second;
+    auto cov = coverage.find(r.sensor_id);
+    if (cov != coverage.end()) js["wand_coverage"] = cov->second;
     j["sensors"].push_back(std::move(js));
   }
   j["raw"] = json::array();
