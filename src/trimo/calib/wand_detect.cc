@@ -18,6 +18,28 @@ Eigen::Vector3d ThesisPixelTo3d(double u, double v, double depth_m) {
           -depth_m * std::tan(60.0 * kDegToRad * (v - 212.0) / 424.0), depth_m};
 }
 
+// Calls fn(u, v, mm) for every pixel with a return in the square of the
+// image that a sphere of `radius_m` centred at `c` (camera space) covers.
+template <typename Fn>
+void ForEachPixelAround(const PinholeCamera& camera, const DepthMapView& depth,
+                        const Eigen::Vector3d& c, double radius_m, Fn&& fn) {
+  const auto px = camera.Project(c);
+  if (!px) return;
+  const double rad_px = camera.fx * radius_m / std::max(c.z() - radius_m, 0.1);
+  const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
+  const int u1 =
+      std::min(depth.width - 1, static_cast<int>(px->x() + rad_px) + 1);
+  const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
+  const int v1 =
+      std::min(depth.height - 1, static_cast<int>(px->y() + rad_px) + 1);
+  for (int v = v0; v <= v1; ++v) {
+    for (int u = u0; u <= u1; ++u) {
+      const uint16_t mm = depth.at(u, v);
+      if (mm != 0) fn(u, v, mm);
+    }
+  }
+}
+
 }  // namespace
 
 WandDetection DetectWandThesis(const DepthMapView& depth,
@@ -330,34 +352,22 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
     const double band_in = 1.3 * r + 2 * lateral_m;
     const double band_out = 2.5 * r + 2 * lateral_m;
     band_points_.clear();
-    if (auto px = camera_.Project(c)) {
-      const double rad_px =
-          camera_.fx * band_out / std::max(c.z() - band_out, 0.1);
-      const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
-      const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
-      const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
-      const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
-      for (int v = v0; v <= v1; ++v) {
-        for (int u = u0; u <= u1; ++u) {
-          const size_t i = static_cast<size_t>(v * w + u);
-          if (label_[i] < 0 ||
-              components_[static_cast<size_t>(label_[i])].size() < kMinPiece)
-            continue;
-          const Eigen::Vector3d p =
-              camera_.Unproject(u, v, depth.depth_mm[i] / 1000.0);
-          const double dist = (p - c).norm();
-          if (dist <= band_in || dist >= band_out) continue;
-          // Behind the sphere, on a ray through its outline: a flying
-          // pixel between the tip and what is behind it (the floor under
-          // a floor mark), not something the tip is attached to.
-          const Eigen::Vector3d ray = p.normalized();
-          if ((c - c.dot(ray) * ray).norm() < r + 2 * lateral_m &&
-              p.norm() > c.norm() - 0.5 * r)
-            continue;
-          band_points_.push_back(p);
-        }
-      }
-    }
+    ForEachPixelAround(camera_, depth, c, band_out, [&](int u, int v, int mm) {
+      const int32_t lab = label_[static_cast<size_t>(v * w + u)];
+      if (lab < 0 || components_[static_cast<size_t>(lab)].size() < kMinPiece)
+        return;
+      const Eigen::Vector3d p = camera_.Unproject(u, v, mm / 1000.0);
+      const double dist = (p - c).norm();
+      if (dist <= band_in || dist >= band_out) return;
+      // Behind the sphere, on a ray through its outline: a flying pixel
+      // between the tip and what is behind it (the floor under a floor
+      // mark), not something the tip is attached to.
+      const Eigen::Vector3d ray = p.normalized();
+      if ((c - c.dot(ray) * ray).norm() < r + 2 * lateral_m &&
+          p.norm() > c.norm() - 0.5 * r)
+        return;
+      band_points_.push_back(p);
+    });
   };
   double best_quality = -1;
   int candidates = 0;
@@ -472,25 +482,14 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       const bool has_shaft =
           band_points_.size() >= 10 && shaft_dir.norm() > 1e-9;
       if (has_shaft) shaft_dir.normalize();
-      if (auto px = camera_.Project(best_c)) {
-        const double rad_px =
-            1.3 * camera_.fx * r / std::max(best_c.z() - r, 0.1);
-        const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
-        const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
-        const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
-        const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
-        for (int v = v0; v <= v1; ++v) {
-          for (int u = u0; u <= u1; ++u) {
-            const uint16_t mm = depth.at(u, v);
-            if (mm == 0) continue;
+      ForEachPixelAround(
+          camera_, depth, best_c, 1.3 * r, [&](int u, int v, int mm) {
             const Eigen::Vector3d p = camera_.Unproject(u, v, mm / 1000.0);
             const Eigen::Vector3d d = p - best_c;
-            if (std::abs(d.norm() - r) > 2 * tol || d.dot(p) > 0) continue;
-            if (has_shaft && d.dot(shaft_dir) > 0.82 * d.norm()) continue;
+            if (std::abs(d.norm() - r) > 2 * tol || d.dot(p) > 0) return;
+            if (has_shaft && d.dot(shaft_dir) > 0.82 * d.norm()) return;
             fit_points_.push_back(p);
-          }
-        }
-      }
+          });
       const std::vector<Eigen::Vector3d>& fit =
           fit_points_.size() >= 4 ? fit_points_ : points_;
       // Gauss-Newton on the centre, radius fixed, over the shell's points.
@@ -551,25 +550,13 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       // cut short) whose point lies within 1.5 radii of the centre. The
       // shaft's bare end, which can fit a sphere's shell as well as the
       // tip far off, shows half as much.
-      double size = 1;
-      if (auto px = camera_.Project(c)) {
-        const double rad_px = 1.5 * camera_.fx * r / std::max(c.z() - r, 0.1);
-        int inside = 0;
-        const int u0 = std::max(0, static_cast<int>(px->x() - rad_px));
-        const int u1 = std::min(w - 1, static_cast<int>(px->x() + rad_px) + 1);
-        const int v0 = std::max(0, static_cast<int>(px->y() - rad_px));
-        const int v1 = std::min(h - 1, static_cast<int>(px->y() + rad_px) + 1);
-        for (int v = v0; v <= v1; ++v) {
-          for (int u = u0; u <= u1; ++u) {
-            const uint16_t mm = depth.at(u, v);
-            if (mm == 0) continue;
-            if ((camera_.Unproject(u, v, mm / 1000.0) - c).squaredNorm() <
-                2.25 * r * r)
-              ++inside;
-          }
-        }
-        size = static_cast<double>(inside) / expected;
-      }
+      int inside = 0;
+      ForEachPixelAround(camera_, depth, c, 1.5 * r, [&](int u, int v, int mm) {
+        if ((camera_.Unproject(u, v, mm / 1000.0) - c).squaredNorm() <
+            2.25 * r * r)
+          ++inside;
+      });
+      const double size = static_cast<double>(inside) / expected;
       const double shell = static_cast<double>(inliers) / near;
       // Counted over the shell's pixels too, foreground or not: a tip on
       // the floor shows all of its upper side, though the background test
