@@ -1,10 +1,12 @@
 // Simulator speed: how much faster than real time a session simulates, and
 // what one rendered depth frame costs. Targets (docs/simulator.md): 4
 // sensors x 1 person at 100x real time or more; a depth frame in 5 ms or
-// less on one core.
+// less on one core. And what looking for the wand in one depth frame
+// costs a client, trimo's detector against the thesis's.
 
 #include <benchmark/benchmark.h>
 
+#include "trimo/calib/wand_detect.h"
 #include "trimo/io/scenario.h"
 #include "trimo/sim/depth_render.h"
 #include "trimo/sim/sensor_sim.h"
@@ -78,6 +80,45 @@ void BM_RenderCleanDepth(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_RenderCleanDepth)->Unit(benchmark::kMillisecond);
+
+// One depth frame of the calibration session (clutter, the walker, the
+// wand waved through the room) searched for the wand. method 0: trimo's
+// (background model, components, sphere fit); 1: the thesis's (algorithm
+// 6 and the field-of-view model).
+void BM_DetectWand(benchmark::State& state) {
+  const Scene scene = WalkScene();
+  const Rig rig = *MakeRigPreset("thesis4");
+  const VirtualSensor& sensor = rig.sensors[0];
+  DepthRenderer renderer(sensor, RoomSpec::WithClutter(), DepthNoiseParams());
+  std::mt19937_64 rng(1);
+  WandDetector detector(sensor.camera, WandGeometry());
+  Scene empty;
+  for (int i = 0; i < 10; ++i) {
+    const DepthImage bg = renderer.Render(empty, 0.1 * i, rng);
+    detector.AddBackground({bg.width, bg.height, bg.depth_mm});
+  }
+  std::vector<DepthImage> frames;
+  for (int i = 0; i < 30; ++i)
+    frames.push_back(renderer.Render(scene, 2.0 + 0.2 * i, rng));
+  size_t k = 0;
+  int found = 0;
+  for (auto _ : state) {
+    const DepthImage& img = frames[k++ % frames.size()];
+    const DepthMapView view{img.width, img.height, img.depth_mm};
+    const WandDetection d =
+        state.range(0) == 0 ? detector.Detect(view) : DetectWandThesis(view);
+    found += d.found;
+    benchmark::DoNotOptimize(d.tip_in_sensor.data());
+  }
+  state.counters["found"] =
+      static_cast<double>(found) / static_cast<double>(state.iterations());
+  state.SetLabel(state.range(0) == 0 ? "trimo" : "thesis");
+}
+BENCHMARK(BM_DetectWand)
+    ->ArgName("method")
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace trimo
