@@ -568,7 +568,7 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
           std::max(static_cast<double>(inliers) * static_cast<double>(stride),
                    static_cast<double>(shell_pixels)) /
           expected;
-      const double whole = std::clamp((size - 0.6) / 0.35, 0.0, 1.0);
+      const double whole = std::clamp((size - 0.75) / 0.2, 0.0, 1.0);
       const double quality = shell * std::min(1.0, shown / 0.45) * neck * whole;
       if (quality > best_quality) {
         best_quality = quality;
