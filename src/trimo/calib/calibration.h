@@ -57,7 +57,7 @@ struct CalibrationOptions {
   double huber_m = 0.01;
   double tip_radius_m = 0.04;
   // Floor marks: the wand still for this long within this radius.
-  double rest_min_s = 0.7;
+  double rest_min_s = 0.5;
   double rest_radius_m = 0.015;
   // Two-position method: where the first still position is in the world
   // (the thesis's origin is the wand itself).
