@@ -79,11 +79,14 @@ struct WandGeometry {
 // centimetres in depth) are the candidates; each is back-projected with
 // the sensor's pinhole intrinsics and a sphere of the wand tip's known
 // radius is fitted (RANSAC on three points, then Gauss-Newton on the
-// inliers). A component is the tip when enough of its pixels lie on the
-// sphere's shell, the sphere shows about as many pixels as its size at
-// that depth predicts, and what it is attached to is no thicker than the
-// shaft (a hand or a foot is as round, but sits on a thicker limb); the
-// quality says how well all three hold.
+// inliers; a long component gets a sphere at each end). A sphere is the
+// tip when enough of its pixels lie on its shell, it shows about as many
+// pixels as its size at that depth predicts, the image holds about a
+// whole sphere's worth of points around its centre (the shaft's bare end
+// holds half), and what it is attached to, in the whole foreground
+// around it, lies on one side and is no thicker than the shaft (a hand or
+// a foot is as round, but sits on a thicker limb); the quality says how
+// well all of these hold.
 //
 // Without a background every valid pixel is foreground (works while
 // nothing else is as round and as near). Not thread-safe; one per sensor.
