@@ -518,6 +518,21 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
         if (std::abs(dist - r) < tol) ++inliers;
       }
       if (near == 0) continue;
+      const double shell = static_cast<double>(inliers) / near;
+      // Counted over the shell's pixels too, foreground or not: a tip on
+      // the floor shows all of its upper side, though the background test
+      // cuts its lower part off the component.
+      int shell_pixels = 0;
+      for (const auto& p : fit_points_)
+        if (std::abs((p - c).norm() - r) < tol) ++shell_pixels;
+      const double shown =
+          std::max(static_cast<double>(inliers) * static_cast<double>(stride),
+                   static_cast<double>(shell_pixels)) /
+          expected;
+      const double round = shell * std::min(1.0, shown / 0.45);
+      // The tests below only lower the quality, and each walks the pixels
+      // around the sphere: not for a candidate that cannot win.
+      if (round <= best_quality) continue;
       // What the sphere is attached to: the wand's tip sits on a thinner
       // shaft, a hand or a foot on a limb about as thick as itself. Points
       // between 1.3 and 2.5 radii from the centre must lie close to one
@@ -557,19 +572,8 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
           ++inside;
       });
       const double size = static_cast<double>(inside) / expected;
-      const double shell = static_cast<double>(inliers) / near;
-      // Counted over the shell's pixels too, foreground or not: a tip on
-      // the floor shows all of its upper side, though the background test
-      // cuts its lower part off the component.
-      int shell_pixels = 0;
-      for (const auto& p : fit_points_)
-        if (std::abs((p - c).norm() - r) < tol) ++shell_pixels;
-      const double shown =
-          std::max(static_cast<double>(inliers) * static_cast<double>(stride),
-                   static_cast<double>(shell_pixels)) /
-          expected;
       const double whole = std::clamp((size - 0.75) / 0.2, 0.0, 1.0);
-      const double quality = shell * std::min(1.0, shown / 0.45) * neck * whole;
+      const double quality = round * neck * whole;
       if (quality > best_quality) {
         best_quality = quality;
         out.tip_in_sensor = c;

@@ -243,12 +243,9 @@ void RegisterCalibrateCommand(CLI::App& app) {
         return;
       } else {
         std::string line;
-        const auto coverage = server.CalibrationCoverage();
-        for (const auto& [id, n] : server.CalibrationProgress()) {
-          auto cov = coverage.find(id);
-          line += fmt::format(" sensor {}: {} ({:.0f} % of its view)", id, n,
-                              cov != coverage.end() ? 100 * cov->second : 0.0);
-        }
+        for (const auto& [id, p] : server.CalibrationProgress())
+          line += fmt::format(" sensor {}: {} ({:.0f} % of its view)", id,
+                              p.wand_positions, 100 * p.view_coverage);
         std::cerr << "calibrating, wand positions:" << line << "\n";
       }
       tick.expires_after(std::chrono::seconds(1));

@@ -251,21 +251,19 @@ int RunDemo(const DemoOptions& o) {
         break;
       case Phase::kCalibrating: {
         const int report = static_cast<int>(in_phase / 5);
+        const auto progress = server.CalibrationProgress();
         if (report != last_report) {
           last_report = report;
           std::string line;
-          const auto coverage = server.CalibrationCoverage();
-          for (const auto& [id, n] : server.CalibrationProgress()) {
-            auto cov = coverage.find(id);
-            line += fmt::format("  sensor {}: {} ({:.0f} %)", id, n,
-                                cov != coverage.end() ? 100 * cov->second : 0);
-          }
+          for (const auto& [id, p] : progress)
+            line += fmt::format("  sensor {}: {} ({:.0f} %)", id,
+                                p.wand_positions, 100 * p.view_coverage);
           say(fmt::format("  {:4.0f} s wand positions (view covered):{}",
                           in_phase, line));
         }
         int fewest = std::numeric_limits<int>::max();
-        for (const auto& [id, n] : server.CalibrationProgress())
-          fewest = std::min(fewest, n);
+        for (const auto& [id, p] : progress)
+          fewest = std::min(fewest, p.wand_positions);
         const bool enough = fewest >= kEnoughWandPositions;
         if (in_phase > o.calibration_seconds + 0.5 && !enough &&
             in_phase < 3 * o.calibration_seconds && report != last_extended) {

@@ -408,8 +408,7 @@ void CaptureServer::FuseWaiting() {
   if (awaiting_fusion_.empty()) return;
   int64_t t = 0;
   for (const Arrival& a : awaiting_fusion_) t = std::max(t, a.t_capture_ns);
-  wire::FusedFrame& fused = fused_;
-  fusion_.Fuse(t, &fused);
+  fusion_.Fuse(t, &fused_);
   const int64_t done = SteadyNowNanos();
   for (const Arrival& a : awaiting_fusion_) {
     latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - a.arrival_ns));
@@ -420,11 +419,11 @@ void CaptureServer::FuseWaiting() {
   if (recording_) {
     wire::RecordEntry e;
     e.set_t_server_ns(done);
-    *e.mutable_fused() = fused;
+    *e.mutable_fused() = fused_;
     const Status s = recording_->AppendEntry(e);
     if (!s.ok()) spdlog::error("recording: {}", s.message());
   }
-  for (const auto& h : on_fused_) h(fused);
+  for (const auto& h : on_fused_) h(fused_);
 }
 
 int CaptureServer::connected_sensors() const {
@@ -468,21 +467,20 @@ void CaptureServer::StartCalibration(double planned_s) {
                connected_sensors(), planned_s);
 }
 
-std::map<uint32_t, int> CaptureServer::CalibrationProgress() const {
-  std::map<uint32_t, int> out;
-  for (const auto& [key, c] : clients_)
-    if (c->handshaken) out[c->report.sensor_id] = 0;
-  for (const PointSample& p : wand_samples_) ++out[p.sensor_id];
-  return out;
-}
-
-std::map<uint32_t, double> CaptureServer::CalibrationCoverage() const {
+std::map<uint32_t, CaptureServer::SensorProgress>
+CaptureServer::CalibrationProgress() const {
   std::map<uint32_t, std::vector<Eigen::Vector3d>> tips;
   for (const PointSample& p : wand_samples_)
     tips[p.sensor_id].push_back(p.in_sensor);
-  std::map<uint32_t, double> out;
-  for (const auto& [id, camera] : Cameras())
-    out[id] = ViewCoverage(camera, tips[id]);
+  const std::map<uint32_t, PinholeCamera> cameras = Cameras();
+  std::map<uint32_t, SensorProgress> out;
+  for (const auto& [id, camera] : cameras) out[id] = {};
+  for (const auto& [id, points] : tips) {
+    SensorProgress& p = out[id];
+    p.wand_positions = static_cast<int>(points.size());
+    if (auto c = cameras.find(id); c != cameras.end())
+      p.view_coverage = ViewCoverage(c->second, points);
+  }
   return out;
 }
 

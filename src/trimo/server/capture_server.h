@@ -130,10 +130,13 @@ class CaptureServer {
   // Calibration over the network.
   void StartCalibration(double planned_s);
   bool calibrating() const { return calibrating_; }
-  // Observations per sensor so far (found wand tips).
-  std::map<uint32_t, int> CalibrationProgress() const;
-  // How much of each sensor's view they cover so far (ViewCoverage).
-  std::map<uint32_t, double> CalibrationCoverage() const;
+  // Per sensor, the calibration so far: found wand tips, and how much of
+  // the sensor's view they cover (ViewCoverage).
+  struct SensorProgress {
+    int wand_positions = 0;
+    double view_coverage = 0;
+  };
+  std::map<uint32_t, SensorProgress> CalibrationProgress() const;
   // Stops the clients' wand detection, solves, writes the calibration file
   // (if configured) and gives fusion the new poses.
   StatusOr<Calibration> FinishCalibration();

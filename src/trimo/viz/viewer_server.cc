@@ -282,7 +282,6 @@ std::string ViewerServer::StateJson() const {
   const auto cameras = server_.Cameras();
   const auto& calibration = server_.calibration();
   const auto progress = server_.CalibrationProgress();
-  const auto coverage = server_.CalibrationCoverage();
   j["sensors"] = json::array();
   for (const auto& [key, r] : server_.Reports()) {
     if (!r.connected) continue;
@@ -312,9 +311,10 @@ std::string ViewerServer::StateJson() const {
         js["residual_mm"] = sc->residual_rms_m * 1000;
     }
     auto pr = progress.find(r.sensor_id);
-    if (pr != progress.end()) js["wand_positions"] = pr->second;
-    auto cov = coverage.find(r.sensor_id);
-    if (cov != coverage.end()) js["wand_coverage"] = cov->second;
+    if (pr != progress.end()) {
+      js["wand_positions"] = pr->second.wand_positions;
+      js["wand_coverage"] = pr->second.view_coverage;
+    }
     j["sensors"].push_back(std::move(js));
   }
   j["raw"] = json::array();
