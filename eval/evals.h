@@ -2,8 +2,11 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "eval/table.h"
+#include "trimo/sim/sensor_sim.h"
+#include "trimo/skeleton/tracker_statistics.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -18,6 +21,8 @@ struct EvalOptions {
   // Session evaluations: a scenario file to start from (its error model,
   // rig, people); the options above override it.
   std::string scenario;
+  // Evaluations of given files (realism): recordings or NTU files.
+  std::vector<std::string> files;
   // Told the fraction done, for long evaluations (may be empty).
   std::function<void(double)> progress;
 };
@@ -50,5 +55,32 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options);
 // moving wand, the two-position method and people, with the fused MAE
 // each calibration gives.
 StatusOr<EvalTable> EvalCalibration(const EvalOptions& options);
+
+// Simulator realism: per sensor stream, the tracker statistics of
+// skeleton/tracker_statistics.h (jitter, jumps, bone-length std, Inferred
+// share) beside real Kinect v2 recordings' figures, with a verdict against
+// the targets. With files: each recording's sensors and each NTU file;
+// without: the simulator's reference sessions (static and arm_swing, the
+// thesis's 3- and 4-sensor layouts at 3 m).
+StatusOr<EvalTable> EvalRealism(const EvalOptions& options);
+
+// The range a measure (a row key of EvalRealism) must fall in to match the
+// real recordings: a factor 1.5 around their range, a factor 2 for jump
+// shares (0.2 percentage points where the real share is under 0.1 %).
+struct RealismTarget {
+  double low = 0, high = 0;
+};
+RealismTarget RealismTargetFor(const std::string& key);
+
+// One row of EvalRealism for a stream's statistics.
+nlohmann::json RealismRow(const std::string& source, const std::string& sensor,
+                          const TrackerStatistics& stats);
+
+// The realism reference session: one person playing `motion` at the
+// origin, `sensors` sensors on a ring of `radius_m` at 1 m height looking at
+// (0, 1, 0); every sensor's frames in capture order.
+StatusOr<std::vector<std::vector<BodyFrame>>> SimulateRealismSession(
+    const std::string& motion, int sensors, double radius_m, double seconds,
+    uint64_t seed, const SimulationParams& params);
 
 }  // namespace trimo

@@ -62,21 +62,31 @@ void RegisterEvalCommand(CLI::App& app) {
        "(--rig for one), with the fused MAE each gives (--seconds: how long "
        "the wand is waved, default 20)",
        &EvalCalibration},
+      {"realism",
+       "Simulator realism: per sensor stream, frame-to-frame jitter (robust "
+       "and std) and jumps over 5 cm by joint class, bone-length std and "
+       "the Inferred share, beside real Kinect v2 recordings (NTU RGB+D) and "
+       "against the targets; for FILE... (recordings, NTU .skeleton files) "
+       "or, without files, the simulator's reference sessions (static and "
+       "arm_swing, 3 and 4 sensors at 3 m, --seconds default 60)",
+       &EvalRealism},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);
     auto opts = std::make_shared<EvalOptions>();
     auto json = std::make_shared<bool>(false);
-    cmd->add_option("--motion", opts->motion,
-                    "Session evaluations (tracking, occlusion): motion instead "
-                    "of the default, a "
-                    ".bvh/.amc file or a parametric motion name; the point "
-                    "evaluations have none");
+    cmd->add_option(
+        "--motion", opts->motion,
+        "Session evaluations (tracking, occlusion, realism): motion instead "
+        "of the default, a "
+        ".bvh/.amc file or a parametric motion name; the point "
+        "evaluations have none");
     cmd->add_option(
         "--rig", opts->rig,
         "Sensor layout: a preset (thesis4, thesis3, ring8, ringN) or a rig "
         "file "
-        "(solver, tracking, occlusion; methods builds its own rings)");
+        "(solver, tracking, occlusion; methods and realism build their own "
+        "rings)");
     cmd->add_option("--seed", opts->seed, "Random seed (default 1)");
     cmd->add_option("--seconds", opts->seconds,
                     "Session length for session evaluations")
@@ -89,6 +99,11 @@ void RegisterEvalCommand(CLI::App& app) {
         "Scenario file (JSON, as for trimo simulate) to take the error model, "
         "rig and "
         "people from; the options here override it (session evaluations)");
+    if (std::string(e.name) == "realism") {
+      cmd->add_option("files", opts->files,
+                      "Recordings (.trec) or NTU RGB+D .skeleton files to "
+                      "measure; none: the simulator's reference sessions");
+    }
     cmd->add_flag("--json", *json,
                   "Print one JSON object with the rows instead of the table");
     cmd->callback([e, opts, json]() {

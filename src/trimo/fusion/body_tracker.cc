@@ -73,6 +73,28 @@ Eigen::Matrix3d JointFilter::PositionCovarianceAt(
   return copy.p_.topLeftCorner<3, 3>();
 }
 
+void BodyTracker::ViewOffsets::Reset(uint32_t id) {
+  sensor_id = id;
+  used = true;
+  for (int j = 0; j < kJointCount; ++j) {
+    offset[j].setZero();
+    count[j] = 0;
+    t_s[j] = 0;
+    state[j] = TrackingState::kNotTracked;
+    weight[j] = 0;
+  }
+}
+
+BodyTracker::ViewOffsets* BodyTracker::OffsetsFor(uint32_t sensor_id) {
+  ViewOffsets* free_slot = nullptr;
+  for (ViewOffsets& o : offsets_) {
+    if (o.used && o.sensor_id == sensor_id) return &o;
+    if (!o.used && free_slot == nullptr) free_slot = &o;
+  }
+  if (free_slot != nullptr) free_slot->Reset(sensor_id);
+  return free_slot;
+}
+
 void BodyTracker::Update(std::span<const BodyView> views) {
   const size_t n = std::min<size_t>(views.size(), kMaxViews);
   if (n == 0) return;
@@ -95,6 +117,7 @@ void BodyTracker::Update(std::span<const BodyView> views) {
         filter_.reset_distance_m) {
       reference.reset();
       joints_ = {};
+      for (ViewOffsets& o : offsets_) o.used = false;
     }
   }
   const auto swapped =
@@ -104,6 +127,9 @@ void BodyTracker::Update(std::span<const BodyView> views) {
             size_t{0});
   std::sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n),
             [&](size_t a, size_t b) { return views[a].t_s < views[b].t_s; });
+  std::array<ViewOffsets*, kMaxViews> view_offsets{};
+  for (size_t i = 0; i < n; ++i)
+    view_offsets[i] = OffsetsFor(views[i].sensor_id);
   for (size_t k = 0; k < n; ++k) {
     const BodyView& v = views[order[k]];
     for (int j = 0; j < kJointCount; ++j) {
@@ -118,8 +144,59 @@ void BodyTracker::Update(std::span<const BodyView> views) {
                          v.world_from_sensor.translation, o.state};
       if (!jv.point_in_world.allFinite()) continue;
       const ViewModel m = ModelView(JointAt(j), jv, fusion_);
-      joints_[static_cast<size_t>(j)].Update(v.t_s, m.point,
-                                             m.information.inverse(), filter_);
+      JointFilter& filter = joints_[static_cast<size_t>(j)];
+      ViewOffsets* learned = filter_.view_offset_time_constant_s > 0
+                                 ? view_offsets[order[k]]
+                                 : nullptr;
+      Eigen::Vector3d point = m.point;
+      if (learned != nullptr) {
+        const size_t jj = static_cast<size_t>(j);
+        Eigen::Vector3d& offset = learned->offset[jj];
+        // An Inferred joint is a guess with its own offset, held while it
+        // lasts: a change of state starts the offset again.
+        if (o.state != learned->state[jj]) {
+          learned->state[jj] = o.state;
+          learned->count[jj] = 0;
+          offset.setZero();
+        }
+        if (filter.initialized()) {
+          // The running mean of the residuals at first, then an
+          // exponential one over the time constant.
+          const double dt = std::max(0.0, v.t_s - learned->t_s[jj]);
+          const double gain =
+              std::max(1.0 / (learned->count[jj] + 1),
+                       std::min(1.0, dt / filter_.view_offset_time_constant_s));
+          offset += gain * (m.point - filter.PositionAt(v.t_s) - offset);
+          ++learned->count[jj];
+          learned->t_s[jj] = v.t_s;
+          learned->weight[jj] = m.information.trace();
+        }
+        point -= offset;
+      }
+      filter.Update(v.t_s, point, m.information.inverse(), filter_);
+    }
+  }
+  // Keep each joint's offsets centred over this batch's views: what the
+  // views agree on stays where they put it.
+  if (filter_.view_offset_time_constant_s > 0) {
+    for (size_t j = 0; j < kJointCount; ++j) {
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      double total = 0;
+      int used = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (view_offsets[i] == nullptr || view_offsets[i]->count[j] == 0)
+          continue;
+        mean += view_offsets[i]->weight[j] * view_offsets[i]->offset[j];
+        total += view_offsets[i]->weight[j];
+        ++used;
+      }
+      if (used < 2 || !(total > 0)) continue;
+      mean /= total;
+      for (size_t i = 0; i < n; ++i) {
+        if (view_offsets[i] == nullptr || view_offsets[i]->count[j] == 0)
+          continue;
+        view_offsets[i]->offset[j] -= mean;
+      }
     }
   }
   initialized_ = true;

@@ -27,6 +27,14 @@ struct JointFilterOptions {
   // A body whose pelvis is this far from where the filters predict it
   // restarts all its filters.
   double reset_distance_m = 0.5;
+  // Each view's own offset per joint (a body tracker's error is mostly a
+  // slowly varying offset per viewpoint, not white noise) is learned as
+  // the mean of its residuals against the filter over about this long, and
+  // taken off the view before the update; offsets are kept centred over
+  // the views of each batch (weighted by each view's information), so the
+  // fused position stays the views' information-weighted consensus.
+  // 0: no offsets.
+  double view_offset_time_constant_s = 3.0;
 };
 
 class JointFilter {
@@ -57,6 +65,7 @@ class JointFilter {
 // to that joint's filter in capture-time order. The pose can be asked for
 // at any time: at the newest view's time it adds no latency; later it is
 // a constant-velocity prediction.
+// Threading: not thread-safe; one per person.
 class BodyTracker {
  public:
   BodyTracker(FusionOptions fusion = {}, JointFilterOptions filter = {})
@@ -68,9 +77,23 @@ class BodyTracker {
   std::optional<JointPositions> PoseAt(double t_s) const;
 
  private:
+  // One sensor's learned offsets (fixed size: no allocation per frame).
+  struct ViewOffsets {
+    uint32_t sensor_id = 0;
+    bool used = false;
+    Eigen::Vector3d offset[kJointCount];
+    int count[kJointCount];            // residuals averaged so far
+    double t_s[kJointCount];           // newest residual's time
+    TrackingState state[kJointCount];  // of the newest view
+    double weight[kJointCount];        // its information's trace
+    void Reset(uint32_t id);           // empty, for sensor `id`
+  };
+  ViewOffsets* OffsetsFor(uint32_t sensor_id);
+
   FusionOptions fusion_;
   JointFilterOptions filter_;
   std::array<JointFilter, kJointCount> joints_;
+  std::array<ViewOffsets, kMaxViews> offsets_;
   bool initialized_ = false;
 };
 

@@ -59,7 +59,7 @@ TEST(JointFilter, GatesOutliersAndRestartsWhenTheJointJumps) {
   EXPECT_TRUE(f.PositionAt(2.5).allFinite());
 }
 
-TEST(BodyTracker, BeatsSingleFramesOnAStandingPerson) {
+TEST(BodyTracker, AddsNoErrorToFrameByFrameFusionOnAStandingPerson) {
   Scene scene = testing::OnePersonScene(StandingPose());
   const Rig rig = *MakeRigPreset("thesis4");
   std::vector<SensorSimulator> sims;
@@ -69,9 +69,8 @@ TEST(BodyTracker, BeatsSingleFramesOnAStandingPerson) {
   for (size_t k = 0; k < sims.size(); ++k)
     sims[k].RunUntil(scene, SecondsToNanos(2.0), &frames[k]);
   BodyTracker tracker;
-  double single = 0;
-  int n = 0;
   const JointPositions truth = StandingPose();
+  double last_single = 0, last_t = 0;
   for (size_t f = 0; f + 1 < frames[0].size() && f < 55; ++f) {
     std::vector<BodyView> views;
     for (size_t k = 0; k < sims.size(); ++k) {
@@ -82,19 +81,21 @@ TEST(BodyTracker, BeatsSingleFramesOnAStandingPerson) {
     }
     tracker.Update(views);
     const FusedBody once = FuseBody(views, FusionOptions());
-    single += (once.joints[Index(JointType::kWristLeft)].position -
-               truth[Index(JointType::kWristLeft)])
-                  .norm();
-    ++n;
+    last_single = (once.joints[Index(JointType::kWristLeft)].position -
+                   truth[Index(JointType::kWristLeft)])
+                      .norm();
+    last_t = views.back().t_s;
   }
-  const auto pose = tracker.PoseAt(1.9);
+  const auto pose = tracker.PoseAt(last_t);
   ASSERT_TRUE(pose.has_value());
-  // The viewpoint biases do not average out over time, the jitter does:
-  // the tracker ends no worse than a typical single frame.
+  // A tracker's error is mostly slow (viewpoint offsets, drifts): filtering
+  // over time cannot take it out, and must not add to it. At the newest
+  // views' time the tracker is within a centimetre of the frame-by-frame
+  // fusion of those views (the white jitter it smooths is millimetres).
   EXPECT_LT(((*pose)[Index(JointType::kWristLeft)] -
              truth[Index(JointType::kWristLeft)])
                 .norm(),
-            single / n + 0.005);
+            last_single + 0.01);
 }
 
 }  // namespace

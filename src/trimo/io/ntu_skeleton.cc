@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 
 #include "trimo/util/time.h"
 
@@ -172,6 +173,56 @@ StatusOr<NtuRecording> ReadNtuSkeleton(const std::filesystem::path& path,
                           ? SensorId{static_cast<uint32_t>(name.camera)}
                           : fallback_sensor_id;
   return ParseNtuSkeleton(file, id);
+}
+
+std::string FormatNtuSkeleton(const std::vector<BodyFrame>& frames,
+                              const PinholeCamera& depth_camera) {
+  std::vector<const BodyFrame*> rows;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (i > 0 && frames[i].sequence > frames[i - 1].sequence + 1) {
+      const uint64_t missing = frames[i].sequence - frames[i - 1].sequence - 1;
+      for (uint64_t k = 0; k < missing; ++k) rows.push_back(nullptr);
+    }
+    rows.push_back(&frames[i]);
+  }
+  std::string out = fmt::format("{}\n", rows.size());
+  for (const BodyFrame* f : rows) {
+    if (f == nullptr) {
+      out += "0\n";
+      continue;
+    }
+    out += fmt::format("{}\n", f->bodies.size());
+    for (const Body& body : f->bodies) {
+      out += fmt::format("{} 0 0 0 0 0 0 0 0 2\n{}\n", body.tracking_id,
+                         kJointCount);
+      for (const JointObservation& j : body.joints) {
+        const Eigen::Vector3d& p = j.position_in_sensor;
+        Eigen::Vector2d px = Eigen::Vector2d::Zero();
+        if (j.state != TrackingState::kNotTracked) {
+          if (auto projected = depth_camera.Project(p)) px = *projected;
+        }
+        out += fmt::format("{} {} {} {} {} 0 0 0 0 0 0 {}\n", p.x(), p.y(),
+                           p.z(), px.x(), px.y(), static_cast<int>(j.state));
+      }
+    }
+  }
+  return out;
+}
+
+Status WriteNtuSkeleton(const std::filesystem::path& path,
+                        const std::vector<BodyFrame>& frames,
+                        const PinholeCamera& depth_camera) {
+  std::ofstream file(path, std::ios::binary);
+  if (!file) {
+    return InvalidArgumentError(
+        fmt::format("{}: cannot open for writing", path.string()));
+  }
+  file << FormatNtuSkeleton(frames, depth_camera);
+  file.close();
+  if (!file) {
+    return InternalError(fmt::format("{}: write failed", path.string()));
+  }
+  return Status::Ok();
 }
 
 }  // namespace trimo

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "trimo/geometry/camera.h"
 #include "trimo/io/text_file.h"
 #include "trimo/skeleton/body_frame.h"
 #include "trimo/util/status.h"
@@ -34,5 +35,20 @@ StatusOr<NtuRecording> ParseNtuSkeleton(const TextFile& file,
 // (C001 -> 1), else `fallback_sensor_id`.
 StatusOr<NtuRecording> ReadNtuSkeleton(const std::filesystem::path& path,
                                        SensorId fallback_sensor_id = {1});
+
+// The NTU RGB+D text of one sensor's frames, in capture order: what a real
+// Kinect v2 recording of the dataset looks like, for tests and for tools
+// that read the dataset. Missing sequence numbers (dropped frames) are
+// written as frames with no body, as the dataset's 30 Hz rows have no
+// gaps. Depth pixels come from `depth_camera`; trimo has no colour camera
+// or joint orientations, so colour pixels and orientations are written as
+// 0, and the per-body fields (clipped edges, hand states, lean) as 0 but
+// the body's tracking state (2). Coordinates are written in the shortest
+// form that reads back to the same double.
+std::string FormatNtuSkeleton(const std::vector<BodyFrame>& frames,
+                              const PinholeCamera& depth_camera = {});
+Status WriteNtuSkeleton(const std::filesystem::path& path,
+                        const std::vector<BodyFrame>& frames,
+                        const PinholeCamera& depth_camera = {});
 
 }  // namespace trimo

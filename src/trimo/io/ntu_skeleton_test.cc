@@ -6,7 +6,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "trimo/io/scenario.h"
 #include "trimo/io/test_data.h"
+#include "trimo/skeleton/tracker_statistics.h"
+#include "trimo/util/time.h"
 
 namespace trimo {
 namespace {
@@ -119,6 +122,63 @@ TEST(NtuSkeleton, BadFilesNameLineAndExpectation) {
     EXPECT_THAT(rec.status().message(), HasSubstr(c.line));
     EXPECT_THAT(rec.status().message(), HasSubstr(c.what));
   }
+}
+
+}  // namespace
+}  // namespace trimo
+
+namespace trimo {
+namespace {
+
+TEST(NtuSkeleton, ASimulatedStreamWrittenAndReadBackMeasuresIdentically) {
+  // A simulated arm swing seen by one sensor of thesis3, with dropped
+  // frames and Inferred joints, written in the NTU layout and read back.
+  Scenario scenario;
+  scenario.seconds = 20;
+  scenario.seed = 3;
+  scenario.people = {PersonScenario{"arm_swing"}};
+  scenario.params.timing.drop_probability = 0.02;
+  auto scene = BuildScene(scenario);
+  ASSERT_TRUE(scene.ok()) << scene.status().ToString();
+  auto rig = LoadRig("thesis3");
+  ASSERT_TRUE(rig.ok());
+  SensorSimulator sim(rig->sensors[1], scenario.params, scenario.seed);
+  std::vector<SimulatedBodyFrame> simulated;
+  sim.RunUntil(*scene, SecondsToNanos(scenario.seconds), &simulated);
+  std::vector<BodyFrame> frames;
+  for (auto& f : simulated) frames.push_back(f.frame);
+  ASSERT_LT(frames.size(), 600u);  // some were dropped
+
+  const std::string text = FormatNtuSkeleton(frames, rig->sensors[1].camera);
+  auto read =
+      ParseNtuSkeleton(TextFile::FromString("s.skeleton", text), SensorId{2});
+  ASSERT_TRUE(read.ok()) << read.status().ToString();
+  // Every frame slot of 30 Hz, the dropped ones empty.
+  EXPECT_EQ(read->frames.size(), frames.back().sequence + 1);
+  for (const BodyFrame& f : frames) {
+    const BodyFrame& r = read->frames[f.sequence];
+    ASSERT_EQ(r.bodies.size(), f.bodies.size());
+    for (size_t b = 0; b < f.bodies.size(); ++b) {
+      EXPECT_EQ(r.bodies[b].tracking_id, f.bodies[b].tracking_id);
+      for (size_t j = 0; j < kJointCount; ++j) {
+        EXPECT_EQ(r.bodies[b].joints[j].state, f.bodies[b].joints[j].state);
+        EXPECT_EQ(r.bodies[b].joints[j].position_in_sensor,
+                  f.bodies[b].joints[j].position_in_sensor);
+      }
+    }
+  }
+  const TrackerStatistics original = MeasureTrackerStream(frames);
+  const TrackerStatistics again = MeasureTrackerStream(read->frames);
+  for (size_t c = 0; c < 3; ++c) {
+    EXPECT_EQ(again.jitter[c].samples, original.jitter[c].samples);
+    EXPECT_EQ(again.jitter[c].robust_m, original.jitter[c].robust_m);
+    EXPECT_EQ(again.jitter[c].std_m, original.jitter[c].std_m);
+    EXPECT_EQ(again.jitter[c].jump_share, original.jitter[c].jump_share);
+  }
+  EXPECT_EQ(again.bone_length_std_m, original.bone_length_std_m);
+  EXPECT_EQ(again.inferred_share, original.inferred_share);
+  EXPECT_GT(original.inferred_share, 0.0);
+  EXPECT_GT(original.jitter[2].samples, 1000);
 }
 
 }  // namespace

@@ -116,8 +116,24 @@ Status ParseSkeleton(const json& j, const std::string& path,
       f.Array("bias_toward_sensor_m", &e->bias_toward_sensor_m));
   TRIMO_RETURN_IF_ERROR(f.Number("view_bias_sigma_m", &e->view_bias_sigma_m));
   TRIMO_RETURN_IF_ERROR(
-      f.Number("outlier_probability", &e->outlier_probability));
-  TRIMO_RETURN_IF_ERROR(f.Number("outlier_radius_m", &e->outlier_radius_m));
+      f.Number("view_bone_angle_sigma_deg", &e->view_bone_angle_sigma_deg));
+  TRIMO_RETURN_IF_ERROR(
+      f.Array("jitter_tail_probability", &e->jitter_tail_probability));
+  TRIMO_RETURN_IF_ERROR(f.Number("jitter_tail_scale", &e->jitter_tail_scale));
+  TRIMO_RETURN_IF_ERROR(
+      f.Number("end_jitter_shared_share", &e->end_jitter_shared_share));
+  TRIMO_RETURN_IF_ERROR(f.Number("body_drift_sigma_m", &e->body_drift_sigma_m));
+  TRIMO_RETURN_IF_ERROR(
+      f.Number("body_drift_time_constant_s", &e->body_drift_time_constant_s));
+  TRIMO_RETURN_IF_ERROR(
+      f.Array("joint_drift_sigma_m", &e->joint_drift_sigma_m));
+  TRIMO_RETURN_IF_ERROR(
+      f.Number("joint_drift_time_constant_s", &e->joint_drift_time_constant_s));
+  TRIMO_RETURN_IF_ERROR(f.Array("glitch_rate_hz", &e->glitch_rate_hz));
+  TRIMO_RETURN_IF_ERROR(f.Number("glitch_min_m", &e->glitch_min_m));
+  TRIMO_RETURN_IF_ERROR(f.Number("glitch_max_m", &e->glitch_max_m));
+  TRIMO_RETURN_IF_ERROR(
+      f.Number("glitch_mean_duration_s", &e->glitch_mean_duration_s));
   TRIMO_RETURN_IF_ERROR(
       f.Number("inferred_error_min_m", &e->inferred_error_min_m));
   TRIMO_RETURN_IF_ERROR(

@@ -30,11 +30,38 @@ std::string SkeletonErrorParams::Check() const {
     return "jitter_per_speed_s must be non-negative";
   if (!(view_bias_sigma_m >= 0))
     return "view_bias_sigma_m must be non-negative";
-  if (!(outlier_probability >= 0 && outlier_probability <= 1)) {
-    return fmt::format("outlier_probability {} is not in [0, 1]",
-                       outlier_probability);
+  if (!(view_bone_angle_sigma_deg >= 0 && view_bone_angle_sigma_deg <= 90))
+    return fmt::format("view_bone_angle_sigma_deg {} is not in [0, 90]",
+                       view_bone_angle_sigma_deg);
+  for (double q : jitter_tail_probability) {
+    if (!(q >= 0 && q <= 1))
+      return fmt::format("jitter_tail_probability {} is not in [0, 1]", q);
   }
-  if (!(outlier_radius_m >= 0)) return "outlier_radius_m must be non-negative";
+  if (!(jitter_tail_scale >= 1 && jitter_tail_scale < 1e3))
+    return fmt::format("jitter_tail_scale {} is not in [1, 1000)",
+                       jitter_tail_scale);
+  if (!(end_jitter_shared_share >= 0 && end_jitter_shared_share <= 1))
+    return fmt::format("end_jitter_shared_share {} is not in [0, 1]",
+                       end_jitter_shared_share);
+  if (!(body_drift_sigma_m >= 0 && body_drift_sigma_m < 1))
+    return fmt::format("body_drift_sigma_m {} is not in [0, 1)",
+                       body_drift_sigma_m);
+  for (double s : joint_drift_sigma_m) {
+    if (!(s >= 0 && s < 1))
+      return fmt::format("joint_drift_sigma_m {} is not in [0, 1)", s);
+  }
+  if (!(body_drift_time_constant_s > 0 && body_drift_time_constant_s < 1e4))
+    return "body_drift_time_constant_s must be in (0, 10000)";
+  if (!(joint_drift_time_constant_s > 0 && joint_drift_time_constant_s < 1e4))
+    return "joint_drift_time_constant_s must be in (0, 10000)";
+  for (double r : glitch_rate_hz) {
+    if (!(r >= 0 && r < 30))
+      return fmt::format("glitch_rate_hz {} is not in [0, 30)", r);
+  }
+  if (!(glitch_min_m >= 0 && glitch_max_m >= glitch_min_m && glitch_max_m < 10))
+    return "need 0 <= glitch_min_m <= glitch_max_m < 10";
+  if (!(glitch_mean_duration_s >= 0 && glitch_mean_duration_s < 60))
+    return "glitch_mean_duration_s must be in [0, 60)";
   if (!(inferred_error_min_m >= 0 &&
         inferred_error_max_m >= inferred_error_min_m)) {
     return "need 0 <= inferred_error_min_m <= inferred_error_max_m";

@@ -1,7 +1,11 @@
 #pragma once
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <random>
 #include <string>
 
 #include "trimo/skeleton/joints.h"
@@ -9,34 +13,77 @@
 namespace trimo {
 
 // The simulator's model of a Kinect v2 body tracker's errors. Every default
-// comes from published measurements (docs/simulator.md has the sources);
-// all are settable from a scenario file. Metres, seconds.
+// comes from published measurements or from real Kinect v2 recordings
+// (docs/simulator.md has the sources and the measured match); all are
+// settable from a scenario file. Metres, seconds.
+//
+// The design decision a reader must know: the Kinect SDK smooths its joints,
+// so a real tracker's error is mostly slow. A measured joint is
+//   truth + bias toward the sensor
+//         + a fixed per-viewpoint offset (of the skeleton and of its bones)
+//         + a slowly drifting offset of the whole body
+//         + a slowly drifting offset per joint (small: bones keep their length)
+//         + white jitter with heavy tails (tiny on the trunk)
+//         + glitches (held jumps of 15-30 cm, mostly at hands and feet),
+// and a joint hidden behind a body is Inferred with a larger held offset.
+// The drifts are second-order Gauss-Markov processes (two first-order
+// low-pass stages in series), whose second differences are small: a first-
+// order process with centimetres of sigma would put millimetres of white-
+// looking jitter on the trunk, which real recordings do not show.
 struct SkeletonErrorParams {
-  // Per-frame jitter (isotropic Gaussian sigma) at the reference distance,
-  // by JointClass (trunk, limb, extremity). Wang et al. 2015 and Otte et
-  // al. 2016 report Kinect v2 joint jitter of 0.5-1.5 cm.
-  std::array<double, 3> jitter_sigma_m = {0.005, 0.008, 0.012};
-  double reference_distance_m = 2.0;
+  // White jitter (isotropic Gaussian sigma per axis of the core) at the
+  // reference distance, by JointClass (trunk, limb, extremity): with the
+  // tails below, the robust jitter of real Kinect v2 recordings (NTU
+  // RGB+D, 2.7-3.8 m) comes out about 1.1 times these.
+  std::array<double, 3> jitter_sigma_m = {0.00025, 0.0005, 0.0039};
+  double reference_distance_m = 3.0;
   // Jitter grows by this fraction per metre beyond the reference distance
-  // (and shrinks before it, to at most half).
+  // (and shrinks before it, to at most half): depth noise grows as z^2.
   double jitter_per_metre = 0.25;
-  // ... and by this many metres per m/s of joint speed (fast wrists blur:
-  // thesis section 4.5 sees up to 5 cm at extreme swing positions).
-  double jitter_per_speed_s = 0.01;
+  // ... and by this many metres per m/s of joint speed (motion blur). Off by
+  // default: the real recordings behind the defaults cannot measure it.
+  double jitter_per_speed_s = 0.0;
+  // Heavy tails: with this probability (by class) a sample's jitter is drawn
+  // with jitter_tail_scale times the sigma (real jitter's standard
+  // deviation is 2-10 times its robust spread).
+  std::array<double, 3> jitter_tail_probability = {0.04, 0.06, 0.04};
+  double jitter_tail_scale = 8.0;
+  // The joints of one hand (wrist, hand, hand tip, thumb) or one foot
+  // (ankle, foot) jitter together: this share of their jitter's variance is
+  // one draw for the hand or foot (a tail draw included). Real hands jitter
+  // by millimetres while their bones keep their length within a few.
+  double end_jitter_shared_share = 0.8;
   // Bias toward the sensor, by class: the tracker sees the body surface, so
   // joint centres come out a few cm too close (Otte et al. 2016).
   std::array<double, 3> bias_toward_sensor_m = {0.025, 0.02, 0.015};
-  // A fixed offset per sensor, person and joint (sigma of each axis): the
-  // bias differs between viewpoints and does not average out. Wang et al.
-  // 2015 find Kinect v2 joint offsets from motion capture of several cm,
-  // depending on joint and viewpoint; 4 cm per axis is also what puts the
-  // thesis's linear and geometric methods where the thesis measured them
-  // (docs/accuracy.md, "Reality check").
-  double view_bias_sigma_m = 0.04;
-  // Gaussian-plus-uniform mixture: with this probability a joint is off by
-  // a uniform draw within outlier_radius_m instead.
-  double outlier_probability = 0.01;
-  double outlier_radius_m = 0.3;
+  // The viewpoint's own error, fixed per sensor and person, as a real
+  // tracker's skeleton fit is off: the whole skeleton shifted (sigma of each
+  // axis) and every bone turned about its parent joint by a small fixed
+  // rotation (sigma of each component of the rotation vector, degrees),
+  // so that the offsets differ by joint and viewpoint, move with the pose,
+  // and leave bone lengths as they are. Wang et al. 2015 find Kinect v2
+  // joint offsets from motion capture of several cm, depending on joint and
+  // viewpoint; these sizes put the thesis's linear and geometric methods
+  // where the thesis measured them (docs/accuracy.md, "Reality check").
+  double view_bias_sigma_m = 0.03;
+  double view_bone_angle_sigma_deg = 3.0;
+  // A slowly drifting offset of the whole body per sensor and person (sigma
+  // per axis, time constant): the fit of the body model to the surface
+  // wanders with pose over seconds without changing bone lengths.
+  double body_drift_sigma_m = 0.015;
+  double body_drift_time_constant_s = 3.0;
+  // A slowly drifting offset per joint (sigma per axis by class, time
+  // constant): small, since real bones vary by only a few mm over time.
+  std::array<double, 3> joint_drift_sigma_m = {0.0015, 0.002, 0.0025};
+  double joint_drift_time_constant_s = 1.0;
+  // Glitches: a joint jumps by a random vector of glitch_min_m..glitch_max_m
+  // and stays there for glitch_mean_duration_s on average (geometric in
+  // frames) before it comes back: hand tips and thumbs flip, hands and feet
+  // jump. Episodes start at this rate per joint by class (per second).
+  std::array<double, 3> glitch_rate_hz = {0.0, 0.006, 0.12};
+  double glitch_min_m = 0.15;
+  double glitch_max_m = 0.30;
+  double glitch_mean_duration_s = 0.1;
   // A joint hidden behind the body is reported Inferred, off by a distance
   // between these two (held for the occlusion episode).
   double inferred_error_min_m = 0.05;
@@ -52,11 +99,62 @@ struct SkeletonErrorParams {
   // not hidden by it (joints lie inside the limbs that meet at them).
   double occlusion_margin_m = 0.03;
 
+  // The white jitter's core sigma for `joint` at a distance and speed.
   double JitterSigma(JointType joint, double distance_m,
                      double speed_mps) const;
   // Empty if every value is sensible, else what is wrong.
   std::string Check() const;
 };
+
+// A second-order Gauss-Markov process per axis: white noise through two
+// first-order low-pass stages of time constant tau, stepped at a fixed
+// period, scaled so that the output's stationary sigma per axis is `sigma`.
+// Unlike a first-order process its second differences are tiny (it is
+// smooth from frame to frame) while it wanders by sigma over a few tau.
+class SmoothDrift {
+ public:
+  // Draws the state from the stationary distribution.
+  template <typename Rng>
+  void Start(double sigma, double tau_s, double period_s, Rng& rng);
+  // Advances one period.
+  template <typename Rng>
+  void Step(Rng& rng);
+  const Eigen::Vector3d& value() const { return out_; }
+
+ private:
+  double rho_ = 0, inner_sigma_ = 0, innovation_sigma_ = 0;
+  Eigen::Vector3d inner_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d out_ = Eigen::Vector3d::Zero();
+};
+
+template <typename Rng>
+void SmoothDrift::Start(double sigma, double tau_s, double period_s, Rng& rng) {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  rho_ = tau_s > 0 ? std::exp(-period_s / tau_s) : 0.0;
+  // inner' = rho inner + w; out' = rho out + (1 - rho) inner. Stationary:
+  // var(out) = var(inner) (1 + rho^2) / (1 + rho)^2 and
+  // cov(inner, out) = rho var(inner) / (1 + rho).
+  const double r = rho_;
+  const double var_inner = sigma * sigma * (1 + r) * (1 + r) / (1 + r * r);
+  inner_sigma_ = std::sqrt(var_inner);
+  innovation_sigma_ = std::sqrt(var_inner * (1 - r * r));
+  const double cov = r * var_inner / (1 + r);
+  const double gain = var_inner > 0 ? cov / var_inner : 0.0;
+  const double rest = std::sqrt(std::max(0.0, sigma * sigma - gain * cov));
+  for (int a = 0; a < 3; ++a) {
+    inner_[a] = inner_sigma_ * n01(rng);
+    out_[a] = gain * inner_[a] + rest * n01(rng);
+  }
+}
+
+template <typename Rng>
+void SmoothDrift::Step(Rng& rng) {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int a = 0; a < 3; ++a) {
+    out_[a] = rho_ * out_[a] + (1 - rho_) * inner_[a];
+    inner_[a] = rho_ * inner_[a] + innovation_sigma_ * n01(rng);
+  }
+}
 
 // When frames are captured: Kinect v2 runs at 30 Hz on its own crystal.
 struct TimingParams {

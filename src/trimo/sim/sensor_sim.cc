@@ -1,5 +1,6 @@
 #include "trimo/sim/sensor_sim.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "trimo/util/time.h"
@@ -12,6 +13,48 @@ uint64_t SplitMix64(uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
   return x ^ (x >> 31);
+}
+
+// Which hand or foot an extremity joint belongs to (0-3), or -1.
+int EndGroup(JointType j) {
+  using J = JointType;
+  switch (j) {
+    case J::kWristLeft:
+    case J::kHandLeft:
+    case J::kHandTipLeft:
+    case J::kThumbLeft:
+      return 0;
+    case J::kWristRight:
+    case J::kHandRight:
+    case J::kHandTipRight:
+    case J::kThumbRight:
+      return 1;
+    case J::kAnkleLeft:
+    case J::kFootLeft:
+      return 2;
+    case J::kAnkleRight:
+    case J::kFootRight:
+      return 3;
+    default:
+      return -1;
+  }
+}
+
+// Every joint after its parent.
+const std::array<JointType, kJointCount>& JointsParentsFirst() {
+  static const std::array<JointType, kJointCount> order = [] {
+    std::array<JointType, kJointCount> o = AllJoints();
+    auto depth = [](JointType j) {
+      int d = 0;
+      for (auto p = ParentJoint(j); p; p = ParentJoint(*p)) ++d;
+      return d;
+    };
+    std::stable_sort(o.begin(), o.end(), [&](JointType a, JointType b) {
+      return depth(a) < depth(b);
+    });
+    return o;
+  }();
+  return order;
 }
 
 // Kinect v2 tracking ids are large 64-bit numbers; keep that flavour so
@@ -53,18 +96,94 @@ Eigen::Vector3d SensorSimulator::RandomUnit() {
   return norm > 1e-12 ? Eigen::Vector3d(v / norm) : Eigen::Vector3d::UnitX();
 }
 
-Eigen::Vector3d SensorSimulator::RandomInBall(double radius) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  return RandomUnit() * radius * std::cbrt(u(rng_));
-}
-
 SensorSimulator::PersonState& SensorSimulator::StateFor(size_t person) {
   auto it = people_.find(person);
   if (it != people_.end()) return it->second;
   PersonState s;
   std::normal_distribution<double> n(0.0, params_.skeleton.view_bias_sigma_m);
-  for (auto& b : s.view_bias) b = Eigen::Vector3d(n(rng_), n(rng_), n(rng_));
+  s.view_offset = Eigen::Vector3d(n(rng_), n(rng_), n(rng_));
+  std::normal_distribution<double> turn(
+      0.0, params_.skeleton.view_bone_angle_sigma_deg * M_PI / 180);
+  for (auto& b : s.bone_bias) {
+    const Eigen::Vector3d v(turn(rng_), turn(rng_), turn(rng_));
+    const double angle = v.norm();
+    b = angle > 0 ? Eigen::AngleAxisd(angle, v / angle).toRotationMatrix()
+                  : Eigen::Matrix3d::Identity();
+  }
   return people_.emplace(person, s).first->second;
+}
+
+void SensorSimulator::StartErrors(PersonState& state, double t_s) {
+  const SkeletonErrorParams& e = params_.skeleton;
+  const double period = 1.0 / params_.timing.frame_rate_hz;
+  state.body_drift.Start(e.body_drift_sigma_m, e.body_drift_time_constant_s,
+                         period, rng_);
+  for (int j = 0; j < kJointCount; ++j) {
+    JointState& js = state.joints[static_cast<size_t>(j)];
+    js.drift.Start(
+        e.joint_drift_sigma_m[static_cast<size_t>(ClassOf(JointAt(j)))],
+        e.joint_drift_time_constant_s, period, rng_);
+    js.glitch_frames_left = 0;
+  }
+  state.drifting = true;
+  state.drift_t_s = t_s;
+}
+
+void SensorSimulator::AdvanceErrors(PersonState& state, double t_s,
+                                    const JointPositions& pose) {
+  const SkeletonErrorParams& e = params_.skeleton;
+  const double rate = params_.timing.frame_rate_hz;
+  const double steps_wanted = std::round((t_s - state.drift_t_s) * rate);
+  // After a long absence (or going back in time) the past is forgotten:
+  // the processes start again from their stationary distribution.
+  const double forget_after =
+      5 * rate *
+      std::max(e.body_drift_time_constant_s, e.joint_drift_time_constant_s);
+  if (!state.drifting || steps_wanted < 0 || steps_wanted > forget_after) {
+    StartErrors(state, t_s);
+    return;
+  }
+  const int steps = static_cast<int>(steps_wanted);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::uniform_real_distribution<double> size(e.glitch_min_m, e.glitch_max_m);
+  // Geometric duration in frames with the configured mean (at least 1).
+  const double mean_frames = std::max(1.0, e.glitch_mean_duration_s * rate);
+  std::geometric_distribution<int> extra_frames(1.0 / mean_frames);
+  for (int k = 0; k < steps; ++k) {
+    state.body_drift.Step(rng_);
+    for (int j = 0; j < kJointCount; ++j) {
+      JointState& js = state.joints[static_cast<size_t>(j)];
+      js.drift.Step(rng_);
+      if (js.glitch_frames_left > 0) {
+        --js.glitch_frames_left;
+        continue;
+      }
+      const double start_probability =
+          e.glitch_rate_hz[static_cast<size_t>(ClassOf(JointAt(j)))] / rate;
+      const auto parent = ParentJoint(JointAt(j));
+      if (start_probability > 0 && parent && u01(rng_) < start_probability) {
+        // The angle about the parent that moves the joint by the drawn
+        // size (a half turn if the bone is too short for it), about an
+        // axis across the bone: bone lengths stay as they are.
+        const Eigen::Vector3d bone =
+            pose[static_cast<size_t>(j)] - pose[Index(*parent)];
+        const double length = bone.norm();
+        const double moved = size(rng_);
+        const double angle =
+            moved >= 2 * length ? M_PI : 2 * std::asin(moved / (2 * length));
+        Eigen::Vector3d axis = RandomUnit();
+        if (length > 1e-9) {
+          const Eigen::Vector3d along = bone / length;
+          axis -= axis.dot(along) * along;
+          axis = axis.norm() > 1e-9 ? Eigen::Vector3d(axis.normalized())
+                                    : Eigen::Vector3d(along.unitOrthogonal());
+        }
+        js.glitch_rotation = Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+        js.glitch_frames_left = 1 + extra_frames(rng_);
+      }
+    }
+  }
+  state.drift_t_s += steps / rate;
 }
 
 bool SensorSimulator::SeesBack(const JointPositions& pose) const {
@@ -112,6 +231,43 @@ BodyFrame SensorSimulator::Measure(const Scene& scene, double t_s) {
       continue;
     }
     if (state.tracking_id == 0) state.tracking_id = next_tracking_id_++;
+    AdvanceErrors(state, t_s, pose);
+    // The skeleton as this viewpoint fits it: shifted, every bone turned
+    // by its fixed bias and, while a glitch lasts, turned again with
+    // everything that hangs off it; parents first, so bone lengths stay.
+    JointPositions fitted = pose;
+    {
+      std::array<Eigen::Matrix3d, kJointCount> glitch_turn;
+      for (JointType j : JointsParentsFirst()) {
+        const size_t at = static_cast<size_t>(Index(j));
+        const auto parent = ParentJoint(j);
+        if (!parent) {
+          fitted[at] = pose[at] + state.view_offset;
+          glitch_turn[at] = Eigen::Matrix3d::Identity();
+          continue;
+        }
+        const size_t pk = static_cast<size_t>(Index(*parent));
+        const JointState& js = state.joints[at];
+        glitch_turn[at] =
+            js.glitch_frames_left > 0
+                ? Eigen::Matrix3d(glitch_turn[pk] * js.glitch_rotation)
+                : glitch_turn[pk];
+        fitted[at] = fitted[pk] + glitch_turn[at] * state.bone_bias[at] *
+                                      (pose[at] - pose[pk]);
+      }
+    }
+    // One shared draw per hand and per foot: a hand's joints jitter as one
+    // (their unit-variance jitter is this share shared, the rest their own).
+    std::array<Eigen::Vector3d, 4> end_jitter;
+    for (Eigen::Vector3d& v : end_jitter) {
+      v = Eigen::Vector3d(n01(rng_), n01(rng_), n01(rng_));
+      if (e.jitter_tail_probability[2] > 0 &&
+          u01(rng_) < e.jitter_tail_probability[2]) {
+        v *= e.jitter_tail_scale;
+      }
+    }
+    const double shared_fraction = std::sqrt(e.end_jitter_shared_share);
+    const double own_fraction = std::sqrt(1 - e.end_jitter_shared_share);
     const bool swapped = e.swap_when_behind && SeesBack(pose);
     Body body;
     body.tracking_id = state.tracking_id;
@@ -143,18 +299,22 @@ BodyFrame SensorSimulator::Measure(const Scene& scene, double t_s) {
       }
       const Eigen::Vector3d to_sensor = sensor_.position() - truth;
       const double distance = to_sensor.norm();
+      const size_t c = static_cast<size_t>(ClassOf(source));
       Eigen::Vector3d measured =
-          truth +
-          e.bias_toward_sensor_m[static_cast<size_t>(ClassOf(source))] *
-              to_sensor / distance +
-          state.view_bias[s];
-      if (u01(rng_) < e.outlier_probability) {
-        measured += RandomInBall(e.outlier_radius_m);
-      } else {
-        const double sigma =
-            e.JitterSigma(source, distance, snap.speeds_mps[k][s]);
-        measured += sigma * Eigen::Vector3d(n01(rng_), n01(rng_), n01(rng_));
+          fitted[s] + e.bias_toward_sensor_m[c] * to_sensor / distance +
+          state.body_drift.value() + js.drift.value();
+      const double sigma =
+          e.JitterSigma(source, distance, snap.speeds_mps[k][s]);
+      Eigen::Vector3d jitter(n01(rng_), n01(rng_), n01(rng_));
+      if (e.jitter_tail_probability[c] > 0 &&
+          u01(rng_) < e.jitter_tail_probability[c]) {
+        jitter *= e.jitter_tail_scale;
       }
+      if (const int g = EndGroup(source); g >= 0) {
+        jitter = shared_fraction * end_jitter[static_cast<size_t>(g)] +
+                 own_fraction * jitter;
+      }
+      measured += sigma * jitter;
       if (hidden) {
         if (!js.inferred) {
           std::uniform_real_distribution<double> mag(e.inferred_error_min_m,

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <map>
@@ -77,14 +78,27 @@ class SensorSimulator {
   struct JointState {
     bool inferred = false;
     Eigen::Vector3d inferred_offset = Eigen::Vector3d::Zero();
+    SmoothDrift drift;
+    int glitch_frames_left = 0;
+    // A glitch turns the joint, and what hangs off it, about its parent.
+    Eigen::Matrix3d glitch_rotation = Eigen::Matrix3d::Identity();
   };
   struct PersonState {
     uint64_t tracking_id = 0;  // 0 = not tracked now
-    std::array<Eigen::Vector3d, kJointCount> view_bias;
+    Eigen::Vector3d view_offset = Eigen::Vector3d::Zero();
+    // Per joint: the fixed turn of the bone from its parent to it.
+    std::array<Eigen::Matrix3d, kJointCount> bone_bias;
     std::array<JointState, kJointCount> joints;
+    SmoothDrift body_drift;
+    bool drifting = false;  // the slow processes have been started
+    double drift_t_s = 0;   // the time the slow processes stand at
   };
+  // Brings the person's slow errors and glitches to time `t_s`, a whole
+  // number of frame periods after the last time (restarted after a gap).
+  void AdvanceErrors(PersonState& state, double t_s,
+                     const JointPositions& pose);
+  void StartErrors(PersonState& state, double t_s);
   PersonState& StateFor(size_t person);
-  Eigen::Vector3d RandomInBall(double radius);
   Eigen::Vector3d RandomUnit();
 
   VirtualSensor sensor_;

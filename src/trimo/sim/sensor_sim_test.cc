@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "trimo/sim/test_scenes.h"
+#include "trimo/skeleton/tracker_statistics.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -43,7 +44,8 @@ TEST(SensorSimulator, JitterMatchesItsSigma) {
 }
 
 TEST(SensorSimulator, JitterGrowsWithDistanceAndSpeed) {
-  const SkeletonErrorParams e;
+  SkeletonErrorParams e;
+  e.jitter_per_speed_s = 0.01;
   EXPECT_GT(e.JitterSigma(J::kWristLeft, 4.0, 0),
             e.JitterSigma(J::kWristLeft, 2.0, 0));
   EXPECT_GT(e.JitterSigma(J::kWristLeft, 2.0, 2.0),
@@ -52,6 +54,187 @@ TEST(SensorSimulator, JitterGrowsWithDistanceAndSpeed) {
             e.JitterSigma(J::kElbowLeft, 2.0, 0));
   EXPECT_LT(e.JitterSigma(J::kElbowLeft, 2.0, 0),
             e.JitterSigma(J::kHandLeft, 2.0, 0));
+}
+
+// A still person seen by one sensor 3 m away for `seconds`, every frame
+// kept (no drops), in capture order.
+std::vector<BodyFrame> StillStream(const SimulationParams& params,
+                                   double seconds, uint64_t seed) {
+  SimulationParams p = params;
+  p.timing.drop_probability = 0;
+  p.timing.capture_jitter_s = 0;
+  const Scene scene = OnePersonScene(StandingPose());
+  SensorSimulator sim(SensorAt({0, 1.1, 3.0}), p, seed);
+  std::vector<SimulatedBodyFrame> frames;
+  sim.RunUntil(scene, SecondsToNanos(seconds), &frames);
+  std::vector<BodyFrame> out;
+  for (auto& f : frames) out.push_back(std::move(f.frame));
+  return out;
+}
+
+TEST(SensorSimulator, MeasuredJitterIsTheModelsSigmaAndTail) {
+  // The realism measure (skeleton/tracker_statistics.h) and the model agree:
+  // for white jitter of sigma s the second difference over sqrt(6) has
+  // sigma s; with heavy tails (probability q of k times the sigma) its std
+  // is s sqrt(1 - q + q k^2) while the robust spread stays near s.
+  SimulationParams params = QuietParams();
+  params.skeleton.jitter_sigma_m = {0.0003, 0.0006, 0.004};
+  params.skeleton.jitter_per_metre = 0;  // the same sigma at every distance
+  const TrackerStatistics white =
+      MeasureTrackerStream(StillStream(params, 300, 11));
+  for (size_t c = 0; c < 3; ++c) {
+    const double s = params.skeleton.jitter_sigma_m[c];
+    EXPECT_NEAR(white.jitter[c].robust_m, s, 0.03 * s) << c;
+    EXPECT_NEAR(white.jitter[c].std_m, s, 0.03 * s) << c;
+  }
+  params.skeleton.jitter_tail_probability = {0.05, 0.05, 0.05};
+  params.skeleton.jitter_tail_scale = 6;
+  params.skeleton.end_jitter_shared_share = 0;  // every joint its own draws
+  const TrackerStatistics tailed =
+      MeasureTrackerStream(StillStream(params, 300, 12));
+  for (size_t c = 0; c < 3; ++c) {
+    const double s = params.skeleton.jitter_sigma_m[c];
+    const double expected_std = s * std::sqrt(0.95 + 0.05 * 36);
+    EXPECT_NEAR(tailed.jitter[c].std_m, expected_std, 0.05 * expected_std) << c;
+    // d mixes the three samples' draws: 8 Gaussians of variance
+    // s^2 (a1 + 4 a2 + a3) / 6, a_i = 1 or k^2. Its robust spread is 1.4826
+    // x the median of |d|, solved here by bisection on the mixture's CDF.
+    auto share_within = [&](double m) {
+      double p = 0;
+      for (int mask = 0; mask < 8; ++mask) {
+        double w = 1, var = 0;
+        const double weight[3] = {1, 4, 1};
+        for (int i = 0; i < 3; ++i) {
+          const bool tail = (mask >> i) & 1;
+          w *= tail ? 0.05 : 0.95;
+          var += weight[i] * (tail ? 36.0 : 1.0) / 6.0;
+        }
+        p += w * std::erf(m / (s * std::sqrt(2 * var)));
+      }
+      return p;
+    };
+    double lo = 0, hi = 10 * s;
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (share_within(mid) < 0.5 ? lo : hi) = mid;
+    }
+    const double expected_robust = 1.4826 * lo;
+    EXPECT_NEAR(tailed.jitter[c].robust_m, expected_robust,
+                0.03 * expected_robust)
+        << c;
+  }
+}
+
+TEST(SensorSimulator, AHandsJointsShareTheirJitter) {
+  // With a share a of the variance one draw per hand, two joints of one
+  // hand have jitter correlated by a; of different hands, not at all.
+  SimulationParams params = QuietParams();
+  params.skeleton.jitter_sigma_m = {0.0003, 0.0006, 0.004};
+  params.skeleton.end_jitter_shared_share = 0.8;
+  const std::vector<BodyFrame> frames = StillStream(params, 300, 15);
+  auto correlation = [&](J a, J b) {
+    // Of frame-to-frame differences: for independent frames, each is a
+    // difference of two draws, and the correlation stays a.
+    double sab = 0, saa = 0, sbb = 0;
+    for (size_t t = 1; t < frames.size(); ++t) {
+      const auto& now = frames[t].bodies[0].joints;
+      const auto& before = frames[t - 1].bodies[0].joints;
+      const Eigen::Vector3d da = now[Index(a)].position_in_sensor -
+                                 before[Index(a)].position_in_sensor;
+      const Eigen::Vector3d db = now[Index(b)].position_in_sensor -
+                                 before[Index(b)].position_in_sensor;
+      sab += da.dot(db);
+      saa += da.squaredNorm();
+      sbb += db.squaredNorm();
+    }
+    return sab / std::sqrt(saa * sbb);
+  };
+  EXPECT_NEAR(correlation(J::kHandLeft, J::kWristLeft), 0.8, 0.03);
+  EXPECT_NEAR(correlation(J::kAnkleRight, J::kFootRight), 0.8, 0.03);
+  EXPECT_NEAR(correlation(J::kHandLeft, J::kHandRight), 0.0, 0.05);
+}
+
+TEST(SensorSimulator, DriftsHaveTheirSigmaAndAreSmooth) {
+  // Only the slow errors: a joint's position wanders with the stationary
+  // sigma sqrt(body^2 + joint^2) per axis, while its second differences
+  // stay far below the white jitter's level (a first-order process of the
+  // same sigma would give (sigma / sqrt 6) sqrt(4 dt / tau), about 2 mm
+  // here).
+  SimulationParams params = QuietParams();
+  params.skeleton.body_drift_sigma_m = 0.02;
+  params.skeleton.body_drift_time_constant_s = 2.0;
+  params.skeleton.joint_drift_sigma_m = {0.002, 0.003, 0.004};
+  params.skeleton.joint_drift_time_constant_s = 1.0;
+  const std::vector<BodyFrame> frames = StillStream(params, 2400, 13);
+  const Eigen::Vector3d truth_in_sensor =
+      SensorAt({0, 1.1, 3.0}).world_from_sensor.Inverse() *
+      StandingPose()[Index(J::kSpineMid)];
+  double sum2 = 0;
+  for (const BodyFrame& f : frames) {
+    sum2 += (f.bodies[0].joints[Index(J::kSpineMid)].position_in_sensor -
+             truth_in_sensor)
+                .squaredNorm();
+  }
+  const double sigma = std::sqrt(sum2 / (3.0 * frames.size()));
+  const double expected = std::hypot(0.02, 0.002);
+  EXPECT_NEAR(sigma, expected, 0.06 * expected);
+  const TrackerStatistics s = MeasureTrackerStream(frames);
+  EXPECT_LT(s.jitter[0].std_m, 0.0001);
+  // A bone's length changes only by the joints' own drifts: projected on
+  // the bone, the difference of two independent drifts, sigma
+  // sqrt(a^2 + b^2). The median bone joins trunk, limb and extremity joints.
+  EXPECT_GT(s.bone_length_std_m, 0.8 * std::hypot(0.002, 0.002));
+  EXPECT_LT(s.bone_length_std_m, 1.2 * std::hypot(0.004, 0.004));
+}
+
+TEST(SensorSimulator, GlitchesComeAtTheirRateAndKeepBoneLengths) {
+  SimulationParams params = QuietParams();
+  params.skeleton.glitch_rate_hz = {0, 0, 0.5};
+  params.skeleton.glitch_min_m = 0.15;
+  params.skeleton.glitch_max_m = 0.30;
+  params.skeleton.glitch_mean_duration_s = 0.1;
+  const double seconds = 1200;
+  const std::vector<BodyFrame> frames = StillStream(params, seconds, 14);
+  const Rigid3 sensor_from_world =
+      SensorAt({0, 1.1, 3.0}).world_from_sensor.Inverse();
+  const JointPositions truth = StandingPose();
+  auto at = [&](const BodyFrame& f, J j) {
+    return f.bodies[0].joints[Index(j)].position_in_sensor;
+  };
+  auto true_at = [&](J j) { return sensor_from_world * truth[Index(j)]; };
+  int episodes = 0, glitched_frames = 0, trunk_glitches = 0;
+  bool in_glitch = false;
+  double worst_bone_change = 0;
+  for (const BodyFrame& f : frames) {
+    // The left wrist turns about the elbow (its own glitches) and with the
+    // hand and fingers' glitches it stays put; a forearm of 25 cm can move
+    // it the drawn 15-30 cm exactly.
+    const double off = (at(f, J::kWristLeft) - true_at(J::kWristLeft)).norm();
+    const bool glitched = off > 0.1;
+    EXPECT_TRUE(!glitched || (off > 0.149 && off < 0.301)) << off;
+    episodes += glitched && !in_glitch;
+    glitched_frames += glitched;
+    in_glitch = glitched;
+    trunk_glitches +=
+        (at(f, J::kSpineMid) - true_at(J::kSpineMid)).norm() > 0.1;
+    for (const Bone& b : Bones()) {
+      if (f.bodies[0].joints[Index(b.child)].state != TrackingState::kTracked ||
+          f.bodies[0].joints[Index(b.parent)].state != TrackingState::kTracked)
+        continue;
+      const double measured = (at(f, b.child) - at(f, b.parent)).norm();
+      const double real = (true_at(b.child) - true_at(b.parent)).norm();
+      worst_bone_change =
+          std::max(worst_bone_change, std::abs(measured - real));
+    }
+  }
+  // Episodes start at 0.5 Hz while none is running (a glitched share of
+  // 5 %), so about 0.5 x 0.95 x 1200 = 570; Poisson spread 24.
+  EXPECT_NEAR(episodes, 0.5 * 0.95 * seconds, 80);
+  // Mean duration 0.1 s = 3 frames; an episode always ends with a clean
+  // frame, so episodes never merge.
+  EXPECT_NEAR(static_cast<double>(glitched_frames) / episodes, 3.0, 0.3);
+  EXPECT_EQ(trunk_glitches, 0);
+  EXPECT_LT(worst_bone_change, 1e-9);
 }
 
 TEST(SensorSimulator, BiasPointsTowardTheSensor) {

@@ -46,7 +46,11 @@ inline SimulationParams QuietParams() {
   p.skeleton.jitter_per_speed_s = 0;
   p.skeleton.bias_toward_sensor_m = {0, 0, 0};
   p.skeleton.view_bias_sigma_m = 0;
-  p.skeleton.outlier_probability = 0;
+  p.skeleton.view_bone_angle_sigma_deg = 0;
+  p.skeleton.jitter_tail_probability = {0, 0, 0};
+  p.skeleton.body_drift_sigma_m = 0;
+  p.skeleton.joint_drift_sigma_m = {0, 0, 0};
+  p.skeleton.glitch_rate_hz = {0, 0, 0};
   return p;
 }
 
