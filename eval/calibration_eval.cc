@@ -243,6 +243,12 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
   walk.rig = rig_name;
   walk.seed = options.seed;
   walk.people = {PersonScenario{"walk_arm_swing"}};
+  // The trackers' error model from a scenario file, if one was given.
+  if (!options.scenario.empty()) {
+    TRIMO_ASSIGN_OR_RETURN(const Scenario given,
+                           ReadScenario(options.scenario));
+    walk.params = given.params;
+  }
   TRIMO_ASSIGN_OR_RETURN(const Scene walk_scene, BuildScene(walk));
   const double walk_s = 20;
   std::vector<std::vector<SimulatedBodyFrame>> walk_frames;

@@ -60,4 +60,35 @@ if "$trimo" eval tracking --rig nowhere.json > /dev/null 2> "$dir/err"; then
   echo "eval accepted a missing rig file" >&2; exit 1
 fi
 grep -q "nowhere.json" "$dir/err"
+
+# Realism: the reference sessions, and a recording's sensors measured from
+# the file; a file that is neither kind is refused by name.
+"$trimo" eval realism --seconds 5 --json > "$dir/realism.json" 2>/dev/null
+"$trimo" simulate --motion arm_swing --rig thesis3 --seconds 5 \
+  --out "$dir/swing.trec" > /dev/null 2>&1
+"$trimo" eval realism "$dir/swing.trec" --json > "$dir/realism_file.json" 2>/dev/null
+python3 - "$dir" <<'PY'
+import json, sys, os
+d = sys.argv[1]
+ref = json.load(open(os.path.join(d, "realism.json")))
+streams = [r for r in ref["rows"] if r["sensor"] != "-"]
+assert len(streams) == 14, len(streams)
+real = [r for r in ref["rows"] if r["sensor"] == "-"]
+assert len(real) == 2 and real[0]["trunk_robust_m"] == 0.0002, real
+f = json.load(open(os.path.join(d, "realism_file.json")))
+rows = [r for r in f["rows"] if r["sensor"] != "-"]
+assert [r["sensor"] for r in rows] == ["1", "2", "3"], rows
+for r in rows:
+    assert r["source"] == "swing.trec", r
+    for key in ("trunk_robust_m", "limb_std_m", "extremity_jumps",
+                "bone_length_std_m", "inferred_share", "verdict"):
+        assert key in r, (key, r)
+    # Simulated at 2 m: the trunk jitter is a fraction of a millimetre.
+    assert 0 < r["trunk_robust_m"] < 0.001, r
+PY
+echo "not a recording" > "$dir/notes.txt"
+if "$trimo" eval realism "$dir/notes.txt" > /dev/null 2> "$dir/err"; then
+  echo "eval realism accepted a text file" >&2; exit 1
+fi
+grep -q "notes.txt: neither a trimo recording" "$dir/err"
 echo "eval smoke test passed"
