@@ -9,7 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 
-option(TRIMO_WERROR "Treat compiler warnings as errors" ON)
+# Warnings as errors is for the project's own builds (scripts/build.sh and
+# CI turn it on); a plain `cmake` of any build type must build.
+option(TRIMO_WERROR "Treat compiler warnings as errors" OFF)
 option(TRIMO_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TRIMO_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(TRIMO_BUILD_TESTS "Build the unit and end-to-end tests" ON)
@@ -54,3 +56,44 @@ add_subdirectory(eval)
 if(TRIMO_BUILD_BENCHMARKS)
   add_subdirectory(benchmark)
 endif()
+
+# Installation: the executable, the data it ships, the viewer's page with
+# three.js, and the documentation. The installed trimo finds data/ and
+# web/ at ../share/trimo beside its bin/ (util/data_dir.h).
+include(GNUInstallDirs)
+install(TARGETS trimo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/trimo/data)
+install(FILES web/index.html web/viewer.js
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/trimo/web)
+# three.js comes from npm (scripts/install-deps.sh); without it the viewer
+# page is installed without its 3D view.
+set(TRIMO_THREE_DIR ${PROJECT_SOURCE_DIR}/web/node_modules/three)
+install(FILES ${TRIMO_THREE_DIR}/build/three.module.js
+              ${TRIMO_THREE_DIR}/build/three.core.js
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/trimo/web/node_modules/three/build
+        OPTIONAL)
+install(FILES ${TRIMO_THREE_DIR}/examples/jsm/controls/OrbitControls.js
+        DESTINATION
+          ${CMAKE_INSTALL_DATADIR}/trimo/web/node_modules/three/examples/jsm/controls
+        OPTIONAL)
+install(FILES ${TRIMO_THREE_DIR}/LICENSE
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/trimo/web/node_modules/three
+        OPTIONAL)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# A Debian package: `cpack -G DEB` in the build folder. Its dependencies
+# are the Debian packages of the shared libraries trimo links, found by
+# dpkg-shlibdeps.
+set(CPACK_PACKAGE_NAME trimo)
+set(CPACK_PACKAGE_VENDOR "trimo")
+set(CPACK_PACKAGE_CONTACT "trimo developers <trimo@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Self-calibrating real-time markerless motion capture from several depth sensors")
+set(CPACK_PACKAGE_INSTALL_DIRECTORY trimo)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+include(CPack)
+

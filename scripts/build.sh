@@ -20,16 +20,16 @@ jobs="${TRIMO_JOBS:-2}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
 case "$mode" in
   release)
-    cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON
     cmake --build build -j "$jobs"
     ;;
   sanitize)
-    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
       -DTRIMO_SANITIZE=ON -DTRIMO_BUILD_BENCHMARKS=OFF
     cmake --build build-asan -j "$jobs"
     ;;
   fuzz)
-    CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
       -DTRIMO_FUZZ=ON -DTRIMO_BUILD_TESTS=OFF -DTRIMO_BUILD_BENCHMARKS=OFF
     cmake --build build-fuzz -j "$jobs" --target trimo_frame_decoder_fuzzer
     ;;

@@ -11,10 +11,16 @@ namespace trimo {
 namespace {
 
 std::string TwentyFiveJoints(int state) {
+  // Appended piece by piece: GCC 12 at -O3 warns falsely (-Wrestrict) on
+  // a chain of std::string temporaries joined with +.
   std::string s;
   for (int k = 0; k < kJointCount; ++k) {
-    s += (k ? "," : "") + std::string("[0.1, ") + std::to_string(0.05 * k) +
-         ", 2.0, " + std::to_string(state) + "]";
+    if (k > 0) s.append(",");
+    s.append("[0.1, ");
+    s.append(std::to_string(0.05 * k));
+    s.append(", 2.0, ");
+    s.append(std::to_string(state));
+    s.append("]");
   }
   return s;
 }
