@@ -23,6 +23,7 @@
 #include "trimo/io/scenario.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/server/capture_server.h"
+#include "trimo/util/console.h"
 #include "trimo/util/data_dir.h"
 #include "trimo/util/time.h"
 #include "trimo/viz/viewer_server.h"
@@ -42,6 +43,7 @@ struct DemoOptions {
   std::string rig = "thesis4";
   uint64_t seed = 1;
   bool json = false;
+  bool quiet = false;
 };
 
 // Wand positions each sensor should have before the demo solves.
@@ -114,10 +116,11 @@ int RunDemo(const DemoOptions& o) {
               << (scene.ok() ? rig.status() : scene.status()).message() << "\n";
     return kExitBadInput;
   }
-  const auto say = [&](const std::string& line) {
-    if (!o.json) std::cout << line << std::endl;
-    spdlog::info("{}", line);
-  };
+  // Steps and progress on stdout, once: the log (stderr) keeps to what is
+  // not progress. --json and --quiet leave stdout to the summary.
+  Console console(o.json || o.quiet);
+  if (o.quiet) spdlog::set_level(spdlog::level::warn);
+  const auto say = [&](const std::string& line) { console.Step(line); };
 
   boost::asio::io_context io;
   CaptureServerOptions so;
@@ -201,6 +204,7 @@ int RunDemo(const DemoOptions& o) {
   boost::asio::signal_set signals(io, SIGINT, SIGTERM);
   auto finish = [&](const std::string& why) {
     if (!why.empty()) failure = why;
+    console.EndUpdates();
     phase = Phase::kDone;
     server.Stop();
     if (viewer) viewer->Stop();
@@ -244,8 +248,9 @@ int RunDemo(const DemoOptions& o) {
           server.StartCalibration(3 * o.calibration_seconds);
           say(fmt::format(
               "calibrating: the wand is set on the floor marks, then waved "
-              "for {:.0f} s",
-              o.calibration_seconds));
+              "for {:.0f} s (up to {:.0f} s while a sensor has too few wand "
+              "positions)",
+              o.calibration_seconds, 3 * o.calibration_seconds));
           next(Phase::kCalibrating);
         }
         break;
@@ -258,8 +263,8 @@ int RunDemo(const DemoOptions& o) {
           for (const auto& [id, p] : progress)
             line += fmt::format("  sensor {}: {} ({:.0f} %)", id,
                                 p.wand_positions, 100 * p.view_coverage);
-          say(fmt::format("  {:4.0f} s wand positions (view covered):{}",
-                          in_phase, line));
+          console.Update(fmt::format(
+              "  {:4.0f} s wand positions (view covered):{}", in_phase, line));
         }
         int fewest = std::numeric_limits<int>::max();
         for (const auto& [id, p] : progress)
@@ -273,6 +278,7 @@ int RunDemo(const DemoOptions& o) {
         }
         if ((in_phase > o.calibration_seconds + 0.5 && enough) ||
             in_phase > 3 * o.calibration_seconds) {
+          console.EndUpdates();
           calibration = server.FinishCalibration();
           if (!calibration->ok()) {
             finish("calibration failed: " + calibration->status().message());
@@ -292,8 +298,8 @@ int RunDemo(const DemoOptions& o) {
         const int report = static_cast<int>(in_phase / 5);
         if (report != last_report) {
           last_report = report;
-          say(fmt::format("  {:4.0f} s {} fused frames", in_phase,
-                          fused.size()));
+          console.Update(fmt::format("  {:4.0f} s {} fused frames", in_phase,
+                                     fused.size()));
         }
         if (in_phase > o.seconds) {
           finish("");
@@ -505,6 +511,9 @@ void RegisterDemoCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Scene seed (default 1)");
   cmd->add_flag("--json", o->json,
                 "Print the summary as one JSON object on stdout");
+  cmd->add_flag("--quiet", o->quiet,
+                "No progress, and only warnings and errors in the log: "
+                "the summary alone");
   cmd->callback([o]() { std::exit(RunDemo(*o)); });
 }
 

@@ -13,6 +13,11 @@ trap 'rm -rf "$dir"' EXIT
 timeout 300 "$trimo" demo --seconds 6 --calibration-seconds 18 --no-viewer \
   --out "$dir/out" --json > "$dir/summary.json" 2> "$dir/demo.err" || {
   echo "demo failed: $(tail -20 "$dir/demo.err")" >&2; exit 1; }
+# The demo's steps and progress are for stdout (here left to the JSON),
+# never repeated in the log.
+if grep -E "calibrating: the wand|wand positions \(view covered\)|fused frames$" "$dir/demo.err"; then
+  echo "the demo's progress was written to the log as well" >&2; exit 1
+fi
 python3 - "$dir/summary.json" <<'PY'
 import json, os, sys
 s = json.load(open(sys.argv[1]))

@@ -463,7 +463,7 @@ void CaptureServer::StartCalibration(double planned_s) {
   m.mutable_command()->set_t_session_ns(SteadyNowNanos() - session_start_ns_);
   m.mutable_command()->set_duration_s(planned_s);
   SendToAll(m);
-  spdlog::info("calibration started with {} sensors ({:.0f} s planned)",
+  spdlog::info("calibration started with {} sensors (for at most {:.0f} s)",
                connected_sensors(), planned_s);
 }
 
