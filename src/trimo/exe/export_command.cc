@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "trimo/exe/commands.h"
+#include "trimo/io/c3d.h"
 #include "trimo/io/export.h"
 #include "trimo/util/progress.h"
 
@@ -15,7 +16,8 @@ void RegisterExportCommand(CLI::App& app) {
       "export",
       "Export a recording's fused skeletons: trc (OpenSim markers, one "
       "person, mm), csv and json (every person and joint with its views and "
-      "sigma), bvh (one person's rotations for animation tools). "
+      "sigma), bvh (one person's rotations for animation tools), c3d (one "
+      "person's joints as points for biomechanics tools, mm). "
       "docs/formats.md describes each.");
   struct Options {
     std::string in, out, format, method;
@@ -26,17 +28,19 @@ void RegisterExportCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   cmd->add_option("recording", o->in, "Recording with fused frames")
       ->required();
-  cmd->add_option("--format", o->format, "trc, csv, json or bvh")
+  cmd->add_option("--format", o->format, "trc, csv, json, bvh or c3d")
       ->required()
-      ->check(CLI::IsMember({"trc", "csv", "json", "bvh"}));
+      ->check(CLI::IsMember({"trc", "csv", "json", "bvh", "c3d"}));
   cmd->add_option("--out", o->out, "File to write")->required();
   cmd->add_option("--method", o->method,
                   "Only fused frames of this method (default: any)");
   cmd->add_option("--rate", o->rate_hz,
-                  "trc, bvh: frames per second of the output (default 30)")
+                  "trc, bvh, c3d: frames per second of the output (default "
+                  "30)")
       ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--person", o->person,
-                  "trc, bvh: the person id to write (default: in each frame "
+                  "trc, bvh, c3d: the person id to write (default: in each "
+                  "frame "
                   "the person with most joints)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->callback([o]() {
@@ -50,13 +54,14 @@ void RegisterExportCommand(CLI::App& app) {
     Status written = Status::Ok();
     size_t out_frames = frames->size();
     uint64_t person = 0;
-    if (o->format == "trc" || o->format == "bvh") {
+    if (o->format == "trc" || o->format == "bvh" || o->format == "c3d") {
       auto track = ResampleTrack(*frames, o->rate_hz, o->person);
       if (!track.ok()) fail(track.status());
       out_frames = track->frames.size();
       person = track->person_id;
-      written = o->format == "trc" ? WriteTrc(*track, o->out)
-                                   : WriteBvh(*track, o->out);
+      written = o->format == "trc"   ? WriteTrc(*track, o->out)
+                : o->format == "c3d" ? WriteC3d(*track, o->out)
+                                     : WriteBvh(*track, o->out);
     } else if (o->format == "csv") {
       written = WriteCsv(*frames, o->out);
     } else {

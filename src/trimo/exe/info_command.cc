@@ -79,8 +79,8 @@ void RegisterInfoCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "info",
       "Describe files trimo reads: recordings (sensors, bodies, frames per "
-      "sensor, duration, message counts), BVH, ASF/AMC, NTU RGB+D .skeleton "
-      "and TRC (frames, rate, joints or markers, bodies, duration).");
+      "sensor, duration, message counts), BVH, ASF/AMC, NTU RGB+D .skeleton, "
+      "TRC and C3D (frames, rate, joints or markers, bodies, duration).");
   struct Options {
     std::vector<std::string> files;
     bool json = false;

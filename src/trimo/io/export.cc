@@ -121,13 +121,20 @@ StatusOr<UniformTrack> ResampleTrack(const std::vector<ExportFrame>& frames,
            std::abs(mine[k + 1].first - t) <= std::abs(mine[k].first - t))
       ++k;
     std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+    std::array<double, kJointCount> sigma{};
+    std::array<int, kJointCount> views{};
     if (std::abs(mine[k].first - t) <= 0.5 * period + 1e-9) {
-      for (int j = 0; j < kJointCount; ++j) {
-        const ExportJoint& ej = mine[k].second->joints[static_cast<size_t>(j)];
-        if (ej.valid) joints[static_cast<size_t>(j)] = ej.position;
+      for (size_t j = 0; j < kJointCount; ++j) {
+        const ExportJoint& ej = mine[k].second->joints[j];
+        if (!ej.valid) continue;
+        joints[j] = ej.position;
+        sigma[j] = ej.sigma_m;
+        views[j] = ej.views;
       }
     }
     track.frames.push_back(joints);
+    track.sigma_m.push_back(sigma);
+    track.views.push_back(views);
   }
   return track;
 }

@@ -42,6 +42,10 @@ struct UniformTrack {
   double t0_s = 0;
   uint64_t person_id = 0;
   std::vector<std::array<std::optional<Eigen::Vector3d>, kJointCount>> frames;
+  // Per frame and joint, where the joint is present: its fused sigma and
+  // how many views it had.
+  std::vector<std::array<double, kJointCount>> sigma_m;
+  std::vector<std::array<int, kJointCount>> views;
 };
 // `person_id` 0: in each frame the person with most valid joints (one
 // subject, whose id may change where tracking was lost).

@@ -6,6 +6,8 @@
 
 #include "trimo/io/asf_amc.h"
 #include "trimo/io/bvh.h"
+#include "trimo/io/c3d.h"
+#include "trimo/io/c3d.h"
 #include "trimo/io/kinect_mapping.h"
 #include "trimo/io/ntu_skeleton.h"
 #include "trimo/io/recording.h"
@@ -141,10 +143,24 @@ StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path) {
     info.bodies = 1;
     info.units = trc.units;
     result = info;
+  } else if (ext == ".c3d" || LooksLikeC3d(path)) {
+    TRIMO_ASSIGN_OR_RETURN(const C3dPoints c3d, ReadC3d(path));
+    FileInfo info;
+    info.kind = "c3d";
+    info.frames = c3d.frames.size();
+    info.rate_hz = c3d.rate_hz;
+    info.duration_s =
+        c3d.frames.empty()
+            ? 0
+            : static_cast<double>(c3d.frames.size() - 1) / c3d.rate_hz;
+    info.markers = static_cast<uint32_t>(c3d.labels.size());
+    info.bodies = 1;
+    info.units = c3d.units;
+    result = info;
   } else {
     return InvalidArgumentError(fmt::format(
         "{}: unknown file kind '{}' (trimo reads recordings, .bvh, .asf/.amc, "
-        ".skeleton and .trc)",
+        ".skeleton, .trc and .c3d)",
         path.string(), ext));
   }
   if (result.ok()) result->path = path.string();

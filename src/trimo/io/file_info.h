@@ -18,14 +18,15 @@ struct FileInfo {
     uint64_t depth_frames = 0;
   };
   std::string path;
-  std::string kind;  // "recording", "bvh", "asf_amc", "ntu_skeleton", "trc"
+  // "recording", "bvh", "asf_amc", "ntu_skeleton", "trc", "c3d"
+  std::string kind;
   uint64_t frames = 0;
   double duration_s = 0;
   double rate_hz = 0;
   uint32_t bodies = 0;  // most people in one frame
   std::vector<Sensor> sensors;
   uint32_t joints = 0;   // of the file's own skeleton
-  uint32_t markers = 0;  // TRC
+  uint32_t markers = 0;  // TRC, C3D
   std::string mapping;   // Kinect mapping profile of a mocap file
   double height_m = 0;   // head-to-foot of the first frame, mocap files
   std::string units;
@@ -36,8 +37,8 @@ struct FileInfo {
 };
 
 // Reads `path` and describes it. The kind comes from the file's content
-// (a recording's magic) or its extension (.bvh, .amc, .asf, .skeleton,
-// .trc); an unknown kind or an unreadable file is an error naming it.
+// (a recording's magic, a C3D header) or its extension (.bvh, .amc, .asf,
+// .skeleton, .trc, .c3d); an unknown kind or an unreadable file is an error naming it.
 StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path);
 
 }  // namespace trimo
