@@ -7,7 +7,6 @@
 #include "trimo/io/asf_amc.h"
 #include "trimo/io/bvh.h"
 #include "trimo/io/c3d.h"
-#include "trimo/io/c3d.h"
 #include "trimo/io/kinect_mapping.h"
 #include "trimo/io/ntu_skeleton.h"
 #include "trimo/io/recording.h"

@@ -38,7 +38,8 @@ struct FileInfo {
 
 // Reads `path` and describes it. The kind comes from the file's content
 // (a recording's magic, a C3D header) or its extension (.bvh, .amc, .asf,
-// .skeleton, .trc, .c3d); an unknown kind or an unreadable file is an error naming it.
+// .skeleton, .trc, .c3d); an unknown kind or an unreadable file is an error
+// naming it.
 StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path);
 
 }  // namespace trimo
