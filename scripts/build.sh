@@ -24,9 +24,9 @@ case "$mode" in
     cmake --build build -j "$jobs"
     ;;
   sanitize)
-    # -O1 with line tables only: half the compile time of -O2 -g (55 s
-    # against 27-35 s for the capture server), stack traces keep their
-    # file:line.
+    # -O1 with line tables only: the build from scratch takes 11.5 min
+    # instead of 20 at -O2 -g on 2 cores (docs/measurements.md), the tests
+    # as long, and stack traces keep their file:line.
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
       -DTRIMO_SANITIZE=ON -DTRIMO_BUILD_BENCHMARKS=OFF
