@@ -115,8 +115,7 @@ StatusOr<std::map<uint32_t, std::vector<BodyFrame>>> RecordingStreams(
 struct ReferenceSession {
   std::string name;
   std::string motion;
-  int sensors;
-  double first_azimuth_deg;
+  int sensors;  // thesis3's layout or thesis4's
 };
 
 }  // namespace
@@ -216,10 +215,10 @@ StatusOr<EvalTable> EvalRealism(const EvalOptions& options) {
       params = s.params;
     }
     const ReferenceSession sessions[] = {
-        {"static, thesis3", "static", 3, 0},
-        {"static, thesis4", "static", 4, 45},
-        {"arm_swing, thesis3", "arm_swing", 3, 0},
-        {"arm_swing, thesis4", "arm_swing", 4, 45}};
+        {"static, thesis3", "static", 3},
+        {"static, thesis4", "static", 4},
+        {"arm_swing, thesis3", "arm_swing", 3},
+        {"arm_swing, thesis4", "arm_swing", 4}};
     size_t done = 0;
     for (const ReferenceSession& r : sessions) {
       const std::string motion =
