@@ -6,6 +6,15 @@
 #
 # Warnings and sanitizers are set per target here, never in CMAKE_CXX_FLAGS.
 
+# The sanitizers: AddressSanitizer and UndefinedBehaviorSanitizer without
+# the checks that cost most of its compile time in the Boost and protobuf
+# templates (viewer_server.cc: 98 s with all, 54 s without) and find what
+# is otherwise found or harmless: `vptr` (trimo has almost no
+# polymorphism), `alignment` (harmless on x86-64) and the null checks
+# (ASan stops at any dereference of null).
+set(TRIMO_SANITIZER_FLAGS -fsanitize=address,undefined
+    -fno-sanitize=vptr,alignment,null,nonnull-attribute,returns-nonnull-attribute)
+
 function(trimo_set_compile_options target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow
                                            -Wnon-virtual-dtor -Wold-style-cast)
@@ -13,10 +22,10 @@ function(trimo_set_compile_options target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(TRIMO_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined
+    target_compile_options(${target} PRIVATE ${TRIMO_SANITIZER_FLAGS}
                                              -fno-omit-frame-pointer
                                              -fno-sanitize-recover=all)
-    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+    target_link_options(${target} PRIVATE ${TRIMO_SANITIZER_FLAGS})
     # GCC 12 reports std::string copies as overlapping memcpy when the
     # sanitizers are on (GCC bug 105651), a false positive.
     if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

@@ -15,9 +15,12 @@ TEST(EvalRealism, DefaultModelMatchesRealKinectStatistics) {
   ASSERT_TRUE(table.ok()) << table.status().ToString();
   int measured = 0;
   for (const nlohmann::json& row : table->rows) {
-    if (row["sensor"] == "-") continue;  // the real reference rows
+    // (Read as strings: GCC 12 at -O3 warns falsely about comparing the
+    // json values with literals.)
+    const std::string sensor = row.at("sensor").get<std::string>();
+    if (sensor == "-") continue;  // the real reference rows
     ++measured;
-    EXPECT_EQ(row["verdict"], "ok") << row.dump();
+    EXPECT_EQ(row.at("verdict").get<std::string>(), "ok") << row.dump();
   }
   EXPECT_EQ(measured, 3 + 4 + 3 + 4);
 }

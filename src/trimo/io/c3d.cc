@@ -149,11 +149,12 @@ std::string FormatC3d(const UniformTrack& track) {
   const int points = kJointCount;
   const int frames = static_cast<int>(track.frames.size());
   const float scale = -1.0f;  // float data; residuals in whole mm
-  std::vector<std::string> labels, descriptions;
-  for (JointType j : AllJoints()) {
-    labels.emplace_back(JointName(j));
-    descriptions.push_back("Kinect v2 joint, fused by trimo");
-  }
+  std::vector<std::string> labels;
+  for (JointType j : AllJoints()) labels.emplace_back(JointName(j));
+  // Filled in one go: GCC 12 at -O3 takes a push_back of a string literal
+  // for an out-of-bounds copy (-Warray-bounds, a false positive).
+  const std::vector<std::string> descriptions(
+      labels.size(), std::string("Kinect v2 joint, fused by trimo"));
   // The parameter section's size does not depend on DATA_START's value:
   // write it once to learn its length, then with the real value.
   auto parameters = [&](int data_start) {

@@ -7,7 +7,7 @@ target_include_directories(trimo_protocol_messages PUBLIC
   ${PROJECT_BINARY_DIR}/src ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(trimo_protocol_messages PUBLIC protobuf::libprotobuf)
 if(TRIMO_SANITIZE)
-  target_compile_options(trimo_protocol_messages PRIVATE -fsanitize=address,undefined)
+  target_compile_options(trimo_protocol_messages PRIVATE ${TRIMO_SANITIZER_FLAGS})
 endif()
 if(TRIMO_FUZZ)
   target_compile_options(trimo_protocol_messages PRIVATE
