@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <set>
 
 namespace trimo {
@@ -78,18 +79,101 @@ std::vector<Instance> MatchByTime(std::span<const PointSample> samples,
   return out;
 }
 
+// The coordinate-wise median of points.
+Eigen::Vector3d MedianPoint(std::span<const Eigen::Vector3d> points) {
+  std::array<std::vector<double>, 3> c;
+  for (const Eigen::Vector3d& p : points)
+    for (int k = 0; k < 3; ++k) c[static_cast<size_t>(k)].push_back(p[k]);
+  Eigen::Vector3d median;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double>& v = c[static_cast<size_t>(k)];
+    std::sort(v.begin(), v.end());
+    const size_t m = v.size();
+    median[k] = m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]);
+  }
+  return median;
+}
+
+// Each instance's position in the reference frame: the weighted mean of
+// the placed sensors' views, leaving out, where three or more views agree
+// and one does not, the views farther than kOutlierM from their median (a
+// wrong detection must not pull the point the others place).
 void UpdateWorldPoints(Solution& s) {
+  std::vector<Eigen::Vector3d> placed;
+  std::vector<double> weights;
   for (Instance& in : s.instances) {
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    double wsum = 0;
+    placed.clear();
+    weights.clear();
     for (size_t v = 0; v < in.views.size(); ++v) {
       auto it = s.ref_from_sensor.find(in.views[v].first);
       if (it == s.ref_from_sensor.end()) continue;
-      sum += in.weights[v] * (it->second * in.views[v].second);
-      wsum += in.weights[v];
+      placed.push_back(it->second * in.views[v].second);
+      weights.push_back(in.weights[v]);
+    }
+    if (placed.empty()) continue;
+    const Eigen::Vector3d median =
+        placed.size() >= 3 ? MedianPoint(placed) : Eigen::Vector3d::Zero();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double wsum = 0;
+    for (size_t v = 0; v < placed.size(); ++v) {
+      if (placed.size() >= 3 && (placed[v] - median).norm() > kOutlierM)
+        continue;
+      sum += weights[v] * placed[v];
+      wsum += weights[v];
     }
     if (wsum > 0) in.world = sum / wsum;
   }
+}
+
+// The pose that maps b onto a, robust to wrong pairs (a false detection,
+// a person's hand taken for the wand): RANSAC over three pairs, the pose
+// with most pairs within kOutlierM, refitted on those. Deterministic.
+Rigid3 FitRigidRobust(std::span<const Eigen::Vector3d> a,
+                      std::span<const Eigen::Vector3d> b, int* inliers_out) {
+  const size_t n = a.size();
+  std::vector<size_t> best;
+  if (n >= 3) {
+    std::mt19937_64 rng(12345);
+    std::uniform_int_distribution<size_t> pick(0, n - 1);
+    std::vector<size_t> in;
+    for (int iteration = 0; iteration < 300; ++iteration) {
+      const size_t i = pick(rng), j = pick(rng), k = pick(rng);
+      if (i == j || j == k || i == k) continue;
+      // Three nearly collinear points do not fix a rotation.
+      const Eigen::Vector3d u = b[j] - b[i], w = b[k] - b[i];
+      if (u.cross(w).norm() < 0.01) continue;
+      const Eigen::Vector3d sa[] = {a[i], a[j], a[k]};
+      const Eigen::Vector3d sb[] = {b[i], b[j], b[k]};
+      const Rigid3 candidate = FitRigid(sa, sb);
+      in.clear();
+      for (size_t m = 0; m < n; ++m)
+        if ((candidate * b[m] - a[m]).norm() <= kOutlierM) in.push_back(m);
+      if (in.size() > best.size()) best = in;
+    }
+  }
+  if (best.size() < 3) {
+    // No three pairs agree on a pose: there is nothing to fit.
+    if (inliers_out) *inliers_out = static_cast<int>(best.size());
+    return n >= 3 ? FitRigid(a, b) : Rigid3();
+  }
+  // Refit on the consensus, then gather the pairs that fit the refit.
+  for (int round = 0; round < 2; ++round) {
+    std::vector<Eigen::Vector3d> ia, ib;
+    for (size_t m : best) {
+      ia.push_back(a[m]);
+      ib.push_back(b[m]);
+    }
+    const Rigid3 fit = FitRigid(ia, ib);
+    std::vector<size_t> next;
+    for (size_t m = 0; m < n; ++m)
+      if ((fit * b[m] - a[m]).norm() <= kOutlierM) next.push_back(m);
+    if (next.size() < 3 || round == 1) {
+      if (inliers_out) *inliers_out = static_cast<int>(best.size());
+      return fit;
+    }
+    best = next;
+  }
+  return FitRigid(a, b);  // not reached
 }
 
 struct SensorResidual {
@@ -120,59 +204,95 @@ struct ReferenceResidual {
   double w_;
 };
 
-void Refine(Solution& s, const CalibrationOptions& o) {
-  ceres::Problem problem;
-  struct Params {
-    std::array<double, 4> q;  // x, y, z, w (Eigen's storage order)
-    std::array<double, 3> t;
-  };
-  std::map<uint32_t, Params> params;
-  for (const auto& [id, pose] : s.ref_from_sensor) {
-    if (id == s.reference) continue;
-    Params& p = params[id];
-    const Eigen::Quaterniond& q = pose.rotation;
-    p.q = {q.x(), q.y(), q.z(), q.w()};
-    p.t = {pose.translation.x(), pose.translation.y(), pose.translation.z()};
-  }
-  std::vector<std::array<double, 3>> points(s.instances.size());
-  for (size_t i = 0; i < s.instances.size(); ++i) {
-    Instance& in = s.instances[i];
-    if (in.views.size() < 2) continue;
-    points[i] = {in.world.x(), in.world.y(), in.world.z()};
-    for (size_t v = 0; v < in.views.size(); ++v) {
-      const uint32_t id = in.views[v].first;
-      if (!s.ref_from_sensor.count(id)) continue;
-      auto* loss = new ceres::HuberLoss(o.huber_m);
-      if (id == s.reference) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<ReferenceResidual, 3, 3>(
-                new ReferenceResidual(in.views[v].second, in.weights[v])),
-            loss, points[i].data());
-      } else {
-        Params& p = params.at(id);
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<SensorResidual, 3, 4, 3, 3>(
-                new SensorResidual(in.views[v].second, in.weights[v])),
-            loss, p.q.data(), p.t.data(), points[i].data());
+// Bundle adjustment of the sensors' poses and the landmarks' positions
+// (the reference sensor fixed), Huber-weighted. Then the views farther than
+// kOutlierM from their landmark (wrong detections: Huber only limits their
+// pull) are left out and it is solved once more. A solve Ceres reports
+// unusable is an error.
+Status Refine(Solution& s, const CalibrationOptions& o) {
+  std::vector<std::vector<bool>> keep(s.instances.size());
+  for (size_t i = 0; i < s.instances.size(); ++i)
+    keep[i].assign(s.instances[i].views.size(), true);
+  for (int round = 0; round < 2; ++round) {
+    if (round == 1) {
+      int dropped = 0;
+      for (size_t i = 0; i < s.instances.size(); ++i) {
+        const Instance& in = s.instances[i];
+        for (size_t v = 0; v < in.views.size(); ++v) {
+          auto it = s.ref_from_sensor.find(in.views[v].first);
+          if (it == s.ref_from_sensor.end()) continue;
+          if ((it->second * in.views[v].second - in.world).norm() > kOutlierM) {
+            keep[i][v] = false;
+            ++dropped;
+          }
+        }
+      }
+      if (dropped == 0) break;
+    }
+    ceres::Problem problem;
+    struct Params {
+      std::array<double, 4> q;  // x, y, z, w (Eigen's storage order)
+      std::array<double, 3> t;
+    };
+    std::map<uint32_t, Params> params;
+    for (const auto& [id, pose] : s.ref_from_sensor) {
+      if (id == s.reference) continue;
+      Params& p = params[id];
+      const Eigen::Quaterniond& q = pose.rotation;
+      p.q = {q.x(), q.y(), q.z(), q.w()};
+      p.t = {pose.translation.x(), pose.translation.y(), pose.translation.z()};
+    }
+    std::vector<std::array<double, 3>> points(s.instances.size());
+    for (size_t i = 0; i < s.instances.size(); ++i) {
+      Instance& in = s.instances[i];
+      int kept = 0;
+      for (size_t v = 0; v < in.views.size(); ++v)
+        kept += keep[i][v] && s.ref_from_sensor.count(in.views[v].first);
+      if (kept < 2) continue;
+      points[i] = {in.world.x(), in.world.y(), in.world.z()};
+      for (size_t v = 0; v < in.views.size(); ++v) {
+        const uint32_t id = in.views[v].first;
+        if (!keep[i][v] || !s.ref_from_sensor.count(id)) continue;
+        auto* loss = new ceres::HuberLoss(o.huber_m);
+        if (id == s.reference) {
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<ReferenceResidual, 3, 3>(
+                  new ReferenceResidual(in.views[v].second, in.weights[v])),
+              loss, points[i].data());
+        } else {
+          Params& p = params.at(id);
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<SensorResidual, 3, 4, 3, 3>(
+                  new SensorResidual(in.views[v].second, in.weights[v])),
+              loss, p.q.data(), p.t.data(), points[i].data());
+        }
       }
     }
+    for (auto& [id, p] : params) {
+      if (problem.HasParameterBlock(p.q.data()))
+        problem.SetManifold(p.q.data(), new ceres::EigenQuaternionManifold());
+    }
+    if (problem.NumResidualBlocks() == 0) break;
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_SCHUR;
+    so.max_num_iterations = 50;
+    so.num_threads = 2;
+    so.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    if (!summary.IsSolutionUsable()) {
+      return InternalError(fmt::format(
+          "the calibration's refinement by Ceres failed: {}", summary.message));
+    }
+    for (auto& [id, p] : params) {
+      if (!problem.HasParameterBlock(p.q.data())) continue;
+      s.ref_from_sensor[id] =
+          Rigid3(Eigen::Quaterniond(p.q[3], p.q[0], p.q[1], p.q[2]),
+                 Eigen::Vector3d(p.t[0], p.t[1], p.t[2]));
+    }
+    UpdateWorldPoints(s);
   }
-  for (auto& [id, p] : params) {
-    if (problem.HasParameterBlock(p.q.data()))
-      problem.SetManifold(p.q.data(), new ceres::EigenQuaternionManifold());
-  }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_SCHUR;
-  so.max_num_iterations = 50;
-  so.num_threads = 2;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  for (auto& [id, p] : params) {
-    s.ref_from_sensor[id] =
-        Rigid3(Eigen::Quaterniond(p.q[3], p.q[0], p.q[1], p.q[2]),
-               Eigen::Vector3d(p.t[0], p.t[1], p.t[2]));
-  }
+  return Status::Ok();
 }
 
 // Places every sensor relative to the one with most shared samples.
@@ -264,11 +384,20 @@ StatusOr<Solution> SolvePoses(std::span<const PointSample> samples,
           "direction",
           what, next, sv[1] * 100, what));
     }
-    s.ref_from_sensor[next] = FitRigid(a, b);
+    int inliers = 0;
+    const Rigid3 fit = FitRigidRobust(a, b, &inliers);
+    if (inliers < o.min_samples) {
+      return FailedPreconditionError(fmt::format(
+          "sensor {} shares {} {} positions with the sensors already placed, "
+          "but only {} of them agree on one pose (at least {} are needed): "
+          "keep other round things out of view while waving",
+          next, most, what, inliers, o.min_samples));
+    }
+    s.ref_from_sensor[next] = fit;
   }
   if (o.refine) {
     UpdateWorldPoints(s);
-    Refine(s, o);
+    TRIMO_RETURN_IF_ERROR(Refine(s, o));
   }
   UpdateWorldPoints(s);
   return s;

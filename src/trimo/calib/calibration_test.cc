@@ -77,6 +77,48 @@ TEST(CalibrationTest, MovingWandRecoversEveryPoseInTheWorldFrame) {
   }
 }
 
+// A person in the room: one sensor takes a hand, swinging 1-2 m from the
+// wand, for the wand in a third of its frames (runs of a second at a
+// time, as while the wand is hidden behind the person).
+TEST(CalibrationTest, WrongDetectionsInRunsDoNotMoveThePoses) {
+  for (const char* name : {"thesis4", "ring8"}) {
+    SCOPED_TRACE(name);
+    const Rig rig = *MakeRigPreset(name);
+    auto samples = WandSamples(rig, WavedWandWithMarks(), 25, 11);
+    const VirtualSensor& victim = rig.sensors[1];
+    const Rigid3 sensor_from_world = victim.world_from_sensor.Inverse();
+    int replaced = 0, total = 0;
+    for (PointSample& p : samples) {
+      if (p.sensor_id != victim.id) continue;
+      ++total;
+      // The marks stay clean (the floor frame is tested elsewhere).
+      if (p.t_s < 5.0 || std::fmod(p.t_s, 3.0) > 1.0) continue;
+      const Eigen::Vector3d hand(0.8 * std::sin(2.1 * p.t_s), 1.0,
+                                 1.2 + 0.3 * std::cos(1.3 * p.t_s));
+      p.in_sensor = sensor_from_world * hand;
+      ++replaced;
+    }
+    ASSERT_GT(replaced, total / 4);
+    auto c = CalibrateWithWand(samples, Cameras(rig));
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    for (const VirtualSensor& s : rig.sensors) {
+      const SensorCalibration* sc = c->Find(s.id);
+      ASSERT_NE(sc, nullptr);
+      // As good as without them (the test above): the wrong ones are
+      // outliers, left out, not averaged in.
+      EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(),
+                0.005)
+          << s.id;
+      EXPECT_LT(
+          RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
+              180 / M_PI,
+          0.3)
+          << s.id;
+    }
+    EXPECT_GT(c->Find(victim.id)->outliers, replaced / 2);
+  }
+}
+
 TEST(CalibrationTest, TwoPositionIsExactForUprightSensorsOnly) {
   // Held still at 1 m height (every sensor sees it there), at the origin
   // and 1 m along +x.

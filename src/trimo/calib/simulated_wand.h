@@ -7,6 +7,7 @@
 #include "trimo/sim/depth_render.h"
 #include "trimo/sim/rig.h"
 #include "trimo/sim/scene.h"
+#include "trimo/sim/sensor_sim.h"
 
 namespace trimo {
 
@@ -20,10 +21,13 @@ struct TimedWandDetection {
 // frames of `scene` rendered from `t0_s` to `t1_s` at `rate_hz` (with a
 // per-sensor phase), those taken while the wand is out of the scene fed to
 // the background model, the wand searched for in the others by trimo's
-// detector (or the thesis's, `thesis_method`).
+// detector (or the thesis's, `thesis_method`). trimo's detector is told
+// where the sensor's body tracker (`tracker`, its error model) sees the
+// scene's people at each frame, as a client's detector is.
 std::vector<TimedWandDetection> SimulateWandDetections(
     const Scene& scene, const VirtualSensor& sensor, const RoomSpec& room,
     const DepthNoiseParams& noise, const WandGeometry& wand, double t0_s,
-    double t1_s, double rate_hz, uint64_t seed, bool thesis_method = false);
+    double t1_s, double rate_hz, uint64_t seed, bool thesis_method = false,
+    const SimulationParams& tracker = SimulationParams());
 
 }  // namespace trimo

@@ -278,6 +278,35 @@ void WandDetector::FitFloor() const {
   floor_ = plane;
 }
 
+void WandDetector::SetPeople(std::span<const Body> bodies) {
+  person_bones_.clear();
+  for (const Body& b : bodies) {
+    for (const Bone& bone : Bones()) {
+      const JointObservation& a =
+          b.joints[static_cast<size_t>(Index(bone.parent))];
+      const JointObservation& c =
+          b.joints[static_cast<size_t>(Index(bone.child))];
+      if (a.state == TrackingState::kNotTracked ||
+          c.state == TrackingState::kNotTracked)
+        continue;
+      person_bones_.emplace_back(a.position_in_sensor, c.position_in_sensor);
+    }
+  }
+}
+
+namespace {
+
+double DistanceToSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                         const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double f =
+      len2 > 1e-12 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + f * ab - p).norm();
+}
+
+}  // namespace
+
 WandDetection WandDetector::Detect(const DepthMapView& depth) {
   WandDetection out;
   const int w = camera_.width, h = camera_.height;
@@ -371,6 +400,7 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
   };
   double best_quality = -1;
   int candidates = 0;
+  int on_people = 0;  // round enough, but on a person
   for (const std::vector<int32_t>& members : components_) {
     if (static_cast<int>(members.size()) < options_.min_pixels) continue;
     double z_sum = 0;
@@ -511,6 +541,16 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
         c += step;
         if (step.norm() < 1e-6) break;
       }
+      // On a person the body tracker sees: a hand, a foot, a head.
+      const bool on_person = std::any_of(
+          person_bones_.begin(), person_bones_.end(), [&](const auto& bone) {
+            return DistanceToSegment(c, bone.first, bone.second) <
+                   options_.person_margin_m;
+          });
+      if (on_person) {
+        ++on_people;
+        continue;
+      }
       int inliers = 0, near = 0;
       for (const auto& p : points_) {
         const double dist = (p - c).norm();
@@ -596,9 +636,10 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
     return out;
   }
   out.found = false;
-  out.why_not = candidates == 0
-                    ? "no foreground blob the size of the wand's tip"
-                    : "no blob is round enough to be the wand's tip";
+  out.why_not =
+      candidates == 0 ? "no foreground blob the size of the wand's tip"
+      : on_people > 0 ? "the only round things are on a person in view"
+                      : "no blob is round enough to be the wand's tip";
   return out;
 }
 

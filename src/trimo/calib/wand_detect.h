@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "trimo/geometry/camera.h"
+#include "trimo/skeleton/body_frame.h"
 
 namespace trimo {
 
@@ -102,6 +103,10 @@ class WandDetector {
     // The depth camera's lateral noise (Kinect v2: about 1.6 px): how far
     // its pixels scatter around an outline.
     double lateral_noise_px = 1.6;
+    // A sphere closer than this to a bone of a person the sensor's body
+    // tracker reports (SetPeople) is part of that person. The wand's tip
+    // is a shaft's length (80 cm) from the hand that holds it.
+    double person_margin_m = 0.15;
     uint64_t seed = 1;
   };
   WandDetector(PinholeCamera camera, WandGeometry wand);
@@ -119,6 +124,13 @@ class WandDetector {
   // better than from the tip's lower side, hidden in the floor's depth.
   const std::optional<Eigen::Vector4d>& floor() const;
 
+  // The people the same sensor's body tracker reports at (about) the
+  // time of the next depth frames, in its camera space: a person's hand,
+  // foot or head is as round as the wand's tip, and where the tracker
+  // puts that person's bones no tip is searched for. Kept until the next
+  // call; empty: nobody.
+  void SetPeople(std::span<const Body> bodies);
+
   WandDetection Detect(const DepthMapView& depth);
 
  private:
@@ -132,6 +144,8 @@ class WandDetector {
   std::vector<std::vector<uint16_t>> background_samples_;  // per frame
   std::vector<uint16_t> background_mm_;                    // per pixel
   int background_frames_ = 0;
+  // The reported people's bones (both ends tracked or inferred).
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> person_bones_;
   mutable std::optional<Eigen::Vector4d> floor_;
   mutable bool floor_stale_ = true;
   // Scratch, kept between frames.
