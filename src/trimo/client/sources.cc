@@ -130,6 +130,7 @@ void SimSource::TakeDue(int64_t steady_now_ns,
     wire::Envelope m;
     ToWire(frames_.front().frame, m.mutable_body_frame());
     out->push_back(std::move(m));
+    last_bodies_ = std::move(frames_.front().frame.bodies);
     frames_.pop_front();
   }
   if (calibrating_ && next_wand_ns_ <= now_session) {
@@ -139,6 +140,8 @@ void SimSource::TakeDue(int64_t steady_now_ns,
     if (!scene_.WandPresent(t)) {
       detector_->AddBackground(view);
     } else {
+      // Where this sensor's body tracker last saw people: not the wand.
+      detector_->SetPeople(last_bodies_);
       const WandDetection d = detector_->Detect(view);
       wire::Envelope m;
       wire::WandObservation* w = m.mutable_wand_observation();

@@ -65,6 +65,7 @@ class SimSource : public FrameSource {
   int64_t session_start_ns_ = 0;
   int64_t end_session_ns_ = -1;  // session time the stream ends
   std::deque<SimulatedBodyFrame> frames_;
+  std::vector<Body> last_bodies_;  // of the newest frame sent
   int64_t simulated_until_ns_ = 0;
   // Calibration.
   std::unique_ptr<DepthRenderer> renderer_;
