@@ -178,9 +178,13 @@ function apply(state) {
     }
     tbody.appendChild(tr);
   }
+  // How sure each person's left/right labelling is (0.5: nothing tells).
+  const sides = state.people.map(p => p.side_confidence === undefined ? ''
+    : ` person ${p.id}: left/right ${Math.round(100 * p.side_confidence)} % sure` +
+      (p.side_switches ? `, turned ${p.side_switches}x` : ''));
   document.getElementById('summary').textContent =
     `${state.sensors.length} sensors, ${state.people.length} people, ` +
-    `t = ${state.t_s.toFixed(1)} s`;
+    `t = ${state.t_s.toFixed(1)} s;` + sides.join(';');
   document.getElementById('calibration').textContent = state.calibrating
     ? 'calibrating: ' + state.sensors.map(
       s => `${s.id}: ${s.wand_positions || 0}` +

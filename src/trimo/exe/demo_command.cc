@@ -178,6 +178,8 @@ int RunDemo(const DemoOptions& o) {
   struct Sample {
     double t_s;
     std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+    double side_confidence = 0.5;
+    uint32_t side_switches = 0;
   };
   std::vector<Sample> fused;
   enum class Phase { kWaiting, kSyncing, kCalibrating, kCapturing, kDone };
@@ -197,6 +199,8 @@ int RunDemo(const DemoOptions& o) {
     for (int j = 0; j < std::min(kJointCount, best->joints_size()); ++j)
       if (best->joints(j).valid())
         s.joints[static_cast<size_t>(j)] = ToEigen(best->joints(j).position());
+    s.side_confidence = best->side_confidence();
+    s.side_switches = best->side_switches();
     fused.push_back(s);
   });
 
@@ -349,6 +353,31 @@ int RunDemo(const DemoOptions& o) {
     all_sum += err_sum[static_cast<size_t>(j)];
     all_n += err_n[static_cast<size_t>(j)];
   }
+  // Left and right: the sided joints against the truth as labelled and
+  // mirrored; a frame closer to the mirror is a mirrored frame.
+  double sided_sum = 0, mirrored_sum = 0, confidence_sum = 0;
+  int sided_n = 0, mirrored_frames = 0;
+  uint32_t side_switches = 0;
+  for (const Sample& s : fused) {
+    const JointPositions truth = scene->PoseInWorld(0, s.t_s);
+    double as_is = 0, mirrored = 0;
+    int n = 0;
+    for (int j = 0; j < kJointCount; ++j) {
+      const JointType m = MirrorJoint(JointAt(j));
+      const auto& p = s.joints[static_cast<size_t>(j)];
+      if (m == JointAt(j) || !p) continue;
+      as_is += (*p - truth[static_cast<size_t>(j)]).norm();
+      mirrored += (*p - truth[static_cast<size_t>(Index(m))]).norm();
+      ++n;
+    }
+    if (n == 0) continue;
+    sided_sum += as_is / n;
+    mirrored_sum += mirrored / n;
+    ++sided_n;
+    mirrored_frames += mirrored < as_is ? 1 : 0;
+    confidence_sum += s.side_confidence;
+    side_switches = std::max(side_switches, s.side_switches);
+  }
   std::vector<double> sync_abs;
   for (const auto& [key, r] : reports) {
     // After the first second (the clock filter converging).
@@ -424,6 +453,13 @@ int RunDemo(const DemoOptions& o) {
   if (calib) summary["calibration_world_frame"] = calib->world_frame;
   summary["fused_frames"] = fused.size();
   summary["mean_mae_m"] = all_n ? all_sum / all_n : 0;
+  summary["left_right"] = {
+      {"mae_m", sided_n ? sided_sum / sided_n : 0},
+      {"mirrored_mae_m", sided_n ? mirrored_sum / sided_n : 0},
+      {"mirrored_share",
+       sided_n ? static_cast<double>(mirrored_frames) / sided_n : 0},
+      {"mean_confidence", sided_n ? confidence_sum / sided_n : 0},
+      {"switches", side_switches}};
   summary["joints"] = nlohmann::json::object();
   for (int j = 0; j < kJointCount; ++j) {
     const size_t k = static_cast<size_t>(j);
@@ -459,6 +495,14 @@ int RunDemo(const DemoOptions& o) {
     fmt::print("  clock sync error: p50 {:.3f} ms, p99 {:.3f} ms\n",
                summary["sync_p50_ms"].get<double>(),
                summary["sync_p99_ms"].get<double>());
+    const auto& lr = summary["left_right"];
+    fmt::print(
+        "  left/right: {:.0f} % of frames mirrored (sided joints {:.1f} cm "
+        "as labelled, {:.1f} cm mirrored), {} switches, confidence {:.2f}\n",
+        100 * lr["mirrored_share"].get<double>(),
+        100 * lr["mae_m"].get<double>(),
+        100 * lr["mirrored_mae_m"].get<double>(),
+        lr["switches"].get<uint32_t>(), lr["mean_confidence"].get<double>());
     fmt::print("  calibration residual: {:.1f} mm RMS\n",
                summary["calibration_rms_m"].get<double>() * 1000);
     if (calib) fmt::print("  world frame: {}\n", calib->world_frame);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "trimo/fusion/occlusion.h"
 
@@ -150,6 +151,79 @@ std::array<bool, kMaxViews> DetectSwappedViews(
     for (size_t i = 0; i < n; ++i) swapped[i] = !swapped[i];
   }
   return swapped;
+}
+
+double SideEvidence(std::span<const BodyView> views, const FusedBody& body,
+                    const Eigen::Vector3d& pelvis_velocity_mps) {
+  const auto fused = [&](JointType j) -> const FusedJoint& {
+    return body.joints[static_cast<size_t>(Index(j))];
+  };
+  const auto horizontal = [](Eigen::Vector3d v) {
+    v.y() = 0;
+    return v;
+  };
+  Eigen::Vector3d across = Eigen::Vector3d::Zero();
+  for (auto [l, r] :
+       {std::pair{JointType::kShoulderLeft, JointType::kShoulderRight},
+        {JointType::kHipLeft, JointType::kHipRight}}) {
+    if (fused(l).valid && fused(r).valid)
+      across += fused(l).position - fused(r).position;
+  }
+  Eigen::Vector3d facing = horizontal(across.cross(Eigen::Vector3d::UnitY()));
+  if (facing.norm() < 0.05) return 0;  // no trunk width to face by
+  facing.normalize();
+  double evidence = 0;
+  // Feet ahead of the ankles, in each view's own joints (a view's labels
+  // do not move its points). A foot is about 8 cm ahead of its ankle.
+  Eigen::Vector3d feet = Eigen::Vector3d::Zero();
+  int feet_n = 0;
+  const size_t n = std::min<size_t>(views.size(), kMaxViews);
+  for (size_t i = 0; i < n; ++i) {
+    const Body& b = *views[i].body;
+    for (auto [foot, ankle] :
+         {std::pair{JointType::kFootLeft, JointType::kAnkleLeft},
+          {JointType::kFootRight, JointType::kAnkleRight}}) {
+      if (!Reported(b, foot) || !Reported(b, ankle)) continue;
+      feet += views[i].world_from_sensor.rotation *
+              (b.joints[static_cast<size_t>(Index(foot))].position_in_sensor -
+               b.joints[static_cast<size_t>(Index(ankle))].position_in_sensor);
+      ++feet_n;
+    }
+  }
+  if (feet_n > 0) {
+    evidence +=
+        std::clamp(facing.dot(horizontal(feet / feet_n)) / 0.04, -1.0, 1.0);
+  }
+  // A bent knee sits forward of the hip-ankle line.
+  for (auto [hip, knee, ankle] :
+       {std::tuple{JointType::kHipLeft, JointType::kKneeLeft,
+                   JointType::kAnkleLeft},
+        {JointType::kHipRight, JointType::kKneeRight,
+         JointType::kAnkleRight}}) {
+    if (!fused(hip).valid || !fused(knee).valid || !fused(ankle).valid)
+      continue;
+    const Eigen::Vector3d bend =
+        horizontal(fused(knee).position -
+                   0.5 * (fused(hip).position + fused(ankle).position));
+    if (bend.norm() < 0.02) continue;  // a straight leg tells nothing
+    evidence += 0.5 * std::clamp(facing.dot(bend) / 0.04, -1.0, 1.0);
+  }
+  // Walking forward.
+  const Eigen::Vector3d travel = horizontal(pelvis_velocity_mps);
+  if (travel.norm() > 0.4) evidence += 0.5 * facing.dot(travel.normalized());
+  return evidence;
+}
+
+void MirrorLabels(FusedBody* body) {
+  for (int j = 0; j < kJointCount; ++j) {
+    const int m = Index(MirrorJoint(JointAt(j)));
+    if (m > j) {
+      std::swap(body->joints[static_cast<size_t>(j)],
+                body->joints[static_cast<size_t>(m)]);
+    }
+  }
+  for (size_t i = 0; i < static_cast<size_t>(body->views); ++i)
+    body->swapped[i] = !body->swapped[i];
 }
 
 FusedBody FuseBody(std::span<const BodyView> views,

@@ -45,6 +45,23 @@ struct FusedBody {
   int views = 0;
 };
 
+// How strongly what does not change with the labels says the fused
+// skeleton's left and right are the right way round: positive for the
+// labelling, negative for its mirror, 0 when nothing tells. The facing
+// direction from the labelled trunk (left minus right, crossed with up) is
+// compared with three things a mirror of the labels leaves where they
+// are: the feet, which point forward of the ankles (from every view's raw
+// joints); the knees, which bend forward of the line from hip to ankle;
+// and the direction of travel (`pelvis_velocity_mps`, world), since people
+// walk forward. Each gives at most 1 (travel 0.5); views are in world.
+double SideEvidence(std::span<const BodyView> views, const FusedBody& body,
+                    const Eigen::Vector3d& pelvis_velocity_mps);
+
+// The fused skeleton with its left and right exchanged: the same points,
+// every sided joint given its mirror's label and every view's swap flag
+// turned (what fusing with all views swapped the other way gives).
+void MirrorLabels(FusedBody* body);
+
 // trimo's fusion of one person's views: swapped views are un-swapped, then
 // every joint is fused by FuseJoint.
 FusedBody FuseBody(std::span<const BodyView> views,

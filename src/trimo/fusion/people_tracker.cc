@@ -1,6 +1,7 @@
 #include "trimo/fusion/people_tracker.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace trimo {
@@ -169,11 +170,31 @@ std::vector<FusedPerson> PeopleTracker::Update(
     person.sensors = static_cast<int>(views.size());
     person.body =
         FuseBody(views, options_.fusion, fresh ? nullptr : &track.pose);
+    const Eigen::Vector3d pelvis_before = Pelvis(track.pose);
+    const double dt = t_s - track.last_seen_s;
+    // The left/right hypothesis and its evidence.
+    const double decay =
+        dt > 0 ? std::exp(-dt / options_.side_time_constant_s) : 1.0;
+    track.side_evidence =
+        decay * track.side_evidence +
+        SideEvidence(views, person.body,
+                     fresh ? Eigen::Vector3d::Zero() : track.velocity);
+    if (track.side_evidence < -options_.side_switch_evidence) {
+      MirrorLabels(&person.body);
+      track.side_evidence = -track.side_evidence;
+      ++track.side_switches;
+    }
+    person.side_confidence = 1.0 / (1.0 + std::exp(-track.side_evidence / 5.0));
+    person.side_switches = track.side_switches;
     for (int j = 0; j < kJointCount; ++j) {
       if (person.body.joints[static_cast<size_t>(j)].valid) {
         track.pose[static_cast<size_t>(j)] =
             person.body.joints[static_cast<size_t>(j)].position;
       }
+    }
+    if (!fresh && dt > 1e-3 && dt < 0.5) {
+      const Eigen::Vector3d v = (Pelvis(track.pose) - pelvis_before) / dt;
+      track.velocity += 0.2 * (v - track.velocity);
     }
     track.last_seen_s = t_s;
     track.tracking_ids.clear();

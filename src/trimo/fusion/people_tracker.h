@@ -23,6 +23,10 @@ struct FusedPerson {
   FusedBody body;
   int sensors = 0;            // how many sensors saw them
   std::vector<size_t> views;  // indices into Update's `bodies`
+  // How sure the left/right labelling is, 0.5 (nothing tells) to 1, and
+  // how often it has been turned for this person.
+  double side_confidence = 0.5;
+  int side_switches = 0;
 };
 
 // Several people seen by several sensors. Each sensor's bodies are
@@ -31,6 +35,13 @@ struct FusedPerson {
 // keeping a sensor's own tracking id on the same person is favoured);
 // bodies left over, matched across sensors by distance, start new people.
 // A person not seen for `forget_after_s` is dropped.
+//
+// Left and right: each view is labelled to agree with the person's last
+// pose, which keeps the labelling from frame to frame but cannot tell it
+// from its mirror. That is a hypothesis, kept with its evidence
+// (SideEvidence: feet, knees, direction of travel), summed with a decay
+// over `side_time_constant_s`; once the sum says the mirror by more than
+// `side_switch_evidence`, the labelling is turned. A tie never turns it.
 //
 // Not thread-safe; the server's fusion loop owns one.
 class PeopleTracker {
@@ -41,6 +52,10 @@ class PeopleTracker {
     double forget_after_s = 1.0;
     double same_id_bonus_m =
         0.2;  // a body keeping its tracking id counts as closer
+    double side_time_constant_s = 2.0;
+    // About half a second of a walker's contrary evidence from an unsure
+    // start; several seconds of it against a well-founded labelling.
+    double side_switch_evidence = 10.0;
   };
   PeopleTracker() = default;
   explicit PeopleTracker(Options options) : options_(std::move(options)) {}
@@ -55,6 +70,9 @@ class PeopleTracker {
     JointPositions pose;
     double last_seen_s;
     std::map<uint32_t, uint64_t> tracking_ids;  // sensor -> its tracking id
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // pelvis, m/s
+    double side_evidence = 0;  // for the labelling as it is
+    int side_switches = 0;
   };
   Options options_;
   std::vector<Track> tracks_;

@@ -163,3 +163,107 @@ TEST(PeopleTracker, ABodyWithItsPelvisNotTrackedKeepsItsId) {
 
 }  // namespace
 }  // namespace trimo
+
+namespace trimo {
+namespace {
+
+// The mean distance of the fused sided joints from the true ones as
+// labelled, and from the true ones mirrored.
+std::pair<double, double> SidedErrors(const FusedBody& body,
+                                      const JointPositions& truth) {
+  double as_is = 0, mirrored = 0;
+  int n = 0;
+  for (int j = 0; j < kJointCount; ++j) {
+    const JointType m = MirrorJoint(JointAt(j));
+    if (m == JointAt(j) || !body.joints[static_cast<size_t>(j)].valid) continue;
+    const Eigen::Vector3d& p = body.joints[static_cast<size_t>(j)].position;
+    as_is += (p - truth[static_cast<size_t>(j)]).norm();
+    mirrored += (p - truth[static_cast<size_t>(Index(m))]).norm();
+    ++n;
+  }
+  return {as_is / n, mirrored / n};
+}
+
+// Walks one person past four sensors for `seconds`; on the first frame
+// every view's left and right are exchanged and its feet turned back
+// (when `start_mirrored`), so the labelling starts as the mirror.
+struct SideRun {
+  int mirrored_frames_after_1s = 0;
+  int frames_after_1s = 0;
+  int switches = 0;
+  double last_confidence = 0;
+};
+SideRun WalkPastFourSensors(bool start_mirrored, double seconds) {
+  Scene scene;
+  PersonSpec walker;
+  walker.motion = MakeParametricMotion("walk_arm_swing");
+  scene.AddPerson(walker);
+  const Rig rig = *MakeRigPreset("thesis4");
+  std::vector<SensorSimulator> sims;
+  for (const VirtualSensor& s : rig.sensors)
+    sims.emplace_back(s, SimulationParams(), 3);
+  PeopleTracker tracker;
+  SideRun run;
+  for (int tick = 0; tick < static_cast<int>(seconds * 30); ++tick) {
+    const double t = tick / 30.0;
+    std::vector<BodyFrame> frames;
+    for (auto& sim : sims) frames.push_back(sim.Measure(scene, t));
+    if (tick == 0 && start_mirrored) {
+      for (BodyFrame& f : frames) {
+        for (Body& b : f.bodies) {
+          const Body original = b;
+          for (int j = 0; j < kJointCount; ++j) {
+            b.joints[static_cast<size_t>(j)] =
+                original.joints[static_cast<size_t>(
+                    Index(MirrorJoint(JointAt(j))))];
+          }
+          for (auto [foot, ankle] :
+               {std::pair{JointType::kFootLeft, JointType::kAnkleLeft},
+                {JointType::kFootRight, JointType::kAnkleRight}}) {
+            auto& fp = b.joints[static_cast<size_t>(Index(foot))];
+            const auto& ap = b.joints[static_cast<size_t>(Index(ankle))];
+            fp.position_in_sensor =
+                2 * ap.position_in_sensor - fp.position_in_sensor;
+          }
+        }
+      }
+    }
+    std::vector<BodyView> views;
+    for (size_t k = 0; k < frames.size(); ++k) {
+      for (const Body& b : frames[k].bodies) {
+        views.push_back({rig.sensors[k].id, rig.sensors[k].world_from_sensor,
+                         rig.sensors[k].camera, &b, t});
+      }
+    }
+    const auto people = tracker.Update(t, views);
+    if (people.size() != 1) continue;
+    const auto [as_is, mirrored] =
+        SidedErrors(people[0].body, scene.PoseInWorld(0, t));
+    if (t >= 1.0) {
+      ++run.frames_after_1s;
+      run.mirrored_frames_after_1s += mirrored < as_is ? 1 : 0;
+    }
+    run.switches = people[0].side_switches;
+    run.last_confidence = people[0].side_confidence;
+  }
+  return run;
+}
+
+TEST(PeopleTracker, TurnsALeftRightLabellingThatStartedMirrored) {
+  const SideRun run = WalkPastFourSensors(true, 8);
+  ASSERT_GT(run.frames_after_1s, 150);
+  // Turned within the first second, once, and right from then on.
+  EXPECT_EQ(run.mirrored_frames_after_1s, 0);
+  EXPECT_EQ(run.switches, 1);
+  EXPECT_GT(run.last_confidence, 0.9);
+}
+
+TEST(PeopleTracker, KeepsARightLabellingWithoutSwitching) {
+  const SideRun run = WalkPastFourSensors(false, 8);
+  EXPECT_EQ(run.mirrored_frames_after_1s, 0);
+  EXPECT_EQ(run.switches, 0);
+  EXPECT_GT(run.last_confidence, 0.9);
+}
+
+}  // namespace
+}  // namespace trimo

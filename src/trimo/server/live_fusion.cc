@@ -93,6 +93,8 @@ std::vector<LiveFusion::RawBody> LiveFusion::RawBodies() const {
 void ToWire(const FusedPerson& p, wire::FusedPersonMsg* m) {
   m->set_person_id(p.id);
   m->set_sensors(static_cast<uint32_t>(p.sensors));
+  m->set_side_confidence(p.side_confidence);
+  m->set_side_switches(static_cast<uint32_t>(p.side_switches));
   for (int j = 0; j < kJointCount; ++j) {
     const FusedJoint& fj = p.body.joints[static_cast<size_t>(j)];
     wire::FusedJointMsg* jm = m->add_joints();

@@ -201,6 +201,8 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       wire::FusedPersonMsg* m = frame->add_people();
       m->set_person_id(p.id);
       m->set_sensors(static_cast<uint32_t>(p.sensors));
+      m->set_side_confidence(p.side_confidence);
+      m->set_side_switches(static_cast<uint32_t>(p.side_switches));
       for (int j = 0; j < kJointCount; ++j) {
         wire::FusedJointMsg* jm = m->add_joints();
         const auto& q = joints[static_cast<size_t>(j)];

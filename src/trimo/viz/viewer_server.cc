@@ -267,6 +267,8 @@ std::string ViewerServer::StateJson() const {
   for (const wire::FusedPersonMsg& p : latest_.people()) {
     json jp = {{"id", p.person_id()},
                {"sensors", p.sensors()},
+               {"side_confidence", p.side_confidence()},
+               {"side_switches", p.side_switches()},
                {"joints", json::array()}};
     for (const wire::FusedJointMsg& jm : p.joints()) {
       if (!jm.valid()) {
