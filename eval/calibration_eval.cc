@@ -6,9 +6,9 @@
 
 #include <cmath>
 #include <map>
-#include <thread>
 
 #include "eval/evals.h"
+#include "eval/parallel.h"
 #include "trimo/calib/calibration.h"
 #include "trimo/calib/simulated_wand.h"
 #include "trimo/fusion/body_fusion.h"
@@ -21,18 +21,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180;
 constexpr double kRate = 15;  // depth frames per second searched for the wand
-
-// Runs fn(i) for i in [0, n) on two threads.
-template <typename F>
-void ParallelFor(size_t n, F&& fn) {
-  std::vector<std::thread> threads;
-  for (size_t w = 0; w < 2; ++w) {
-    threads.emplace_back([&, w]() {
-      for (size_t i = w; i < n; i += 2) fn(i);
-    });
-  }
-  for (auto& t : threads) t.join();
-}
 
 // Figure 4.3: one sensor, the wand at a distance and an angle off axis.
 void WandLocalizationRows(const EvalOptions& options, EvalTable& table) {

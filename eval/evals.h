@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "eval/table.h"
+#include "trimo/io/scenario.h"
 #include "trimo/sim/sensor_sim.h"
 #include "trimo/skeleton/tracker_statistics.h"
 #include "trimo/util/status.h"
@@ -55,6 +56,17 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options);
 // moving wand, the two-position method and people, with the fused MAE
 // each calibration gives.
 StatusOr<EvalTable> EvalCalibration(const EvalOptions& options);
+
+// Silent failures across seeds x motions x rigs: per run the fused MAE,
+// the left/right joints against the truth and its mirror (a mirrored
+// session), and the wand calibration's worst sensor pose with the person
+// walking in view; a summary per rig (median and worst MAE, mirrored runs,
+// calibrations off). `sets`: seeds per motion (default 10).
+StatusOr<EvalTable> EvalSweep(const EvalOptions& options);
+
+// The scenario the session evaluations start from: the options' scenario
+// file (or thesis4 with nobody), their seed and rig.
+StatusOr<Scenario> BaseScenario(const EvalOptions& options);
 
 // Simulator realism: per sensor stream, the tracker statistics of
 // skeleton/tracker_statistics.h (jitter, jumps, bone-length std, Inferred

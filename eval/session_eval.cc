@@ -7,6 +7,7 @@
 
 #include "eval/error_stats.h"
 #include "eval/evals.h"
+#include "eval/simulated_session.h"
 #include "trimo/fusion/body_fusion.h"
 #include "trimo/fusion/body_tracker.h"
 #include "trimo/io/scenario.h"
@@ -18,58 +19,6 @@ namespace trimo {
 namespace {
 
 using J = JointType;
-
-// A session simulated in memory: every sensor's frames with their true
-// capture times. Fusion here uses the true poses and clocks; calibration
-// and clock sync are measured on their own.
-struct Session {
-  Rig rig;
-  Scene scene;
-  std::vector<std::vector<SimulatedBodyFrame>> frames;  // per sensor
-};
-
-StatusOr<Session> Simulate(const Scenario& scenario) {
-  Session s;
-  TRIMO_ASSIGN_OR_RETURN(s.rig, LoadRig(scenario.rig));
-  TRIMO_ASSIGN_OR_RETURN(s.scene, BuildScene(scenario));
-  for (const VirtualSensor& v : s.rig.sensors) {
-    SensorSimulator sim(v, scenario.params, scenario.seed);
-    s.frames.emplace_back();
-    sim.RunUntil(s.scene, SecondsToNanos(scenario.seconds), &s.frames.back());
-  }
-  return s;
-}
-
-// Fusion ticks at 30 Hz of server time: each sensor's newest frame captured
-// within the last frame period (the thesis's buffer check, algorithm 5).
-template <typename F>
-void ForEachTick(const Session& s, double seconds, F&& fn) {
-  const double period = 1.0 / 30;
-  std::vector<size_t> next(s.frames.size(), 0);
-  for (double t = period; t < seconds; t += period) {
-    std::vector<BodyView> views;
-    for (size_t k = 0; k < s.frames.size(); ++k) {
-      const auto& f = s.frames[k];
-      while (next[k] < f.size() && NanosToSeconds(f[next[k]].t_true_ns) <= t)
-        ++next[k];
-      if (next[k] == 0) continue;
-      const SimulatedBodyFrame& latest = f[next[k] - 1];
-      if (t - NanosToSeconds(latest.t_true_ns) > period ||
-          latest.frame.bodies.empty())
-        continue;
-      views.push_back({s.rig.sensors[k].id, s.rig.sensors[k].world_from_sensor,
-                       s.rig.sensors[k].camera, &latest.frame.bodies[0],
-                       NanosToSeconds(latest.t_true_ns)});
-    }
-    if (views.size() >= 2) fn(t, views);
-  }
-}
-
-double MeanTime(const std::vector<BodyView>& views) {
-  double t = 0;
-  for (const BodyView& v : views) t += v.t_s;
-  return t / static_cast<double>(views.size());
-}
 
 struct JointGroup {
   const char* name;
@@ -100,7 +49,7 @@ StatusOr<EvalTable> EvalTracking(const EvalOptions& options) {
         options.motion.empty() ? (DataDir() / "mocap/cmu/35_01.amc").string()
                                : options.motion}};
   }
-  TRIMO_ASSIGN_OR_RETURN(const Session s, Simulate(scenario));
+  TRIMO_ASSIGN_OR_RETURN(const SimulatedSession s, SimulateSession(scenario));
   if (s.rig.sensors.size() < 3)
     return InvalidArgumentError("eval tracking needs at least 3 sensors");
   const std::vector<JointGroup> groups = {
@@ -276,7 +225,7 @@ StatusOr<EvalTable> EvalOcclusion(const EvalOptions& options) {
     PersonScenario person;
     person.motion = options.motion.empty() ? e.motion : options.motion;
     scenario.people = {person};
-    TRIMO_ASSIGN_OR_RETURN(const Session s, Simulate(scenario));
+    TRIMO_ASSIGN_OR_RETURN(const SimulatedSession s, SimulateSession(scenario));
     rig_name = s.rig.name;
     const std::vector<std::string> methods = {
         "nls, no compensation", "nls, algorithm 8", "trimo, no compensation",

@@ -70,6 +70,14 @@ void RegisterEvalCommand(CLI::App& app) {
        "or, without files, the simulator's reference sessions (static and "
        "arm_swing, 3 and 4 sensors at 3 m, --seconds default 60)",
        &EvalRealism},
+      {"sweep",
+       "Silent failures across runs: for 10 seeds (--sets) x six motions "
+       "(--motion for one) x thesis4 and ring8 (--rig for one), the fused "
+       "MAE of --seconds (default 10) of capture, the left/right joints "
+       "against the truth and its mirror (a mirrored session), and the wand "
+       "calibration's worst sensor with the person walking in view; the "
+       "worst MAE against the median",
+       &EvalSweep},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);
@@ -77,7 +85,8 @@ void RegisterEvalCommand(CLI::App& app) {
     auto json = std::make_shared<bool>(false);
     cmd->add_option(
         "--motion", opts->motion,
-        "Session evaluations (tracking, occlusion, realism): motion instead "
+        "Session evaluations (tracking, occlusion, realism, sweep): motion "
+        "instead "
         "of the default, a "
         ".bvh/.amc file or a parametric motion name; the point "
         "evaluations have none");
@@ -92,7 +101,8 @@ void RegisterEvalCommand(CLI::App& app) {
                     "Session length for session evaluations")
         ->check(CLI::Range(0.1, 3600.0));
     cmd->add_option("--sets", opts->sets,
-                    "Monte Carlo sets per row for point evaluations")
+                    "Monte Carlo sets per row for point evaluations; "
+                    "seeds per motion for sweep")
         ->check(CLI::Range(1, 10000000));
     cmd->add_option(
         "--scenario", opts->scenario,

@@ -1,0 +1,23 @@
+#include "eval/simulated_session.h"
+
+namespace trimo {
+
+StatusOr<SimulatedSession> SimulateSession(const Scenario& scenario) {
+  SimulatedSession s;
+  TRIMO_ASSIGN_OR_RETURN(s.rig, LoadRig(scenario.rig));
+  TRIMO_ASSIGN_OR_RETURN(s.scene, BuildScene(scenario));
+  for (const VirtualSensor& v : s.rig.sensors) {
+    SensorSimulator sim(v, scenario.params, scenario.seed);
+    s.frames.emplace_back();
+    sim.RunUntil(s.scene, SecondsToNanos(scenario.seconds), &s.frames.back());
+  }
+  return s;
+}
+
+double MeanTime(const std::vector<BodyView>& views) {
+  double t = 0;
+  for (const BodyView& v : views) t += v.t_s;
+  return t / static_cast<double>(views.size());
+}
+
+}  // namespace trimo
