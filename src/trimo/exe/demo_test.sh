@@ -35,6 +35,11 @@ if not os.environ.get("TRIMO_SANITIZED"):
         assert sensor["pose_error_deg"] < 1.0, sensor
     # Offline fusion of this walk with true poses gives about 7 cm.
     assert s["mean_mae_m"] < 0.15, s["mean_mae_m"]
+# Left and right the right way round: a mirrored skeleton puts the sided
+# joints a shoulder's width off, tens of centimetres.
+lr = s["left_right"]
+assert lr["mirrored_share"] < 0.05, lr
+assert lr["mirrored_mae_m"] > 3 * lr["mae_m"], lr
 assert len(s["joints"]) == 25 and all("mae_m" in j for j in s["joints"].values())
 for kind in ["recording", "calibration", "trc", "csv", "json", "bvh"]:
     path = s["outputs"][kind]

@@ -92,3 +92,24 @@ if "$trimo" eval realism "$dir/notes.txt" > /dev/null 2> "$dir/err"; then
 fi
 grep -q "notes.txt: neither a trimo recording" "$dir/err"
 echo "eval smoke test passed"
+
+# The sweep, short: two walks on four sensors, one seed each. No run may
+# be mirrored, and the wand calibration with the walker in view must
+# place every sensor within the targets (5 mm, 0.3 degrees).
+for motion in walk_arm_swing "$TRIMO_DATA_DIR/mocap/cmu/131_01.bvh"; do
+  "$trimo" eval sweep --rig thesis4 --sets 1 --seconds 6 --motion "$motion" \
+    --json > "$dir/sweep.json" 2>/dev/null
+  python3 - "$dir/sweep.json" <<'PY'
+import json, sys
+t = json.load(open(sys.argv[1]))
+runs = [r for r in t["rows"] if r["motion"] != "all"]
+assert len(runs) == 1, runs
+for r in runs:
+    assert r["mirrored_share"] < 0.05, r
+    # Mirrored, the sided joints would be tens of centimetres off.
+    assert r["mirrored_mae_m"] > 3 * r["sided_mae_m"], r
+    assert r["worst_position_error_m"] < 0.005, (r, t["notes"])
+    assert r["worst_rotation_error_deg"] < 0.3, (r, t["notes"])
+    assert r["verdict"] == "ok", r
+PY
+done
