@@ -207,7 +207,7 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
         Scenario calibration_scenario = scenario;
         if (motion == "static" || motion == "arm_swing" ||
             motion == "crossed_legs") {
-          calibration_scenario.people[0].position_xz = {-1.1, -1.1};
+          calibration_scenario.people[0].position_xz = {-1.0, 0.0};
         }
         ScoreCalibration(calibration_scenario, wave_s, &run);
         by_rig[rig].push_back(run);
@@ -281,8 +281,8 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
           "are nearer the mirror); then the wand session with the "
           "person walking: 1 s of background, three floor marks, "
           "{:.0f} s of waving, 15 Hz depth frames (a person who stands "
-          "in place stands 1.1 m off both axes meanwhile, beside the "
-          "marks). A calibration is "
+          "in place stands 1 m along -x meanwhile, at the edge of the "
+          "waving, beside the marks). A calibration is "
           "off when any sensor is over 5 mm or 0.3 degrees from its "
           "true pose. Summary rows: the median MAE.",
           seconds, wave_s)});

@@ -58,7 +58,7 @@ class PeopleTracker {
     double side_switch_evidence = 10.0;
   };
   PeopleTracker() = default;
-  explicit PeopleTracker(Options options) : options_(std::move(options)) {}
+  explicit PeopleTracker(Options options) : options_(options) {}
 
   // All bodies every sensor reported at (about) time `t_s`: one BodyView
   // per body, any number per sensor.

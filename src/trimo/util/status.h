@@ -128,9 +128,11 @@ class [[nodiscard]] StatusOr {
 #define TRIMO_CONCAT_(a, b) TRIMO_CONCAT_INNER_(a, b)
 
 // `TRIMO_ASSIGN_OR_RETURN(auto x, F());` binds the value or returns the error.
-#define TRIMO_ASSIGN_OR_RETURN(lhs, expr)               \
-  auto TRIMO_CONCAT_(trimo_or_, __LINE__) = (expr);     \
-  if (!TRIMO_CONCAT_(trimo_or_, __LINE__).ok()) {       \
-    return TRIMO_CONCAT_(trimo_or_, __LINE__).status(); \
-  }                                                     \
+#define TRIMO_ASSIGN_OR_RETURN(lhs, expr)                 \
+  auto TRIMO_CONCAT_(trimo_or_, __LINE__) = (expr);       \
+  if (!TRIMO_CONCAT_(trimo_or_, __LINE__).ok()) {         \
+    return TRIMO_CONCAT_(trimo_or_, __LINE__).status();   \
+  }                                                       \
+  /* lhs is a declaration, it cannot be parenthesized: */ \
+  /* NOLINTNEXTLINE(bugprone-macro-parentheses) */        \
   lhs = std::move(TRIMO_CONCAT_(trimo_or_, __LINE__)).value()

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Runs clang-tidy (the project's .clang-tidy) on trimo's C++ files and
+# fails if it warns about any of them.
+#   scripts/tidy.sh                 the .cc files changed in the last
+#                                   TRIMO_TIDY_COMMITS commits (default 20)
+#   scripts/tidy.sh --all           every .cc file
+#   scripts/tidy.sh FILE...         those files
+# Needs build/compile_commands.json (scripts/build.sh writes it).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+case "${1:-}" in
+  -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+esac
+if [ ! -f build/compile_commands.json ]; then
+  echo "tidy.sh: build/compile_commands.json is missing: run scripts/build.sh first" >&2
+  exit 2
+fi
+if [ "${1:-}" = "--all" ]; then
+  mapfile -t files < <(git ls-files 'src/*.cc' 'eval/*.cc' 'benchmark/*.cc')
+elif [ $# -gt 0 ]; then
+  files=("$@")
+else
+  commits="${TRIMO_TIDY_COMMITS:-20}"
+  total=$(git rev-list --count HEAD)
+  [ "$commits" -ge "$total" ] && commits=$((total - 1))
+  mapfile -t files < <(git diff --name-only --diff-filter=d "HEAD~$commits" -- \
+    'src/*.cc' 'eval/*.cc' 'benchmark/*.cc' | grep -v '_fuzzer\.cc$' || true)
+fi
+if [ ${#files[@]} -eq 0 ]; then
+  echo "tidy: no C++ files to check"
+  exit 0
+fi
+echo "tidy: ${#files[@]} files"
+out=$(mktemp)
+trap 'rm -f "$out"' EXIT
+printf '%s\n' "${files[@]}" |
+  xargs -P "${TRIMO_JOBS:-2}" -n 1 clang-tidy -p build --quiet > "$out" 2>/dev/null || true
+# Only what is reported in trimo's own files counts.
+if grep -E "^$PWD/(src|eval|benchmark)/.*(warning|error):" "$out" | sort -u; then
+  echo "tidy: clang-tidy found the problems above" >&2
+  exit 1
+fi
+echo "tidy: clean"
