@@ -234,8 +234,12 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
       worst_rotation = std::max(worst_rotation, r.worst_rotation_deg);
       std::string verdict = "ok";
       if (mirrored) verdict = "mirrored";
-      if (calibration_bad)
-        verdict = verdict == "ok" ? "calibration" : verdict + ", calibration";
+      if (calibration_bad) {
+        if (verdict == "ok")
+          verdict = "calibration";
+        else
+          verdict += ", calibration";
+      }
       nlohmann::json row = {{"rig", r.rig},
                             {"motion", r.motion},
                             {"seed", r.seed},

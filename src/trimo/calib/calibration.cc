@@ -163,7 +163,7 @@ Rigid3 FitRigidRobust(std::span<const Eigen::Vector3d> a,
       ia.push_back(a[m]);
       ib.push_back(b[m]);
     }
-    const Rigid3 fit = FitRigid(ia, ib);
+    Rigid3 fit = FitRigid(ia, ib);
     std::vector<size_t> next;
     for (size_t m = 0; m < n; ++m)
       if ((fit * b[m] - a[m]).norm() <= kOutlierM) next.push_back(m);

@@ -105,7 +105,9 @@ WandDetection DetectWandThesis(const DepthMapView& depth,
   int count = 0;
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {
-      const size_t i = static_cast<size_t>(v * depth.width + u);
+      const size_t i =
+          static_cast<size_t>(v) * static_cast<size_t>(depth.width) +
+          static_cast<size_t>(u);
       if (!t[i]) continue;
       u0 = std::min(u0, u);
       u1 = std::max(u1, u);
@@ -144,6 +146,7 @@ WandDetection CombineThesisMeasurements(
   Eigen::Vector3d median;
   for (int k = 0; k < 3; ++k) {
     std::vector<double> c;
+    c.reserve(found.size());
     for (const auto& p : found) c.push_back(p[k]);
     std::nth_element(c.begin(), c.begin() + static_cast<long>(c.size() / 2),
                      c.end());
@@ -221,7 +224,9 @@ void WandDetector::FitFloor() const {
   std::vector<Eigen::Vector3d> pts;
   for (int v = 0; v < h; v += 4)
     for (int u = 0; u < w; u += 4)
-      if (const uint16_t mm = background_mm_[static_cast<size_t>(v * w + u)])
+      if (const uint16_t mm =
+              background_mm_[static_cast<size_t>(v) * static_cast<size_t>(w) +
+                             static_cast<size_t>(u)])
         pts.push_back(camera_.Unproject(u, v, mm / 1000.0));
   if (pts.size() < 100) return;
   uint64_t state = options_.seed * 0xD1B54A32D192ED03ull + 7;
@@ -382,7 +387,9 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
     const double band_out = 2.5 * r + 2 * lateral_m;
     band_points_.clear();
     ForEachPixelAround(camera_, depth, c, band_out, [&](int u, int v, int mm) {
-      const int32_t lab = label_[static_cast<size_t>(v * w + u)];
+      const int32_t lab =
+          label_[static_cast<size_t>(v) * static_cast<size_t>(w) +
+                 static_cast<size_t>(u)];
       if (lab < 0 || components_[static_cast<size_t>(lab)].size() < kMinPiece)
         return;
       const Eigen::Vector3d p = camera_.Unproject(u, v, mm / 1000.0);
@@ -417,7 +424,9 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
     for (size_t k = 0; k < members.size(); k += stride) {
       const int32_t i = members[k];
       points_.push_back(camera_.Unproject(
-          i % w, i / w, depth.depth_mm[static_cast<size_t>(i)] / 1000.0));
+          i % w, i / w,
+          static_cast<double>(depth.depth_mm[static_cast<size_t>(i)]) /
+              1000.0));
     }
     const size_t m = points_.size();
     if (m < 4) continue;

@@ -57,7 +57,7 @@ SimSource::SimSource(SimSourceOptions options, Scenario scenario, Scene scene,
     : options_(std::move(options)),
       scenario_(std::move(scenario)),
       scene_(std::move(scene)),
-      sensor_(sensor),
+      sensor_(std::move(sensor)),
       sim_(std::make_unique<SensorSimulator>(sensor_, scenario_.params,
                                              scenario_.seed)),
       depth_rng_(scenario_.seed * 0x2545F4914F6CDD1DULL + sensor_.id) {}

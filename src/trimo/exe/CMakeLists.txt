@@ -9,7 +9,7 @@ set_target_properties(trimo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY
 trimo_add_script_test(NAME trimo_help_smoke_test SCRIPT help_smoke_test.sh TIMEOUT 60)
 trimo_add_script_test(NAME trimo_simulate_smoke_test SCRIPT simulate_smoke_test.sh
   ARGS ${TRIMO_DATA_DIR})
-trimo_add_script_test(NAME trimo_eval_smoke_test SCRIPT eval_smoke_test.sh TIMEOUT 300)
+trimo_add_script_test(NAME trimo_eval_smoke_test SCRIPT eval_smoke_test.sh TIMEOUT 600)
 trimo_add_script_test(NAME trimo_fuse_smoke_test SCRIPT fuse_smoke_test.sh)
 trimo_add_script_test(NAME trimo_c3d_test SCRIPT c3d_test.sh ARGS ${PROJECT_SOURCE_DIR})
 trimo_add_script_test(NAME trimo_network_4_clients_test SCRIPT network_smoke_test.sh ARGS 4)

@@ -207,6 +207,7 @@ SideRun WalkPastFourSensors(bool start_mirrored, double seconds) {
   for (int tick = 0; tick < static_cast<int>(seconds * 30); ++tick) {
     const double t = tick / 30.0;
     std::vector<BodyFrame> frames;
+    frames.reserve(sims.size());
     for (auto& sim : sims) frames.push_back(sim.Measure(scene, t));
     if (tick == 0 && start_mirrored) {
       for (BodyFrame& f : frames) {

@@ -55,7 +55,7 @@ TEST(C3d, WrittenTrackReadsBack) {
 // description: 2 points, 2 frames, scale 0.5 mm, 60 Hz, parameters in
 // block 2, data from block 3; point 2 invalid in frame 2.
 std::string HandMadeIntegerC3d(uint8_t processor) {
-  std::string b(3 * 512, '\0');
+  std::string b(size_t{3} * 512, '\0');
   auto i16 = [&](size_t at, int v) {
     b[at] = static_cast<char>(v & 0xFF);
     b[at + 1] = static_cast<char>((v >> 8) & 0xFF);
@@ -94,7 +94,7 @@ std::string HandMadeIntegerC3d(uint8_t processor) {
   b[p + 22] = 0;
   i16(offset_at, 0);  // the last item
   // Data: x, y, z, residual word per point, int16, times 0.5 mm.
-  size_t d = 2 * 512;
+  size_t d = size_t{2} * 512;
   const int values[2][2][4] = {{{10, 20, 30, 4}, {-2, 0, 8, 1}},
                                {{12, 22, 32, 4}, {0, 0, 0, -1}}};
   for (auto& frame : values)

@@ -31,7 +31,9 @@ StatusOr<FileInfo> DescribeRecording(const std::filesystem::path& path) {
     info.sensors.push_back({id, n, 0});
     info.frames += n;
   }
-  for (const auto& [id, n] : s.depth_frames_by_sensor) {
+  for (const auto& [sensor_id, n] : s.depth_frames_by_sensor) {
+    // (A copy: a lambda cannot capture a structured binding in C++20.)
+    const auto id = sensor_id;
     auto it =
         std::find_if(info.sensors.begin(), info.sensors.end(),
                      [&](const FileInfo::Sensor& x) { return x.id == id; });
@@ -90,7 +92,7 @@ StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path) {
         fmt::format("{:.5g} m per unit (guessed from the rest height)", scale);
     result = info;
   } else if (ext == ".amc" || ext == ".asf") {
-    std::filesystem::path amc = path;
+    const std::filesystem::path& amc = path;
     std::filesystem::path asf;
     if (ext == ".asf") {
       // The ASF alone has no motion: describe the skeleton.

@@ -146,6 +146,7 @@ TEST(NtuSkeleton, ASimulatedStreamWrittenAndReadBackMeasuresIdentically) {
   std::vector<SimulatedBodyFrame> simulated;
   sim.RunUntil(*scene, SecondsToNanos(scenario.seconds), &simulated);
   std::vector<BodyFrame> frames;
+  frames.reserve(simulated.size());
   for (auto& f : simulated) frames.push_back(f.frame);
   ASSERT_LT(frames.size(), 600u);  // some were dropped
 

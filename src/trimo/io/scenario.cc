@@ -352,7 +352,7 @@ StatusOr<Rig> LoadRig(const std::string& preset_or_path) {
       return InvalidArgumentError(path + ": expected an object");
     Fields g((*sensors)[i], path + ".");
     VirtualSensor s;
-    long long id = static_cast<long long>(i + 1);
+    long long id = static_cast<long long>(i) + 1;
     TRIMO_RETURN_IF_ERROR(g.Integer("id", &id));
     if (id < 1 || id > 65535)
       return g.Error("id", "expected an integer 1 to 65535");

@@ -57,7 +57,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // frame's 150 joints cost no allocation of their own.
   std::unique_ptr<char[]> arena_block_;
   std::unique_ptr<google::protobuf::Arena> arena_;
-  std::array<uint8_t, 64 * 1024> read_buffer_{};
+  std::array<uint8_t, size_t{64} * 1024> read_buffer_{};
   std::deque<std::string> write_queue_;
   size_t queued_bytes_ = 0;
   bool writing_ = false;

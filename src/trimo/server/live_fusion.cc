@@ -8,7 +8,7 @@
 namespace trimo {
 
 LiveFusion::LiveFusion(Options options)
-    : options_(std::move(options)), tracker_(options_.tracker) {}
+    : options_(options), tracker_(options_.tracker) {}
 
 void LiveFusion::SetSensor(uint32_t sensor_id, const Rigid3& world_from_sensor,
                            const PinholeCamera& camera) {

@@ -4,6 +4,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "trimo/geometry/shapes.h"
@@ -68,7 +69,7 @@ struct WandSpec {
 class Scene {
  public:
   void AddPerson(PersonSpec person) { people_.push_back(std::move(person)); }
-  void SetWand(WandSpec wand) { wand_ = wand; }
+  void SetWand(WandSpec wand) { wand_ = std::move(wand); }
 
   size_t person_count() const { return people_.size(); }
   const PersonSpec& person(size_t i) const { return people_[i]; }

@@ -68,6 +68,7 @@ std::vector<BodyFrame> StillStream(const SimulationParams& params,
   std::vector<SimulatedBodyFrame> frames;
   sim.RunUntil(scene, SecondsToNanos(seconds), &frames);
   std::vector<BodyFrame> out;
+  out.reserve(frames.size());
   for (auto& f : frames) out.push_back(std::move(f.frame));
   return out;
 }

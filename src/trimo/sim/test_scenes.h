@@ -1,6 +1,7 @@
 #pragma once
 
 #include <memory>
+#include <utility>
 
 #include "trimo/sim/body_model.h"
 #include "trimo/sim/rig.h"
@@ -12,7 +13,7 @@ namespace trimo::testing {
 // A motion that holds one pose forever.
 class FixedPose : public MotionSource {
  public:
-  explicit FixedPose(JointPositions pose) : pose_(pose) {}
+  explicit FixedPose(JointPositions pose) : pose_(std::move(pose)) {}
   JointPositions PoseAt(double) const override { return pose_; }
   double PeriodSeconds() const override { return 0; }
   std::string Name() const override { return "fixed"; }

@@ -196,7 +196,14 @@ ViewerServer::ViewerServer(boost::asio::io_context& io, CaptureServer& server,
   server_.OnFused([this](const wire::FusedFrame& f) { latest_ = f; });
 }
 
-ViewerServer::~ViewerServer() { Stop(); }
+ViewerServer::~ViewerServer() {
+  // Stop only closes sockets and cancels timers; one that fails to close
+  // while the viewer goes away leaves nothing to act on.
+  try {
+    Stop();
+  } catch (...) {
+  }
+}
 
 Status ViewerServer::Start(const std::string& address, uint16_t port) {
   boost::system::error_code ec;
