@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Installs what trimo needs, builds it, and runs every test:
 #   1. the unit and end-to-end tests (ctest) on the release build,
-#   2. the Debian package: built, installed with apt-get, its trimo run from
+#   2. clang-tidy on the C++ files changed in the last 8 commits
+#      (scripts/tidy.sh; TRIMO_TIDY_COMMITS to change),
+#   3. the Debian package: built, installed with apt-get, its trimo run from
 #      an empty folder, removed (scripts/package-test.sh),
-#   3. the decoder's libFuzzer target for a bounded time (TRIMO_FUZZ_SECONDS,
+#   4. the decoder's libFuzzer target for a bounded time (TRIMO_FUZZ_SECONDS,
 #      default 60),
-#   4. the same tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+#   5. the same tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
 #   scripts/test.sh --quick  runs only step 1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +16,7 @@ quick=0
 case "${1:-}" in
   "") ;;
   --quick) quick=1 ;;
-  -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
   *) echo "test.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
 esac
 
@@ -27,6 +29,9 @@ bash scripts/build.sh
 ctest --test-dir build -j "$jobs" --output-on-failure
 echo "release build and tests: $(( $(date +%s) - start )) s"
 [ "$quick" -eq 1 ] && exit 0
+
+echo "== clang-tidy"
+bash scripts/tidy.sh
 
 echo "== the Debian package"
 bash scripts/package-test.sh build

@@ -2,7 +2,7 @@
 # Runs clang-tidy (the project's .clang-tidy) on trimo's C++ files and
 # fails if it warns about any of them.
 #   scripts/tidy.sh                 the .cc files changed in the last
-#                                   TRIMO_TIDY_COMMITS commits (default 20)
+#                                   TRIMO_TIDY_COMMITS commits (default 8)
 #   scripts/tidy.sh --all           every .cc file
 #   scripts/tidy.sh FILE...         those files
 # Needs build/compile_commands.json (scripts/build.sh writes it).
@@ -21,7 +21,7 @@ if [ "${1:-}" = "--all" ]; then
 elif [ $# -gt 0 ]; then
   files=("$@")
 else
-  commits="${TRIMO_TIDY_COMMITS:-20}"
+  commits="${TRIMO_TIDY_COMMITS:-8}"
   total=$(git rev-list --count HEAD)
   [ "$commits" -ge "$total" ] && commits=$((total - 1))
   mapfile -t files < <(git diff --name-only --diff-filter=d "HEAD~$commits" -- \

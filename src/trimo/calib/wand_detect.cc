@@ -423,8 +423,9 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
     points_.clear();
     for (size_t k = 0; k < members.size(); k += stride) {
       const int32_t i = members[k];
+      const int32_t column = i % w, row = i / w;  // the pixel's own indices
       points_.push_back(camera_.Unproject(
-          i % w, i / w,
+          column, row,
           static_cast<double>(depth.depth_mm[static_cast<size_t>(i)]) /
               1000.0));
     }
