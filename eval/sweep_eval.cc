@@ -179,7 +179,8 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
   if (!options.motion.empty()) motions = {options.motion};
   const int seeds = options.sets > 0 ? options.sets : 10;
   const double seconds = options.seconds > 0 ? options.seconds : 10;
-  const double wave_s = 12;
+  // The demo's wand session: 20 s from its start, 14 of them waving.
+  const double wave_s = 14;
   TRIMO_ASSIGN_OR_RETURN(const Scenario base, BaseScenario(options));
 
   const size_t total =
