@@ -9,6 +9,7 @@
 
 #include "eval/evals.h"
 #include "eval/parallel.h"
+#include "eval/simulated_session.h"
 #include "trimo/calib/calibration.h"
 #include "trimo/calib/simulated_wand.h"
 #include "trimo/fusion/body_fusion.h"
@@ -132,40 +133,22 @@ std::map<uint32_t, PoseResult> PoseErrors(const Rig& rig, const Calibration& c,
 }
 
 // Mean joint error of a walk fused with the given poses.
-double FusedMae(const Rig& rig, const Scene& scene,
-                const std::vector<std::vector<SimulatedBodyFrame>>& frames,
+double FusedMae(const SimulatedSession& s,
                 const std::map<uint32_t, Rigid3>& poses, double seconds) {
-  const double period = 1.0 / 30;
-  std::vector<size_t> next(frames.size(), 0);
   double sum = 0;
   uint64_t n = 0;
-  for (double t = period; t < seconds; t += period) {
-    std::vector<BodyView> views;
-    for (size_t k = 0; k < frames.size(); ++k) {
-      const auto& f = frames[k];
-      while (next[k] < f.size() && NanosToSeconds(f[next[k]].t_true_ns) <= t)
-        ++next[k];
-      if (next[k] == 0) continue;
-      const SimulatedBodyFrame& latest = f[next[k] - 1];
-      if (t - NanosToSeconds(latest.t_true_ns) > period ||
-          latest.frame.bodies.empty())
-        continue;
-      const VirtualSensor& s = rig.sensors[k];
-      views.push_back({s.id, poses.at(s.id), s.camera, &latest.frame.bodies[0],
-                       NanosToSeconds(latest.t_true_ns)});
-    }
-    if (views.size() < 2) continue;
+  ForEachTick(s, seconds, [&](double, const std::vector<BodyView>& at_tick) {
+    std::vector<BodyView> views = at_tick;
+    for (BodyView& v : views) v.world_from_sensor = poses.at(v.sensor_id);
     const FusedBody body = FuseBody(views, FusionOptions());
-    double t_mean = 0;
-    for (const BodyView& v : views) t_mean += v.t_s / views.size();
-    const JointPositions truth = scene.PoseInWorld(0, t_mean);
+    const JointPositions truth = s.scene.PoseInWorld(0, MeanTime(views));
     for (int j = 0; j < kJointCount; ++j) {
       const FusedJoint& fj = body.joints[static_cast<size_t>(j)];
       if (!fj.valid) continue;
       sum += (fj.position - truth[static_cast<size_t>(j)]).norm();
       ++n;
     }
-  }
+  });
   return n ? sum / static_cast<double>(n) : 0;
 }
 
@@ -237,17 +220,15 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
                            ReadScenario(options.scenario));
     walk.params = given.params;
   }
-  TRIMO_ASSIGN_OR_RETURN(const Scene walk_scene, BuildScene(walk));
   const double walk_s = 20;
-  std::vector<std::vector<SimulatedBodyFrame>> walk_frames;
+  walk.seconds = walk_s;
+  TRIMO_ASSIGN_OR_RETURN(const SimulatedSession walk_session,
+                         SimulateSession(walk));
   std::vector<PointSample> skeleton_samples;
-  for (const VirtualSensor& s : rig.sensors) {
-    SensorSimulator sim(s, walk.params, walk.seed);
-    walk_frames.emplace_back();
-    sim.RunUntil(walk_scene, SecondsToNanos(walk_s), &walk_frames.back());
-    for (const SimulatedBodyFrame& f : walk_frames.back()) {
+  for (size_t k = 0; k < rig.sensors.size(); ++k) {
+    for (const SimulatedBodyFrame& f : walk_session.frames[k]) {
       if (f.frame.bodies.size() != 1) continue;
-      AppendSkeletonLandmarks(s.id, NanosToSeconds(f.t_true_ns),
+      AppendSkeletonLandmarks(rig.sensors[k].id, NanosToSeconds(f.t_true_ns),
                               f.frame.bodies[0], &skeleton_samples);
     }
   }
@@ -255,8 +236,7 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
   std::map<uint32_t, Rigid3> true_poses;
   for (const VirtualSensor& s : rig.sensors)
     true_poses[s.id] = s.world_from_sensor;
-  const double true_mae =
-      FusedMae(rig, walk_scene, walk_frames, true_poses, walk_s);
+  const double true_mae = FusedMae(walk_session, true_poses, walk_s);
   table.rows.push_back({{"part", "sensor pose"},
                         {"method", "true poses"},
                         {"rig", rig_name},
@@ -327,18 +307,18 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
     double relative_sum = 0;
     for (size_t k = 0; k < truth.size(); ++k)
       relative_sum += (fit * estimate[k] - truth[k]).norm();
-    table.rows.push_back({{"part", "sensor pose"},
-                          {"method", m.name},
-                          {"rig", rig_name},
-                          {"sensor", "all"},
-                          {"position_error_m",
-                           pos_sum / static_cast<double>(rig.sensors.size())},
-                          {"rotation_error_deg", rot_max},
-                          {"relative_position_error_m",
-                           relative_sum / static_cast<double>(truth.size())},
-                          {"residual_rms_m", c.residual_rms_m},
-                          {"fused_mae_m", FusedMae(rig, walk_scene, walk_frames,
-                                                   poses, walk_s)}});
+    table.rows.push_back(
+        {{"part", "sensor pose"},
+         {"method", m.name},
+         {"rig", rig_name},
+         {"sensor", "all"},
+         {"position_error_m",
+          pos_sum / static_cast<double>(rig.sensors.size())},
+         {"rotation_error_deg", rot_max},
+         {"relative_position_error_m",
+          relative_sum / static_cast<double>(truth.size())},
+         {"residual_rms_m", c.residual_rms_m},
+         {"fused_mae_m", FusedMae(walk_session, poses, walk_s)}});
   }
   return Status::Ok();
 }
