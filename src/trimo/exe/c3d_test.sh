@@ -2,7 +2,8 @@
 # End to end: `trimo export --format c3d` checked by an independent reader
 # written from the C3D description (tools/c3d_reference.py) against the
 # TRC export of the same frames; a file that reader writes in the integer
-# format read by `trimo info`; a DEC-order file refused by name.
+# format read by `trimo info`; a DEC-order file refused by name; the export
+# played back as a motion by `trimo simulate`.
 set -euo pipefail
 trimo="$1"
 reference="$2/tools/c3d_reference.py"
@@ -55,4 +56,19 @@ if "$trimo" info "$dir/dec.c3d" > /dev/null 2> "$dir/err"; then
   echo "trimo info accepted a DEC-order C3D" >&2; exit 1
 fi
 grep -q "dec.c3d: DEC byte order is not supported" "$dir/err"
+
+# The exported joint centres play back as the simulator's motion; a file
+# of markers (the reference's heel markers) is refused by name.
+"$trimo" simulate --motion "$dir/walk.c3d" --rig thesis3 --seconds 2 \
+  --out "$dir/replay.trec" --json > "$dir/replay.json" 2> "$dir/replay.log"
+python3 - "$dir/replay.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["records"] > 100, s
+PY
+if "$trimo" simulate --motion "$dir/int.c3d" --seconds 1 --out "$dir/m.trec" \
+    > /dev/null 2> "$dir/err"; then
+  echo "trimo simulate accepted a C3D of markers as a motion" >&2; exit 1
+fi
+grep -q "int.c3d: its 2 points (LHEE, RHEE) are not joint centres" "$dir/err"
 echo "c3d test passed"

@@ -551,7 +551,8 @@ void RegisterDemoCommand(CLI::App& app) {
                   "Folder for the recording, calibration and exports "
                   "(default out/demo)");
   cmd->add_option("--motion", o->motion,
-                  "Motion (default: the CMU walk data/mocap/cmu/35_01.amc)");
+                  "Motion: a parametric one, or a .bvh, .amc or .c3d file "
+                  "(default: the CMU walk data/mocap/cmu/35_01.amc)");
   cmd->add_option("--rig", o->rig, "Sensor layout (default thesis4)");
   cmd->add_option("--seed", o->seed, "Scene seed (default 1)");
   cmd->add_flag("--json", o->json,

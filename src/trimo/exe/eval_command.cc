@@ -88,7 +88,7 @@ void RegisterEvalCommand(CLI::App& app) {
         "Session evaluations (tracking, occlusion, realism, sweep): motion "
         "instead "
         "of the default, a "
-        ".bvh/.amc file or a parametric motion name; the point "
+        ".bvh/.amc/.c3d file or a parametric motion name; the point "
         "evaluations have none");
     cmd->add_option(
         "--rig", opts->rig,

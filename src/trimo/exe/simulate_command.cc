@@ -35,7 +35,7 @@ void RegisterSimulateCommand(CLI::App& app) {
   cmd->add_option(
       "--motion", o->motions,
       "Motion of a person: static, arm_swing, crossed_legs, walk_arm_swing, "
-      "or a .bvh/.amc file (repeat for several people). Default: "
+      "or a .bvh/.amc/.c3d file (repeat for several people). Default: "
       "walk_arm_swing");
   cmd->add_option(
       "--rig", o->rig,

@@ -9,6 +9,10 @@
 #include <iterator>
 #include <map>
 
+#include <Eigen/Geometry>
+
+#include "trimo/io/kinect_mapping.h"
+
 namespace trimo {
 namespace {
 
@@ -375,6 +379,15 @@ StatusOr<C3dPoints> ParseC3d(const std::string& b, const std::string& name) {
     out.units = it->second.data;
     out.units.erase(out.units.find_last_not_of(' ') + 1);
   }
+  auto text = [&](const std::string& key) {
+    auto it = raw.find(key);
+    if (it == raw.end() || it->second.type != -1) return std::string();
+    std::string v = it->second.data;
+    v.erase(v.find_last_not_of(' ') + 1);
+    return v;
+  };
+  out.x_screen = text("POINT:X_SCREEN");
+  out.y_screen = text("POINT:Y_SCREEN");
   if (auto it = raw.find("POINT:LABELS");
       it != raw.end() && it->second.type == -1 && !it->second.dims.empty()) {
     const size_t width = static_cast<size_t>(it->second.dims[0]);
@@ -452,6 +465,141 @@ StatusOr<C3dPoints> ReadC3d(const std::filesystem::path& path) {
   const std::string bytes((std::istreambuf_iterator<char>(file)),
                           std::istreambuf_iterator<char>());
   return ParseC3d(bytes, path.string());
+}
+
+namespace {
+
+// "+Y", "-z", ... as a unit vector; nothing for anything else.
+std::optional<Eigen::Vector3d> ScreenAxis(const std::string& s) {
+  if (s.size() != 2 || (s[0] != '+' && s[0] != '-')) return std::nullopt;
+  const int axis = std::toupper(static_cast<unsigned char>(s[1])) - 'X';
+  if (axis < 0 || axis > 2) return std::nullopt;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  v[axis] = s[0] == '+' ? 1 : -1;
+  return v;
+}
+
+}  // namespace
+
+StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
+                                 const MotionReadOptions& options) {
+  auto error = [&](const std::string& what) {
+    return InvalidArgumentError(fmt::format("{}: {}", name, what));
+  };
+  // Vicon and Qualisys prefix labels with the subject ("Anna:HeadTop").
+  std::vector<std::string> labels;
+  for (const std::string& l : c3d.labels)
+    labels.push_back(l.substr(l.find(':') == std::string::npos ? 0
+                                                                : l.find(':') + 1));
+  auto mapper = KinectMapper::ForSkeleton(labels);
+  if (!mapper.ok())
+    return error(fmt::format("its {} points ({}{}) are not joint centres trimo "
+                             "can map: {}",
+                             labels.size(),
+                             fmt::join(labels.begin(),
+                                       labels.begin() + static_cast<std::ptrdiff_t>(
+                                                            std::min<size_t>(
+                                                                labels.size(), 6)),
+                                       ", "),
+                             labels.size() > 6 ? ", ..." : "",
+                             mapper.status().message()));
+  double metres = options.metres_per_unit;
+  if (metres <= 0) {
+    std::string u = c3d.units;
+    std::transform(u.begin(), u.end(), u.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    if (u == "mm") {
+      metres = 0.001;
+    } else if (u == "cm") {
+      metres = 0.01;
+    } else if (u == "m") {
+      metres = 1;
+    } else {
+      return error(fmt::format(
+          "POINT:UNITS is '{}', not mm, cm or m", c3d.units));
+    }
+  }
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+  if (!c3d.y_screen.empty()) {
+    auto axis = ScreenAxis(c3d.y_screen);
+    if (!axis)
+      return error(fmt::format("POINT:Y_SCREEN is '{}', not an axis such as "
+                               "+Y or +Z",
+                               c3d.y_screen));
+    up = *axis;
+  }
+  const Eigen::Matrix3d to_world =
+      (metres * Eigen::Quaterniond::FromTwoVectors(up, Eigen::Vector3d::UnitY())
+                    .toRotationMatrix());
+
+  if (c3d.frames.size() < 2)
+    return error(fmt::format("{} frames: a motion needs at least 2",
+                             c3d.frames.size()));
+
+  // Each point's track with its gaps filled linearly (held at the ends).
+  const size_t n = c3d.frames.size();
+  std::vector<std::vector<Eigen::Vector3d>> filled(
+      labels.size(), std::vector<Eigen::Vector3d>(n));
+  std::vector<bool> present(labels.size(), false);
+  for (size_t k = 0; k < labels.size(); ++k) {
+    std::optional<size_t> last;
+    for (size_t f = 0; f < n; ++f) {
+      const auto& p = c3d.frames[f][k];
+      if (!p) continue;
+      filled[k][f] = to_world * *p;
+      if (!last) {
+        for (size_t g = 0; g < f; ++g) filled[k][g] = filled[k][f];
+      } else {
+        for (size_t g = *last + 1; g < f; ++g) {
+          const double t = static_cast<double>(g - *last) /
+                           static_cast<double>(f - *last);
+          filled[k][g] = (1 - t) * filled[k][*last] + t * filled[k][f];
+        }
+      }
+      last = f;
+    }
+    if (last) {
+      for (size_t g = *last + 1; g < n; ++g) filled[k][g] = filled[k][*last];
+      present[k] = true;
+    }
+  }
+  MotionClip clip;
+  clip.name = std::move(name);
+  clip.frame_rate_hz = c3d.rate_hz;
+  std::vector<Eigen::Vector3d> points(labels.size());
+  for (size_t f = 0; f < n; ++f) {
+    for (size_t k = 0; k < labels.size(); ++k) points[k] = filled[k][f];
+    clip.frames.push_back(mapper->Map(points));
+  }
+  // A point the mapping uses but the file never has would put a joint on
+  // the origin: name it. The mapping is linear in the points, so a point is
+  // used if moving it alone moves a joint.
+  for (size_t k = 0; k < labels.size(); ++k) {
+    if (present[k]) continue;
+    points.assign(labels.size(), Eigen::Vector3d::Zero());
+    const JointPositions still = mapper->Map(points);
+    points[k] = Eigen::Vector3d::Ones();
+    const JointPositions moved = mapper->Map(points);
+    for (JointType j : AllJoints()) {
+      if (still[Index(j)] != moved[Index(j)])
+        return error(fmt::format("point {} (for the Kinect joint {}) has no "
+                                 "valid sample in any frame",
+                                 c3d.labels[k], JointName(j)));
+    }
+  }
+  const double height = HeadToFootHeight(clip.frames.front());
+  if (!(height > 0.8 && height < 2.4))
+    return error(fmt::format(
+        "head to foot {:.2f} m in the first frame: not a person standing "
+        "upright in {} (check POINT:UNITS and POINT:Y_SCREEN)",
+        height, c3d.units.empty() ? "the given units" : c3d.units));
+  return clip;
+}
+
+StatusOr<MotionClip> ReadC3dMotion(const std::filesystem::path& path,
+                                   const MotionReadOptions& options) {
+  TRIMO_ASSIGN_OR_RETURN(C3dPoints c3d, ReadC3d(path));
+  return C3dToMotion(c3d, path.filename().string(), options);
 }
 
 }  // namespace trimo

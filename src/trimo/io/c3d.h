@@ -7,7 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "trimo/io/bvh.h"
 #include "trimo/io/export.h"
+#include "trimo/skeleton/motion_clip.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -32,6 +34,11 @@ struct C3dPoints {
   double rate_hz = 0;
   int first_frame = 1;
   std::string units;
+  // POINT:X_SCREEN and POINT:Y_SCREEN ("+X", "+Z", ...): the axes a viewer
+  // shows to the right and up; labs that record with z up write "+Z" as
+  // Y_SCREEN. Empty where the file has none.
+  std::string x_screen;
+  std::string y_screen;
   std::vector<std::string> labels;
   bool float_format = false;
   double scale = 0;  // POINT:SCALE as written
@@ -49,6 +56,20 @@ StatusOr<C3dPoints> ReadC3d(const std::filesystem::path& path);
 StatusOr<C3dPoints> ParseC3d(const std::string& bytes, const std::string& name);
 // True if the file starts like a C3D header (its second byte 0x50).
 bool LooksLikeC3d(const std::filesystem::path& path);
+
+// A C3D file of joint centres as a motion for the simulator: its points
+// mapped to the 25 Kinect joints by the built-in profiles
+// (io/kinect_mapping.h; the Kinect SDK's names, as trimo's own export
+// writes them, with or without a "Subject:" prefix), in metres (POINT:UNITS
+// mm, cm or m), turned so that the file's up axis (Y_SCREEN, +Y where it is
+// missing) is +y. A point missing in some frames is interpolated between
+// the frames that have it (held at the ends); a joint missing in every
+// frame is an error, as is a file of markers no profile maps.
+// `options.metres_per_unit`, if set, overrides POINT:UNITS.
+StatusOr<MotionClip> ReadC3dMotion(const std::filesystem::path& path,
+                                   const MotionReadOptions& options = {});
+StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
+                                 const MotionReadOptions& options = {});
 
 // One person's track as C3D: the 25 Kinect joints as points labelled with
 // their SDK names, in millimetres in trimo's world frame (+y up:

@@ -4,6 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
+#include <unistd.h>
+
+#include "trimo/io/scenario.h"
+#include "trimo/sim/body_model.h"
 
 namespace trimo {
 namespace {
@@ -137,6 +142,105 @@ TEST(C3d, BadFilesSayWhatIsWrong) {
   for (size_t n = 0; n < whole.size(); n += 37) {
     (void)ParseC3d(whole.substr(0, n), "part.c3d");
   }
+}
+
+// A lab's file of joint centres as a motion: z up, centimetres, labels
+// with the subject's prefix, the head missing in frame 1. Frame f is the
+// standing pose moved 10 cm along +x per frame (in trimo's axes), so the
+// expected joints come from the pose and the axis change alone:
+// trimo (x, y, z) is the file's (x, -z, y).
+C3dPoints LabFile() {
+  const JointPositions pose = StandingPose();
+  C3dPoints c;
+  c.rate_hz = 100;
+  c.units = "cm";
+  c.x_screen = "+X";
+  c.y_screen = "+Z";
+  for (JointType j : AllJoints())
+    c.labels.push_back("Anna:" + std::string(JointName(j)));
+  for (int f = 0; f < 3; ++f) {
+    std::vector<std::optional<Eigen::Vector3d>> row;
+    for (JointType j : AllJoints()) {
+      const Eigen::Vector3d p = pose[Index(j)] + Eigen::Vector3d(0.1 * f, 0, 0);
+      row.emplace_back(Eigen::Vector3d(p.x(), -p.z(), p.y()) * 100);
+    }
+    if (f == 1) row[Index(JointType::kHead)].reset();
+    c.frames.push_back(row);
+  }
+  return c;
+}
+
+TEST(C3d, JointCentresFromALabAreAMotion) {
+  auto m = C3dToMotion(LabFile(), "lab.c3d");
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  EXPECT_EQ(m->frame_rate_hz, 100);
+  ASSERT_EQ(m->frames.size(), 3u);
+  const JointPositions pose = StandingPose();
+  for (int f = 0; f < 3; ++f) {
+    for (JointType j : AllJoints()) {
+      const Eigen::Vector3d want =
+          pose[Index(j)] + Eigen::Vector3d(0.1 * f, 0, 0);
+      EXPECT_LT((m->frames[static_cast<size_t>(f)][Index(j)] - want).norm(),
+                1e-9)
+          << "frame " << f << " " << JointName(j);
+    }
+  }
+}
+
+TEST(C3d, TrimosOwnExportPlaysAsAMotion) {
+  // A standing person 2 s long, written by the exporter, read back by the
+  // simulator's motion loader.
+  UniformTrack t;
+  t.rate_hz = 30;
+  const JointPositions pose = StandingPose();
+  for (int f = 0; f < 60; ++f) {
+    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+    for (size_t j = 0; j < kJointCount; ++j) joints[j] = pose[j];
+    t.frames.push_back(joints);
+    t.sigma_m.push_back({});
+    t.views.push_back({});
+  }
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("trimo_c3d_motion_" + std::to_string(::getpid()) + ".c3d");
+  ASSERT_TRUE(WriteC3d(t, path).ok());
+  auto clip = ReadC3dMotion(path);
+  ASSERT_TRUE(clip.ok()) << clip.status().ToString();
+  EXPECT_EQ(clip->frames.size(), 60u);
+  EXPECT_NEAR(HeadToFootHeight(clip->frames[0]), HeadToFootHeight(pose),
+              1e-6);
+  auto motion = LoadMotion(path.string());
+  ASSERT_TRUE(motion.ok()) << motion.status().ToString();
+  EXPECT_NEAR((*motion)->PeriodSeconds(), 59.0 / 30, 0.05);
+  std::filesystem::remove(path);
+}
+
+TEST(C3d, FilesThatAreNotAMotionSayWhy) {
+  C3dPoints inches = LabFile();
+  inches.units = "in";
+  auto a = C3dToMotion(inches, "in.c3d");
+  ASSERT_FALSE(a.ok());
+  EXPECT_THAT(a.status().message(), HasSubstr("POINT:UNITS is 'in'"));
+
+  auto markers = ParseC3d(HandMadeIntegerC3d(84), "markers.c3d");
+  ASSERT_TRUE(markers.ok());
+  auto b = C3dToMotion(*markers, "markers.c3d");
+  ASSERT_FALSE(b.ok());
+  EXPECT_THAT(b.status().message(), HasSubstr("LHEE, RHEE"));
+  EXPECT_THAT(b.status().message(), HasSubstr("not joint centres"));
+
+  C3dPoints no_knee = LabFile();
+  for (auto& row : no_knee.frames) row[Index(JointType::kKneeLeft)].reset();
+  auto c = C3dToMotion(no_knee, "knee.c3d");
+  ASSERT_FALSE(c.ok());
+  EXPECT_THAT(c.status().message(),
+              HasSubstr("Anna:KneeLeft (for the Kinect joint KneeLeft) has no "
+                        "valid sample"));
+
+  C3dPoints sideways = LabFile();
+  sideways.y_screen = "+Y";  // the file is z up: a person lying down
+  auto d = C3dToMotion(sideways, "lying.c3d");
+  ASSERT_FALSE(d.ok());
+  EXPECT_THAT(d.status().message(), HasSubstr("not a person standing"));
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "trimo/io/asf_amc.h"
 #include "trimo/io/bvh.h"
+#include "trimo/io/c3d.h"
 
 namespace trimo {
 namespace {
@@ -415,13 +416,19 @@ StatusOr<std::shared_ptr<const MotionSource>> LoadMotion(
     return std::shared_ptr<const MotionSource>(
         std::make_shared<ClipMotion>(clip));
   }
+  if (ext == ".c3d") {
+    TRIMO_ASSIGN_OR_RETURN(MotionClip clip, ReadC3dMotion(name_or_path));
+    return std::shared_ptr<const MotionSource>(
+        std::make_shared<ClipMotion>(clip));
+  }
   if (ext == ".amc") {
     TRIMO_ASSIGN_OR_RETURN(MotionClip clip, ReadAsfAmcMotion(name_or_path));
     return std::shared_ptr<const MotionSource>(
         std::make_shared<ClipMotion>(clip));
   }
   return InvalidArgumentError(fmt::format(
-      "unknown motion '{}' (parametric: {}; or a .bvh or .amc file)",
+      "unknown motion '{}' (parametric: {}; or a .bvh, .amc or .c3d "
+      "file)",
       name_or_path, fmt::join(ParametricMotionNames(), ", ")));
 }
 
