@@ -16,6 +16,10 @@ option(TRIMO_SANITIZE "Build everything with AddressSanitizer and UndefinedBehav
 option(TRIMO_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(TRIMO_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(TRIMO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The evaluations (eval/, `trimo eval`) are offline accuracy tables over the
+# simulator; the sanitizer build leaves them out (scripts/build.sh
+# --sanitize), as it leaves out the benchmarks.
+option(TRIMO_BUILD_EVALS "Build the accuracy evaluations and trimo eval" ON)
 
 find_program(TRIMO_CCACHE ccache)
 if(TRIMO_CCACHE)
@@ -52,7 +56,9 @@ add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 include(cmake/trimo_helpers.cmake)
 
 add_subdirectory(src/trimo)
-add_subdirectory(eval)
+if(TRIMO_BUILD_EVALS)
+  add_subdirectory(eval)
+endif()
 if(TRIMO_BUILD_BENCHMARKS)
   add_subdirectory(benchmark)
 endif()

@@ -28,10 +28,12 @@ case "$mode" in
   sanitize)
     # -O1 with line tables only: a third of the time of -O2 -g on 2 cores
     # (docs/measurements.md), the tests as long, and stack traces keep
-    # their file:line.
+    # their file:line. Without the benchmarks and the evaluations (offline
+    # tables over the simulator, whose code the unit tests cover): what
+    # reads files and the network, fuses and calibrates is all here.
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-      -DTRIMO_SANITIZE=ON -DTRIMO_BUILD_BENCHMARKS=OFF
+      -DTRIMO_SANITIZE=ON -DTRIMO_BUILD_BENCHMARKS=OFF -DTRIMO_BUILD_EVALS=OFF
     cmake --build build-asan -j "$jobs"
     ;;
   fuzz)

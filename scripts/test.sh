@@ -3,11 +3,13 @@
 #   1. the unit and end-to-end tests (ctest) on the release build,
 #   2. clang-tidy on the C++ files changed in the last 8 commits
 #      (scripts/tidy.sh; TRIMO_TIDY_COMMITS to change),
-#   3. the Debian package: built, installed with apt-get, its trimo run from
-#      an empty folder, removed (scripts/package-test.sh),
-#   4. the decoder's libFuzzer target for a bounded time (TRIMO_FUZZ_SECONDS,
-#      default 60),
-#   5. the same tests again under AddressSanitizer + UndefinedBehaviorSanitizer.
+#   3. the decoder's libFuzzer target for a bounded time (TRIMO_FUZZ_SECONDS,
+#      default 60), and beside it the Debian package: built, installed with
+#      apt-get, its trimo run from an empty folder, removed
+#      (scripts/package-test.sh),
+#   4. the tests again under AddressSanitizer + UndefinedBehaviorSanitizer
+#      (all but the evaluations' and the benchmarks', which that build
+#      leaves out).
 #   scripts/test.sh --quick  runs only step 1.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,38 +18,58 @@ quick=0
 case "${1:-}" in
   "") ;;
   --quick) quick=1 ;;
-  -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
   *) echo "test.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
 esac
 
 jobs="${TRIMO_JOBS:-2}"
 start=$(date +%s)
+stage_start=$start
+# Prints how long the stage took, and the whole script so far.
+stage_done() {
+  local now
+  now=$(date +%s)
+  echo "$1: $((now - stage_start)) s (all stages so far: $((now - start)) s)"
+  stage_start=$now
+}
 bash scripts/install-deps.sh
+stage_done "installing what trimo needs"
 
 echo "== release build and tests"
 bash scripts/build.sh
 ctest --test-dir build -j "$jobs" --output-on-failure
-echo "release build and tests: $(( $(date +%s) - start )) s"
+stage_done "release build and tests"
 [ "$quick" -eq 1 ] && exit 0
 
 echo "== clang-tidy"
 bash scripts/tidy.sh
+stage_done "clang-tidy"
 
-echo "== the Debian package"
-bash scripts/package-test.sh build
-
-echo "== fuzzing the frame decoder"
+echo "== fuzzing the frame decoder, and the Debian package beside it"
+# The fuzzer is one process on one core; the package test (cpack, apt-get,
+# a 5 s demo) mostly waits on the disk and the network on loopback.
 bash scripts/build.sh --fuzz
-corpus=$(mktemp -d)
+fuzz_dir=$(mktemp -d)
 build-fuzz/src/trimo/protocol/trimo_frame_decoder_fuzzer \
   -max_total_time="${TRIMO_FUZZ_SECONDS:-60}" -rss_limit_mb=2048 \
-  -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
-rm -rf "$corpus"
+  -print_final_stats=1 "$fuzz_dir" > "$fuzz_dir.log" 2>&1 &
+fuzz_pid=$!
+trap 'kill "$fuzz_pid" 2> /dev/null || true' EXIT
+bash scripts/package-test.sh build
+if ! wait "$fuzz_pid"; then
+  tail -n 40 "$fuzz_dir.log" >&2
+  echo "fuzzing: the frame decoder crashed (above)" >&2
+  exit 1
+fi
+trap - EXIT
+tail -n 12 "$fuzz_dir.log"
+rm -rf "$fuzz_dir" "$fuzz_dir.log"
 echo "fuzzing: done, no crash"
+stage_done "fuzzing and the package"
 
 echo "== sanitizer build and tests"
 bash scripts/build.sh --sanitize
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan -j "$jobs" --output-on-failure
-echo "all test stages: $(( $(date +%s) - start )) s"
+stage_done "sanitizer build and tests"

@@ -1,7 +1,15 @@
-trimo_add_library(NAME trimo_commands
-  SRCS info_command.cc simulate_command.cc eval_command.cc fuse_command.cc network_commands.cc
-       export_command.cc calibrate_command.cc demo_command.cc
-  DEPS CLI11::CLI11 trimo_eval trimo_client trimo_server trimo_viz trimo_io trimo_util nlohmann_json::nlohmann_json fmt::fmt)
+set(TRIMO_COMMAND_SRCS info_command.cc simulate_command.cc fuse_command.cc network_commands.cc
+  export_command.cc calibrate_command.cc demo_command.cc)
+set(TRIMO_COMMAND_DEPS CLI11::CLI11 trimo_client trimo_server trimo_viz trimo_io trimo_util
+  nlohmann_json::nlohmann_json fmt::fmt)
+if(TRIMO_BUILD_EVALS)
+  list(APPEND TRIMO_COMMAND_SRCS eval_command.cc)
+  list(APPEND TRIMO_COMMAND_DEPS trimo_eval)
+endif()
+trimo_add_library(NAME trimo_commands SRCS ${TRIMO_COMMAND_SRCS} DEPS ${TRIMO_COMMAND_DEPS})
+if(TRIMO_BUILD_EVALS)
+  target_compile_definitions(trimo_commands PUBLIC TRIMO_WITH_EVALS=1)
+endif()
 
 trimo_add_executable(NAME trimo SRCS main.cc DEPS trimo_commands)
 set_target_properties(trimo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
@@ -9,7 +17,9 @@ set_target_properties(trimo PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY
 trimo_add_script_test(NAME trimo_help_smoke_test SCRIPT help_smoke_test.sh TIMEOUT 60)
 trimo_add_script_test(NAME trimo_simulate_smoke_test SCRIPT simulate_smoke_test.sh
   ARGS ${TRIMO_DATA_DIR})
-trimo_add_script_test(NAME trimo_eval_smoke_test SCRIPT eval_smoke_test.sh TIMEOUT 600)
+if(TRIMO_BUILD_EVALS)
+  trimo_add_script_test(NAME trimo_eval_smoke_test SCRIPT eval_smoke_test.sh TIMEOUT 600)
+endif()
 trimo_add_script_test(NAME trimo_fuse_smoke_test SCRIPT fuse_smoke_test.sh)
 trimo_add_script_test(NAME trimo_c3d_test SCRIPT c3d_test.sh ARGS ${PROJECT_SOURCE_DIR})
 trimo_add_script_test(NAME trimo_network_4_clients_test SCRIPT network_smoke_test.sh ARGS 4)

@@ -29,7 +29,9 @@ int main(int argc, char** argv) {
 
   trimo::RegisterInfoCommand(app);
   trimo::RegisterSimulateCommand(app);
+#ifdef TRIMO_WITH_EVALS
   trimo::RegisterEvalCommand(app);
+#endif
   trimo::RegisterFuseCommand(app);
   trimo::RegisterServerCommand(app);
   trimo::RegisterClientCommand(app);
