@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 
 #include "trimo/calib/calibration_file.h"
@@ -116,6 +118,73 @@ TEST(CalibrationTest, WrongDetectionsInRunsDoNotMoveThePoses) {
           << s.id;
     }
     EXPECT_GT(c->Find(victim.id)->outliers, replaced / 2);
+  }
+}
+
+// Floor marks partly hidden (a person beside the mark, the wand's shaft
+// and the hand over the tip): while the tip rests on each mark, only one
+// sensor sees it, a different one for each mark, and that one in two
+// frames of three. The world frame still comes from the marks.
+TEST(CalibrationTest, MarksSeenByOneSensorEachStillGiveTheWorldFrame) {
+  for (const char* name : {"thesis4", "ring8"}) {
+    SCOPED_TRACE(name);
+    const Rig rig = *MakeRigPreset(name);
+    const WandSpec wand = WavedWandWithMarks();
+    const std::vector<PointSample> all = WandSamples(rig, wand, 25, 12);
+    // From when the tip sets off toward a mark to when it has left it.
+    auto mark_at = [&](double t) {
+      for (size_t m = 0; m < wand.rests.size(); ++m) {
+        if (t > wand.rests[m].start_s - 0.5 && t < wand.rests[m].end_s + 0.25)
+          return static_cast<int>(m);
+      }
+      return -1;
+    };
+    // Each mark's one sensor: of those not yet chosen, the one that sees it
+    // most.
+    std::vector<uint32_t> seer;
+    for (size_t m = 0; m < wand.rests.size(); ++m) {
+      std::map<uint32_t, int> seen;
+      for (const PointSample& p : all)
+        if (mark_at(p.t_s) == static_cast<int>(m)) ++seen[p.sensor_id];
+      for (uint32_t id : seer) seen.erase(id);
+      ASSERT_FALSE(seen.empty());
+      seer.push_back(std::max_element(seen.begin(), seen.end(),
+                                      [](const auto& a, const auto& b) {
+                                        return a.second < b.second;
+                                      })
+                         ->first);
+    }
+    std::vector<PointSample> samples;
+    int kept_on_marks = 0;
+    for (const PointSample& p : all) {
+      const int mark = mark_at(p.t_s);
+      if (mark >= 0) {
+        if (p.sensor_id != seer[static_cast<size_t>(mark)]) continue;
+        if (std::lround(p.t_s * 30) % 3 == 0) continue;
+        ++kept_on_marks;
+      }
+      samples.push_back(p);
+    }
+    ASSERT_GT(kept_on_marks, 3 * 25);
+    auto c = CalibrateWithWand(samples, Cameras(rig));
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    EXPECT_NE(c->world_frame.find("floor marks"), std::string::npos)
+        << c->world_frame;
+    for (const VirtualSensor& s : rig.sensors) {
+      const SensorCalibration* sc = c->Find(s.id);
+      ASSERT_NE(sc, nullptr);
+      // One sensor's 2 mm noise over about 30 samples a mark: the marks to
+      // half a millimetre, the axes to about 0.05 degrees, which moves a
+      // sensor 4 m out by 3-4 mm at most.
+      EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(),
+                0.005)
+          << s.id;
+      EXPECT_LT(
+          RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
+              180 / M_PI,
+          0.3)
+          << s.id;
+    }
   }
 }
 
