@@ -31,6 +31,12 @@ struct Run {
   int switches = 0;
   int ids = 0;
   double worst_position_m = 0, worst_rotation_deg = 0;
+  // The calibration's error split in two: the world frame (the rigid
+  // transform that best puts the calibrated sensors onto the true ones; from
+  // the floor marks) and the sensors relative to each other (the worst
+  // position left after that transform; from the waving).
+  double frame_rotation_deg = 0, frame_translation_m = 0;
+  double worst_relative_m = 0;
   std::string calibration_problem;
 };
 
@@ -118,9 +124,27 @@ void ScoreCalibration(const Scenario& scenario, double wave_s, Run* run) {
   }
   if (c->world_frame.find("floor marks") == std::string::npos)
     run->calibration_problem = "no floor marks found";
+  std::vector<Eigen::Vector3d> truth_points, calibrated_points;
+  for (const VirtualSensor& s : rig->sensors) {
+    const Rigid3& t = s.world_from_sensor;
+    const Rigid3& e = c->Find(s.id)->world_from_sensor;
+    for (const Eigen::Vector3d& p :
+         {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0, 1),
+          Eigen::Vector3d(0, 1, 0)}) {
+      truth_points.push_back(t * p);
+      calibrated_points.push_back(e * p);
+    }
+  }
+  const Rigid3 frame = FitRigid(truth_points, calibrated_points);
+  run->frame_rotation_deg = RotationAngleBetween(frame, Rigid3()) / kDeg;
+  run->frame_translation_m = frame.translation.norm();
   std::string per_sensor;
   for (const VirtualSensor& s : rig->sensors) {
     const SensorCalibration* sc = c->Find(s.id);
+    run->worst_relative_m =
+        std::max(run->worst_relative_m,
+                 ((frame * sc->world_from_sensor).translation - s.position())
+                     .norm());
     const double position =
         (sc->world_from_sensor.translation - s.position()).norm();
     const double rotation =
@@ -135,7 +159,11 @@ void ScoreCalibration(const Scenario& scenario, double wave_s, Run* run) {
   }
   if (run->worst_position_m > 0.005 || run->worst_rotation_deg > 0.3) {
     run->calibration_problem =
-        fmt::format("world frame: {}; {}", c->world_frame, per_sensor);
+        fmt::format("world frame: {} ({:.2f} deg, {:.1f} mm off; the sensors "
+                    "relative to each other within {:.1f} mm); {}",
+                    c->world_frame, run->frame_rotation_deg,
+                    1000 * run->frame_translation_m,
+                    1000 * run->worst_relative_m, per_sensor);
   }
 }
 
@@ -166,6 +194,8 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
                    {"ids", "ids", 1, 0},
                    {"worst_position_error_m", "calib mm", 1000, 1},
                    {"worst_rotation_error_deg", "calib deg", 1, 2},
+                   {"frame_rotation_deg", "frame deg", 1, 3},
+                   {"worst_relative_m", "relative mm", 1000, 1},
                    {"verdict", "verdict"}};
   std::vector<std::string> rigs = {"thesis4", "ring8"};
   if (!options.rig.empty()) rigs = {options.rig};
@@ -222,7 +252,10 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
     std::vector<double> maes;
     int mirrored_runs = 0, calibration_failures = 0;
     double worst_mae = 0, worst_position = 0, worst_rotation = 0;
+    double worst_frame = 0, worst_relative = 0;
     for (const Run& r : by_rig[rig]) {
+      worst_frame = std::max(worst_frame, r.frame_rotation_deg);
+      worst_relative = std::max(worst_relative, r.worst_relative_m);
       const bool mirrored = r.mirrored_share > 0.05;
       const bool calibration_bad = !r.calibration_problem.empty() ||
                                    r.worst_position_m > 0.005 ||
@@ -252,6 +285,8 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
                             {"ids", r.ids},
                             {"worst_position_error_m", r.worst_position_m},
                             {"worst_rotation_error_deg", r.worst_rotation_deg},
+                            {"frame_rotation_deg", r.frame_rotation_deg},
+                            {"worst_relative_m", r.worst_relative_m},
                             {"verdict", verdict}};
       table.rows.push_back(row);
       if (!r.calibration_problem.empty()) {
@@ -267,6 +302,8 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
          {"mae_m", median},
          {"worst_position_error_m", worst_position},
          {"worst_rotation_error_deg", worst_rotation},
+         {"frame_rotation_deg", worst_frame},
+         {"worst_relative_m", worst_relative},
          {"worst_mae_m", worst_mae},
          {"worst_to_median", median > 0 ? worst_mae / median : 0},
          {"mirrored_runs", mirrored_runs},

@@ -8,7 +8,9 @@
 #include "trimo/util/logging.h"
 #include "trimo/util/version.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Run(int argc, char** argv) {
   CLI::App app{
       "trimo: distributed, self-calibrating markerless motion capture from "
       "several depth sensors with body tracking.",
@@ -45,4 +47,20 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // The commands report their errors as Status; what still escapes (out
+  // of memory, a library's exception) ends the process with its message
+  // rather than an abort.
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "trimo: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "trimo: an unknown exception\n");
+  }
+  return 1;
 }

@@ -208,6 +208,27 @@ double SideEvidence(std::span<const BodyView> views, const FusedBody& body,
     if (bend.norm() < 0.02) continue;  // a straight leg tells nothing
     evidence += 0.5 * std::clamp(facing.dot(bend) / 0.04, -1.0, 1.0);
   }
+  // An elbow bends one way only: the forearm folds toward the front of the
+  // upper arm. Measured across the upper arm (the forearm less its part
+  // along it), so that it holds for an arm swung forward or back; only for
+  // an upper arm within 45 degrees of hanging, since a raised, turned arm
+  // can fold toward any side.
+  for (auto [shoulder, elbow, wrist] :
+       {std::tuple{JointType::kShoulderLeft, JointType::kElbowLeft,
+                   JointType::kWristLeft},
+        {JointType::kShoulderRight, JointType::kElbowRight,
+         JointType::kWristRight}}) {
+    if (!fused(shoulder).valid || !fused(elbow).valid || !fused(wrist).valid)
+      continue;
+    const Eigen::Vector3d upper = fused(elbow).position - fused(shoulder).position;
+    if (upper.norm() < 0.1 || -upper.normalized().y() < std::cos(M_PI / 4))
+      continue;
+    const Eigen::Vector3d u = upper.normalized();
+    const Eigen::Vector3d fore = fused(wrist).position - fused(elbow).position;
+    const Eigen::Vector3d fold = horizontal(fore - fore.dot(u) * u);
+    if (fold.norm() < 0.05) continue;  // a straight arm tells nothing
+    evidence += 0.25 * std::clamp(facing.dot(fold) / 0.08, -1.0, 1.0);
+  }
   // Walking forward.
   const Eigen::Vector3d travel = horizontal(pelvis_velocity_mps);
   if (travel.norm() > 0.4) evidence += 0.5 * facing.dot(travel.normalized());

@@ -49,11 +49,14 @@ struct FusedBody {
 // skeleton's left and right are the right way round: positive for the
 // labelling, negative for its mirror, 0 when nothing tells. The facing
 // direction from the labelled trunk (left minus right, crossed with up) is
-// compared with three things a mirror of the labels leaves where they
-// are: the feet, which point forward of the ankles (from every view's raw
+// compared with four things a mirror of the labels leaves where they are:
+// the feet, which point forward of the ankles (from every view's raw
 // joints); the knees, which bend forward of the line from hip to ankle;
-// and the direction of travel (`pelvis_velocity_mps`, world), since people
-// walk forward. Each gives at most 1 (travel 0.5); views are in world.
+// the elbows, which fold the forearm toward the front of a hanging upper
+// arm; and the direction of travel (`pelvis_velocity_mps`, world), since
+// people walk forward. The feet give at most 1, each knee, and travel,
+// 0.5, each elbow 0.25; views are in world. Bone lengths cannot tell: a
+// mirror of the labels keeps every bone.
 double SideEvidence(std::span<const BodyView> views, const FusedBody& body,
                     const Eigen::Vector3d& pelvis_velocity_mps);
 

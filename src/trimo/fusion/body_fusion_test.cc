@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "trimo/sim/body_model.h"
 #include "trimo/sim/sensor_sim.h"
 #include "trimo/sim/test_scenes.h"
 
@@ -113,6 +114,73 @@ TEST(FuseBodyThesis, RangesIgnoreSidesSoSwappedViewsHurt) {
     const auto r = FuseBodyThesis(v.views, o);
     ASSERT_TRUE(r[m].has_value());
     EXPECT_LT((*r[m] - truth[m]).norm(), 0.02) << static_cast<int>(method);
+  }
+}
+
+// A fused body with every joint valid at `pose`.
+FusedBody BodyAt(const JointPositions& pose) {
+  FusedBody b;
+  for (size_t j = 0; j < kJointCount; ++j) {
+    b.joints[j].position = pose[j];
+    b.joints[j].valid = true;
+  }
+  return b;
+}
+
+// Each cue alone, on the standing pose with straight legs (facing +z, arms
+// hanging, no views' feet): it says the labelling for the labelling and
+// the mirror for its mirror, as much as its weight; a straight arm or leg
+// and standing still say nothing.
+TEST(SideEvidence, EachCueSaysTheLabellingAndItsMirrorTheOpposite) {
+  JointPositions standing = StandingPose();
+  for (auto [hip, knee, ankle] :
+       {std::tuple{J::kHipLeft, J::kKneeLeft, J::kAnkleLeft},
+        {J::kHipRight, J::kKneeRight, J::kAnkleRight}}) {
+    standing[Index(knee)] =
+        0.5 * (standing[Index(hip)] + standing[Index(ankle)]);
+  }
+  auto evidence = [](JointPositions pose, Eigen::Vector3d velocity) {
+    FusedBody b = BodyAt(pose);
+    const double as_is = SideEvidence({}, b, velocity);
+    MirrorLabels(&b);
+    return std::pair{as_is, SideEvidence({}, b, velocity)};
+  };
+  const auto still = evidence(standing, Eigen::Vector3d::Zero());
+  EXPECT_EQ(still.first, 0);
+  EXPECT_EQ(still.second, 0);
+
+  const auto walking = evidence(standing, Eigen::Vector3d(0, 0, 1.2));
+  EXPECT_NEAR(walking.first, 0.5, 1e-9);
+  EXPECT_NEAR(walking.second, -0.5, 1e-9);
+
+  // Knees 6 cm forward of the hip-ankle line.
+  JointPositions knees = standing;
+  for (J k : {J::kKneeLeft, J::kKneeRight}) knees[Index(k)].z() += 0.06;
+  const auto bent_knees = evidence(knees, Eigen::Vector3d::Zero());
+  EXPECT_NEAR(bent_knees.first, 1.0, 1e-9);
+  EXPECT_NEAR(bent_knees.second, -1.0, 1e-9);
+
+  // Forearms folded 90 degrees forward of a hanging upper arm, and with
+  // the upper arm swung 30 degrees back: the fold is still to the front.
+  for (double swing_deg : {0.0, 30.0}) {
+    SCOPED_TRACE(swing_deg);
+    JointPositions arms = standing;
+    const double a = swing_deg * M_PI / 180;
+    for (auto [sh, el, wr, ha] :
+         {std::tuple{J::kShoulderLeft, J::kElbowLeft, J::kWristLeft,
+                     J::kHandLeft},
+          {J::kShoulderRight, J::kElbowRight, J::kWristRight, J::kHandRight}}) {
+      const Eigen::Vector3d s = arms[Index(sh)];
+      const double upper = (standing[Index(el)] - s).norm();
+      const Eigen::Vector3d down(0, -std::cos(a), -std::sin(a));
+      const Eigen::Vector3d front(0, -std::sin(a), std::cos(a));
+      arms[Index(el)] = s + upper * down;
+      arms[Index(wr)] = arms[Index(el)] + 0.25 * front;
+      arms[Index(ha)] = arms[Index(wr)] + 0.08 * front;
+    }
+    const auto folded = evidence(arms, Eigen::Vector3d::Zero());
+    EXPECT_NEAR(folded.first, 0.5, 1e-9);
+    EXPECT_NEAR(folded.second, -0.5, 1e-9);
   }
 }
 

@@ -39,7 +39,7 @@ struct FusedPerson {
 // Left and right: each view is labelled to agree with the person's last
 // pose, which keeps the labelling from frame to frame but cannot tell it
 // from its mirror. That is a hypothesis, kept with its evidence
-// (SideEvidence: feet, knees, direction of travel), summed with a decay
+// (SideEvidence: feet, knees, elbows, direction of travel), summed with a decay
 // over `side_time_constant_s`; once the sum says the mirror by more than
 // `side_switch_evidence`, the labelling is turned. A tie never turns it.
 //
