@@ -141,10 +141,9 @@ void ScoreCalibration(const Scenario& scenario, double wave_s, Run* run) {
   std::string per_sensor;
   for (const VirtualSensor& s : rig->sensors) {
     const SensorCalibration* sc = c->Find(s.id);
-    run->worst_relative_m =
-        std::max(run->worst_relative_m,
-                 ((frame * sc->world_from_sensor).translation - s.position())
-                     .norm());
+    run->worst_relative_m = std::max(
+        run->worst_relative_m,
+        ((frame * sc->world_from_sensor).translation - s.position()).norm());
     const double position =
         (sc->world_from_sensor.translation - s.position()).norm();
     const double rotation =
@@ -158,12 +157,12 @@ void ScoreCalibration(const Scenario& scenario, double wave_s, Run* run) {
         sc->outliers, sc->matched);
   }
   if (run->worst_position_m > 0.005 || run->worst_rotation_deg > 0.3) {
-    run->calibration_problem =
-        fmt::format("world frame: {} ({:.2f} deg, {:.1f} mm off; the sensors "
-                    "relative to each other within {:.1f} mm); {}",
-                    c->world_frame, run->frame_rotation_deg,
-                    1000 * run->frame_translation_m,
-                    1000 * run->worst_relative_m, per_sensor);
+    run->calibration_problem = fmt::format(
+        "world frame: {} ({:.2f} deg, {:.1f} mm off; the sensors "
+        "relative to each other within {:.1f} mm); {}",
+        c->world_frame, run->frame_rotation_deg,
+        1000 * run->frame_translation_m, 1000 * run->worst_relative_m,
+        per_sensor);
   }
 }
 

@@ -220,7 +220,8 @@ double SideEvidence(std::span<const BodyView> views, const FusedBody& body,
          JointType::kWristRight}}) {
     if (!fused(shoulder).valid || !fused(elbow).valid || !fused(wrist).valid)
       continue;
-    const Eigen::Vector3d upper = fused(elbow).position - fused(shoulder).position;
+    const Eigen::Vector3d upper =
+        fused(elbow).position - fused(shoulder).position;
     if (upper.norm() < 0.1 || -upper.normalized().y() < std::cos(M_PI / 4))
       continue;
     const Eigen::Vector3d u = upper.normalized();

@@ -139,7 +139,8 @@ TEST(SideEvidence, EachCueSaysTheLabellingAndItsMirrorTheOpposite) {
     standing[Index(knee)] =
         0.5 * (standing[Index(hip)] + standing[Index(ankle)]);
   }
-  auto evidence = [](JointPositions pose, Eigen::Vector3d velocity) {
+  auto evidence = [](const JointPositions& pose,
+                     const Eigen::Vector3d& velocity) {
     FusedBody b = BodyAt(pose);
     const double as_is = SideEvidence({}, b, velocity);
     MirrorLabels(&b);

@@ -2,14 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <map>
-
-#include <Eigen/Geometry>
 
 #include "trimo/io/kinect_mapping.h"
 
@@ -489,20 +488,19 @@ StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
   // Vicon and Qualisys prefix labels with the subject ("Anna:HeadTop").
   std::vector<std::string> labels;
   for (const std::string& l : c3d.labels)
-    labels.push_back(l.substr(l.find(':') == std::string::npos ? 0
-                                                                : l.find(':') + 1));
+    labels.push_back(
+        l.substr(l.find(':') == std::string::npos ? 0 : l.find(':') + 1));
   auto mapper = KinectMapper::ForSkeleton(labels);
   if (!mapper.ok())
-    return error(fmt::format("its {} points ({}{}) are not joint centres trimo "
-                             "can map: {}",
-                             labels.size(),
-                             fmt::join(labels.begin(),
-                                       labels.begin() + static_cast<std::ptrdiff_t>(
-                                                            std::min<size_t>(
-                                                                labels.size(), 6)),
-                                       ", "),
-                             labels.size() > 6 ? ", ..." : "",
-                             mapper.status().message()));
+    return error(fmt::format(
+        "its {} points ({}{}) are not joint centres trimo "
+        "can map: {}",
+        labels.size(),
+        fmt::join(labels.begin(),
+                  labels.begin() + static_cast<std::ptrdiff_t>(
+                                       std::min<size_t>(labels.size(), 6)),
+                  ", "),
+        labels.size() > 6 ? ", ..." : "", mapper.status().message()));
   double metres = options.metres_per_unit;
   if (metres <= 0) {
     std::string u = c3d.units;
@@ -515,17 +513,18 @@ StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
     } else if (u == "m") {
       metres = 1;
     } else {
-      return error(fmt::format(
-          "POINT:UNITS is '{}', not mm, cm or m", c3d.units));
+      return error(
+          fmt::format("POINT:UNITS is '{}', not mm, cm or m", c3d.units));
     }
   }
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
   if (!c3d.y_screen.empty()) {
     auto axis = ScreenAxis(c3d.y_screen);
     if (!axis)
-      return error(fmt::format("POINT:Y_SCREEN is '{}', not an axis such as "
-                               "+Y or +Z",
-                               c3d.y_screen));
+      return error(
+          fmt::format("POINT:Y_SCREEN is '{}', not an axis such as "
+                      "+Y or +Z",
+                      c3d.y_screen));
     up = *axis;
   }
   const Eigen::Matrix3d to_world =
@@ -533,8 +532,8 @@ StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
                     .toRotationMatrix());
 
   if (c3d.frames.size() < 2)
-    return error(fmt::format("{} frames: a motion needs at least 2",
-                             c3d.frames.size()));
+    return error(
+        fmt::format("{} frames: a motion needs at least 2", c3d.frames.size()));
 
   // Each point's track with its gaps filled linearly (held at the ends).
   const size_t n = c3d.frames.size();
@@ -551,8 +550,8 @@ StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
         for (size_t g = 0; g < f; ++g) filled[k][g] = filled[k][f];
       } else {
         for (size_t g = *last + 1; g < f; ++g) {
-          const double t = static_cast<double>(g - *last) /
-                           static_cast<double>(f - *last);
+          const double t =
+              static_cast<double>(g - *last) / static_cast<double>(f - *last);
           filled[k][g] = (1 - t) * filled[k][*last] + t * filled[k][f];
         }
       }
@@ -582,9 +581,10 @@ StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
     const JointPositions moved = mapper->Map(points);
     for (JointType j : AllJoints()) {
       if (still[Index(j)] != moved[Index(j)])
-        return error(fmt::format("point {} (for the Kinect joint {}) has no "
-                                 "valid sample in any frame",
-                                 c3d.labels[k], JointName(j)));
+        return error(
+            fmt::format("point {} (for the Kinect joint {}) has no "
+                        "valid sample in any frame",
+                        c3d.labels[k], JointName(j)));
     }
   }
   const double height = HeadToFootHeight(clip.frames.front());

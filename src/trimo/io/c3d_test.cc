@@ -2,10 +2,10 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
-#include <unistd.h>
 
 #include "trimo/io/scenario.h"
 #include "trimo/sim/body_model.h"
@@ -206,8 +206,7 @@ TEST(C3d, TrimosOwnExportPlaysAsAMotion) {
   auto clip = ReadC3dMotion(path);
   ASSERT_TRUE(clip.ok()) << clip.status().ToString();
   EXPECT_EQ(clip->frames.size(), 60u);
-  EXPECT_NEAR(HeadToFootHeight(clip->frames[0]), HeadToFootHeight(pose),
-              1e-6);
+  EXPECT_NEAR(HeadToFootHeight(clip->frames[0]), HeadToFootHeight(pose), 1e-6);
   auto motion = LoadMotion(path.string());
   ASSERT_TRUE(motion.ok()) << motion.status().ToString();
   EXPECT_NEAR((*motion)->PeriodSeconds(), 59.0 / 30, 0.05);
