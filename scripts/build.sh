@@ -30,10 +30,14 @@ case "$mode" in
     # (docs/measurements.md), the tests as long, and stack traces keep
     # their file:line. Without the benchmarks and the evaluations (offline
     # tables over the simulator, whose code the unit tests cover): what
-    # reads files and the network, fuses and calibrates is all here.
+    # reads files and the network, fuses and calibrates is all here. A
+    # unity build (each library's files compiled as one): two thirds of the
+    # time on 2 cores (docs/measurements.md); the release build keeps one
+    # object per file, as clang-tidy and editors read its compile commands.
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-      -DTRIMO_SANITIZE=ON -DTRIMO_BUILD_BENCHMARKS=OFF -DTRIMO_BUILD_EVALS=OFF
+      -DTRIMO_SANITIZE=ON -DTRIMO_BUILD_BENCHMARKS=OFF -DTRIMO_BUILD_EVALS=OFF \
+      -DCMAKE_UNITY_BUILD=ON
     cmake --build build-asan -j "$jobs"
     ;;
   fuzz)

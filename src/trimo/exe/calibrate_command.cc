@@ -12,6 +12,7 @@
 #include "trimo/protocol/convert.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/sync/clock_sync.h"
+#include "trimo/util/console.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -166,6 +167,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
     int clients = 1;
     double seconds = 25;
     bool json = false;
+    bool quiet = false;
   };
   auto o = std::make_shared<Options>();
   o->server.port = 0;
@@ -188,6 +190,9 @@ void RegisterCalibrateCommand(CLI::App& app) {
                   "Live: how long the wand is waved (default 25)")
       ->check(CLI::Range(3.0, 3600.0));
   cmd->add_flag("--json", o->json, "Print the result as JSON on stdout");
+  cmd->add_flag("--quiet", o->quiet,
+                "Live: no progress on stdout and only warnings in the log; "
+                "the result is still printed");
   cmd->callback([o]() {
     auto fail = [](const Status& s) { ExitWithError("calibrate", s); };
     if (!o->recording.empty()) {
@@ -215,12 +220,17 @@ void RegisterCalibrateCommand(CLI::App& app) {
           "give a recording, or --token (and --port) to calibrate live"));
     if (o->method != "wand")
       fail(InvalidArgumentError("live calibration uses --method wand"));
+    // Progress on stdout, redrawn in place on a terminal (a line a second
+    // in a file); the server's log on stderr says what is not progress.
+    Console console(o->json || o->quiet);
+    if (o->quiet) spdlog::set_level(spdlog::level::warn);
     boost::asio::io_context io;
     o->server.fuse = false;
     o->server.calibration_out = o->out;
     CaptureServer server(io, o->server);
     const Status s = server.Start();
     if (!s.ok()) fail(s);
+    // Where to connect, for people and scripts alike (as `trimo server`).
     std::cerr << fmt::format("trimo calibrate: listening on {}:{}\n",
                              o->server.bind_address, server.port())
               << std::flush;
@@ -233,20 +243,27 @@ void RegisterCalibrateCommand(CLI::App& app) {
       if (!server.calibrating()) {
         if (server.connected_sensors() >= o->clients && started == 0) {
           started = now;
+          console.Step(fmt::format("waving the wand for {:.0f} s", o->seconds));
           server.StartCalibration(o->seconds);
+        } else if (started == 0) {
+          console.Update(fmt::format("  {} of {} sensors connected",
+                                     server.connected_sensors(), o->clients));
         }
       } else if (now - started > SecondsToNanos(o->seconds)) {
+        console.EndUpdates();
+        console.Step("solving");
         truth = server.SimulatedPoses();
         result = server.FinishCalibration();
         server.Stop();
         boost::asio::post(io, [&]() { io.stop(); });
         return;
       } else {
-        std::string line;
+        std::string line =
+            fmt::format("  {:3.0f} s", NanosToSeconds(now - started));
         for (const auto& [id, p] : server.CalibrationProgress())
-          line += fmt::format(" sensor {}: {} ({:.0f} % of its view)", id,
-                              p.wand_positions, 100 * p.view_coverage);
-        std::cerr << "calibrating, wand positions:" << line << "\n";
+          line += fmt::format("  sensor {}: {} positions, {:.0f} % of its view",
+                              id, p.wand_positions, 100 * p.view_coverage);
+        console.Update(line);
       }
       tick.expires_after(std::chrono::seconds(1));
       tick.async_wait([&](boost::system::error_code ec) {
@@ -261,6 +278,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
       boost::asio::post(io, [&]() { io.stop(); });
     });
     io.run();
+    console.EndUpdates();
     if (!result) fail(UnavailableError("stopped before calibrating"));
     if (!result->ok()) fail(result->status());
     Print(**result, truth, o->out, o->json);

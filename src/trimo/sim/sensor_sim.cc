@@ -8,6 +8,8 @@
 namespace trimo {
 namespace {
 
+using J = JointType;
+
 uint64_t SplitMix64(uint64_t x) {
   x += 0x9e3779b97f4a7c15ull;
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -17,7 +19,6 @@ uint64_t SplitMix64(uint64_t x) {
 
 // Which hand or foot an extremity joint belongs to (0-3), or -1.
 int EndGroup(JointType j) {
-  using J = JointType;
   switch (j) {
     case J::kWristLeft:
     case J::kHandLeft:
