@@ -207,9 +207,24 @@ struct ReferenceResidual {
 // Bundle adjustment of the sensors' poses and the landmarks' positions
 // (the reference sensor fixed), Huber-weighted. Then the views farther than
 // kOutlierM from their landmark (wrong detections: Huber only limits their
-// pull) are left out and it is solved once more. A solve Ceres reports
-// unusable is an error.
-Status Refine(Solution& s, const CalibrationOptions& o) {
+// pull) are left out and it is solved once more, each view now also
+// weighted by its precision when `precision_weights` (the wand's, by
+// distance: CalibrationOptions::wand_sigma_at_1m_m). Not in the first
+// solve: a wrong detection near a sensor would weigh most of all before it
+// is found out. A solve Ceres reports unusable is an error.
+Status Refine(Solution& s, const CalibrationOptions& o,
+              bool precision_weights) {
+  // Relative to a tip at 1.5 m (1 there), so that the Huber threshold keeps
+  // its meaning in metres for the middle of the room.
+  const auto sigma = [&](double z) {
+    return o.wand_sigma_at_1m_m *
+           std::pow(std::max(z, 0.3), o.wand_sigma_exponent);
+  };
+  const auto weight = [&](const Instance& in, size_t v, int round) {
+    if (!precision_weights || round == 0) return in.weights[v];
+    const double r = sigma(1.5) / sigma(in.views[v].second.z());
+    return in.weights[v] * r * r;
+  };
   std::vector<std::vector<bool>> keep(s.instances.size());
   for (size_t i = 0; i < s.instances.size(); ++i)
     keep[i].assign(s.instances[i].views.size(), true);
@@ -227,7 +242,7 @@ Status Refine(Solution& s, const CalibrationOptions& o) {
           }
         }
       }
-      if (dropped == 0) break;
+      if (dropped == 0 && !precision_weights) break;
     }
     ceres::Problem problem;
     struct Params {
@@ -257,13 +272,14 @@ Status Refine(Solution& s, const CalibrationOptions& o) {
         if (id == s.reference) {
           problem.AddResidualBlock(
               new ceres::AutoDiffCostFunction<ReferenceResidual, 3, 3>(
-                  new ReferenceResidual(in.views[v].second, in.weights[v])),
+                  new ReferenceResidual(in.views[v].second,
+                                        weight(in, v, round))),
               loss, points[i].data());
         } else {
           Params& p = params.at(id);
           problem.AddResidualBlock(
               new ceres::AutoDiffCostFunction<SensorResidual, 3, 4, 3, 3>(
-                  new SensorResidual(in.views[v].second, in.weights[v])),
+                  new SensorResidual(in.views[v].second, weight(in, v, round))),
               loss, p.q.data(), p.t.data(), points[i].data());
         }
       }
@@ -298,7 +314,8 @@ Status Refine(Solution& s, const CalibrationOptions& o) {
 // Places every sensor relative to the one with most shared samples.
 StatusOr<Solution> SolvePoses(std::span<const PointSample> samples,
                               const std::map<uint32_t, PinholeCamera>& sensors,
-                              const CalibrationOptions& o, const char* what) {
+                              const CalibrationOptions& o, const char* what,
+                              bool precision_weights) {
   if (sensors.empty()) return InvalidArgumentError("no sensors to calibrate");
   if (!(o.grid_rate_hz > 0))
     return InvalidArgumentError("grid rate must be > 0");
@@ -397,7 +414,7 @@ StatusOr<Solution> SolvePoses(std::span<const PointSample> samples,
   }
   if (o.refine) {
     UpdateWorldPoints(s);
-    TRIMO_RETURN_IF_ERROR(Refine(s, o));
+    TRIMO_RETURN_IF_ERROR(Refine(s, o, precision_weights));
   }
   UpdateWorldPoints(s);
   return s;
@@ -649,7 +666,8 @@ StatusOr<Calibration> CalibrateWithWand(
     const std::map<uint32_t, PinholeCamera>& sensors,
     const CalibrationOptions& options) {
   TRIMO_ASSIGN_OR_RETURN(Solution s,
-                         SolvePoses(samples, sensors, options, "wand"));
+                         SolvePoses(samples, sensors, options, "wand",
+                                    /*precision_weights=*/true));
   const auto path = Trajectory(s, 0);
   const std::vector<Rest> rests =
       FindRests(path, options.rest_min_s, options.rest_radius_m);
@@ -744,7 +762,8 @@ StatusOr<Calibration> CalibrateFromSkeletons(
     const std::map<uint32_t, PinholeCamera>& sensors,
     const CalibrationOptions& options) {
   TRIMO_ASSIGN_OR_RETURN(
-      Solution s, SolvePoses(samples, sensors, options, "person's landmarks"));
+      Solution s, SolvePoses(samples, sensors, options, "person's landmarks",
+                             /*precision_weights=*/false));
   // Up: from the mid-ankles to the spine at the shoulders.
   std::map<int64_t, Eigen::Vector3d> shoulders, ankles, pelvis, feet;
   for (const Instance& in : s.instances) {

@@ -62,6 +62,16 @@ struct CalibrationOptions {
   // Two-position method: where the first still position is in the world
   // (the thesis's origin is the wand itself).
   Eigen::Vector3d first_mark_in_world = Eigen::Vector3d(0, 0.04, 0);
+  // How precisely the wand's tip is found, by distance: sigma(z) =
+  // wand_sigma_at_1m_m * z^wand_sigma_exponent (z in metres along the
+  // sensor's axis). Each wand sample counts with 1 / sigma(z)^2 (times its
+  // detection quality), so that a position seen at 1 m is not outvoted by
+  // the same position seen at 4 m, 25 times less precise. The defaults fit
+  // the detector's error on Kinect v2 depth noise, 0.3 mm at 0.8 m to 12 mm
+  // at 4 m (docs/accuracy.md, "Wand position against distance"); 0 for the
+  // exponent weighs every distance alike.
+  double wand_sigma_at_1m_m = 0.0005;
+  double wand_sigma_exponent = 2.3;
   // For tests: no Ceres refinement (the closed form only).
   bool refine = true;
 };
