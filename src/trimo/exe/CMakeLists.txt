@@ -29,7 +29,7 @@ trimo_add_script_test(NAME trimo_python_client_test SCRIPT python_client_test.sh
 trimo_add_script_test(NAME trimo_reconnect_test SCRIPT reconnect_test.sh
   ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 120)
 trimo_add_script_test(NAME trimo_demo_test SCRIPT demo_test.sh TIMEOUT 300)
-trimo_add_script_test(NAME trimo_calibrate_live_test SCRIPT calibrate_live_test.sh TIMEOUT 120)
+trimo_add_script_test(NAME trimo_calibrate_live_test SCRIPT calibrate_live_test.sh TIMEOUT 180)
 trimo_add_script_test(NAME trimo_viewer_browser_test SCRIPT viewer_browser_test.sh
   ARGS ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-artifacts TIMEOUT 120)
 trimo_add_script_test(NAME trimo_osc_test SCRIPT osc_test.sh TIMEOUT 60)

@@ -9,7 +9,7 @@ trimo="$1"
 source "$(dirname "$0")/test_server.sh"
 
 timeout 90 "$trimo" calibrate --port 0 --bind 127.0.0.1 --token live \
-  --clients 4 --seconds 12 --out "$dir/calibration.json" \
+  --clients 4 --seconds 20 --out "$dir/calibration.json" \
   > "$dir/calibrate.out" 2> "$dir/calibrate.err" &
 server_pid=$!
 port=""
@@ -29,7 +29,7 @@ wait "$server_pid" || { echo "calibrate failed:"; cat "$dir/calibrate.out" "$dir
 server_pid=""
 
 out="$dir/calibrate.out"
-grep -q "^waving the wand for 12 s$" "$out"
+grep -q "^waving the wand for 20 s$" "$out"
 grep -q "^solving$" "$out"
 grep -q "written to $dir/calibration.json" "$out"
 grep -q "floor marks at .* origin, +x, +z" "$out"
