@@ -220,10 +220,20 @@ Status Refine(Solution& s, const CalibrationOptions& o,
     return o.wand_sigma_at_1m_m *
            std::pow(std::max(z, 0.3), o.wand_sigma_exponent);
   };
+  // At most 10 times a mid-room view's weight (a tip 0.9 m away): nearer,
+  // what limits a position is no longer the detector's noise.
   const auto weight = [&](const Instance& in, size_t v, int round) {
     if (!precision_weights || round == 0) return in.weights[v];
     const double r = sigma(1.5) / sigma(in.views[v].second.z());
-    return in.weights[v] * r * r;
+    return in.weights[v] * std::min(r * r, 10.0);
+  };
+  // A view is an outlier beyond 5 cm, or, weighted by its precision,
+  // beyond six of its sigmas but at least 1 cm: a wrong detection near a
+  // sensor that happens to lie within 5 cm of the wand would otherwise
+  // pull with the weight of a near view.
+  const auto outlier_m = [&](const Instance& in, size_t v) {
+    if (!precision_weights) return kOutlierM;
+    return std::clamp(6 * sigma(in.views[v].second.z()), 0.01, kOutlierM);
   };
   std::vector<std::vector<bool>> keep(s.instances.size());
   for (size_t i = 0; i < s.instances.size(); ++i)
@@ -236,7 +246,8 @@ Status Refine(Solution& s, const CalibrationOptions& o,
         for (size_t v = 0; v < in.views.size(); ++v) {
           auto it = s.ref_from_sensor.find(in.views[v].first);
           if (it == s.ref_from_sensor.end()) continue;
-          if ((it->second * in.views[v].second - in.world).norm() > kOutlierM) {
+          if ((it->second * in.views[v].second - in.world).norm() >
+              outlier_m(in, v)) {
             keep[i][v] = false;
             ++dropped;
           }

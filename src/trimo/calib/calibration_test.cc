@@ -53,6 +53,21 @@ WandSpec WavedWandWithMarks() {
   return w;
 }
 
+// Every sensor of `rig` within the calibration's targets of its true pose:
+// 5 mm and 0.3 degrees.
+void ExpectEveryPoseWithinTargets(const Rig& rig, const Calibration& c) {
+  for (const VirtualSensor& s : rig.sensors) {
+    const SensorCalibration* sc = c.Find(s.id);
+    ASSERT_NE(sc, nullptr) << s.id;
+    EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(), 0.005)
+        << s.id;
+    EXPECT_LT(RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
+                  180 / M_PI,
+              0.3)
+        << s.id;
+  }
+}
+
 TEST(CalibrationTest, MovingWandRecoversEveryPoseInTheWorldFrame) {
   for (const char* name : {"thesis4", "ring8"}) {
     SCOPED_TRACE(name);
@@ -103,20 +118,9 @@ TEST(CalibrationTest, WrongDetectionsInRunsDoNotMoveThePoses) {
     ASSERT_GT(replaced, total / 4);
     auto c = CalibrateWithWand(samples, Cameras(rig));
     ASSERT_TRUE(c.ok()) << c.status().message();
-    for (const VirtualSensor& s : rig.sensors) {
-      const SensorCalibration* sc = c->Find(s.id);
-      ASSERT_NE(sc, nullptr);
-      // As good as without them (the test above): the wrong ones are
-      // outliers, left out, not averaged in.
-      EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(),
-                0.005)
-          << s.id;
-      EXPECT_LT(
-          RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
-              180 / M_PI,
-          0.3)
-          << s.id;
-    }
+    // As good as without them (the test above): the wrong ones are
+    // outliers, left out, not averaged in.
+    ExpectEveryPoseWithinTargets(rig, *c);
     EXPECT_GT(c->Find(victim.id)->outliers, replaced / 2);
   }
 }
@@ -170,21 +174,10 @@ TEST(CalibrationTest, MarksSeenByOneSensorEachStillGiveTheWorldFrame) {
     ASSERT_TRUE(c.ok()) << c.status().message();
     EXPECT_NE(c->world_frame.find("floor marks"), std::string::npos)
         << c->world_frame;
-    for (const VirtualSensor& s : rig.sensors) {
-      const SensorCalibration* sc = c->Find(s.id);
-      ASSERT_NE(sc, nullptr);
-      // One sensor's 2 mm noise over about 30 samples a mark: the marks to
-      // half a millimetre, the axes to about 0.05 degrees, which moves a
-      // sensor 4 m out by 3-4 mm at most.
-      EXPECT_LT((sc->world_from_sensor.translation - s.position()).norm(),
-                0.005)
-          << s.id;
-      EXPECT_LT(
-          RotationAngleBetween(sc->world_from_sensor, s.world_from_sensor) *
-              180 / M_PI,
-          0.3)
-          << s.id;
-    }
+    // One sensor's 2 mm noise over about 30 samples a mark: the marks to
+    // half a millimetre, the axes to about 0.05 degrees, which moves a
+    // sensor 4 m out by 3-4 mm at most.
+    ExpectEveryPoseWithinTargets(rig, *c);
   }
 }
 
