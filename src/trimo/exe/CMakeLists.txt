@@ -30,6 +30,12 @@ trimo_add_script_test(NAME trimo_reconnect_test SCRIPT reconnect_test.sh
   ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 120)
 trimo_add_script_test(NAME trimo_demo_test SCRIPT demo_test.sh TIMEOUT 300)
 trimo_add_script_test(NAME trimo_calibrate_live_test SCRIPT calibrate_live_test.sh TIMEOUT 180)
+if(TRIMO_BUILD_TESTS)
+  # Four clients rendering depth frames: beside the demo test under the
+  # sanitizers they find the wand at a fifth of their rate, too few
+  # positions to calibrate from in 20 s.
+  set_tests_properties(trimo_calibrate_live_test PROPERTIES RUN_SERIAL TRUE)
+endif()
 trimo_add_script_test(NAME trimo_viewer_browser_test SCRIPT viewer_browser_test.sh
   ARGS ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-artifacts TIMEOUT 120)
 trimo_add_script_test(NAME trimo_osc_test SCRIPT osc_test.sh TIMEOUT 60)

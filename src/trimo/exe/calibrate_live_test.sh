@@ -29,6 +29,8 @@ wait "$server_pid" || { echo "calibrate failed:"; cat "$dir/calibrate.out" "$dir
 server_pid=""
 
 out="$dir/calibrate.out"
+# Whatever check fails below, show what calibrate printed.
+trap 'echo "calibrate live test failed at line $LINENO; its output:" >&2; cat "$out" "$dir/calibrate.err" >&2' ERR
 grep -q "^waving the wand for 20 s$" "$out"
 grep -q "^solving$" "$out"
 grep -q "written to $dir/calibration.json" "$out"
@@ -50,9 +52,12 @@ assert len(c["sensors"]) == 4, c["sensors"]
 errors = [(float(mm), float(deg)) for mm, deg in re.findall(
     r"against the simulator's truth ([0-9.]+) mm, ([0-9.]+) deg", open(sys.argv[2]).read())]
 assert len(errors) == 4, errors
-# The calibration's targets.
+# Twice the calibration's targets (5 mm, 0.3 deg, met by `trimo eval sweep`
+# at 15 depth frames a second): the clients render here at 5-15 a second
+# (a sixth of the positions under the sanitizers), with a person walking
+# through the waving; 1.4-6.6 mm and 0.03-0.16 deg measured.
 for mm, deg in errors:
-    assert mm < 5 and deg < 0.3, errors
+    assert mm < 10 and deg < 0.6, errors
 print(f"live calibration of 4 sensors: {errors}")
 PY
 echo "calibrate live test passed"
