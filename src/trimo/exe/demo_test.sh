@@ -36,10 +36,16 @@ if not os.environ.get("TRIMO_SANITIZED"):
     # Offline fusion of this walk with true poses gives about 7 cm.
     assert s["mean_mae_m"] < 0.15, s["mean_mae_m"]
 # Left and right the right way round: a mirrored skeleton puts the sided
-# joints a shoulder's width off, tens of centimetres.
+# joints a shoulder's width off, tens of centimetres. Under the sanitizers
+# the clients render too slowly for a reliable calibration (as above): a
+# session whose floor marks were missed is metres off as a whole, where
+# left and right cannot be told from the truth.
 lr = s["left_right"]
-assert lr["mirrored_share"] < 0.05, lr
-assert lr["mirrored_mae_m"] > 3 * lr["mae_m"], lr
+for key in ["mae_m", "mirrored_mae_m", "mirrored_share", "switches"]:
+    assert key in lr, lr
+if not os.environ.get("TRIMO_SANITIZED"):
+    assert lr["mirrored_share"] < 0.05, lr
+    assert lr["mirrored_mae_m"] > 3 * lr["mae_m"], lr
 assert len(s["joints"]) == 25 and all("mae_m" in j for j in s["joints"].values())
 for kind in ["recording", "calibration", "trc", "csv", "json", "bvh"]:
     path = s["outputs"][kind]
