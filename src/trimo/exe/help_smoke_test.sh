@@ -4,9 +4,12 @@
 set -euo pipefail
 trimo="$1"
 
-"$trimo" --version | grep -q '^trimo [0-9]'
+# Checked from variables, not through pipes: with pipefail, grep -q
+# leaving early could fail the writer of a long text.
+version=$("$trimo" --version)
+grep -q '^trimo [0-9]' <<< "$version"
 top=$("$trimo" --help)
-echo "$top" | grep -q 'Usage:'
+grep -q 'Usage:' <<< "$top"
 subcommands=$(echo "$top" | awk '/^Subcommands:|^SUBCOMMANDS:/{on=1; next} on && NF {print $1}')
 if [ -z "$subcommands" ]; then
   echo "no subcommands listed in trimo --help" >&2
@@ -14,12 +17,15 @@ if [ -z "$subcommands" ]; then
 fi
 for sub in $subcommands; do
   out=$("$trimo" "$sub" --help) || { echo "trimo $sub --help failed" >&2; exit 1; }
-  echo "$out" | grep -q 'Usage:' || { echo "trimo $sub --help printed no usage" >&2; exit 1; }
+  grep -q 'Usage:' <<< "$out" || {
+    echo "trimo $sub --help printed no usage; it printed:" >&2; echo "$out" >&2; exit 1; }
   echo "ok: trimo $sub --help"
   # One level down (trimo eval solver ...).
   nested=$(echo "$out" | awk '/^Subcommands:|^SUBCOMMANDS:/{on=1; next} on && NF {print $1}')
   for inner in $nested; do
-    "$trimo" "$sub" "$inner" --help | grep -q 'Usage:' || { echo "trimo $sub $inner --help failed" >&2; exit 1; }
+    inner_out=$("$trimo" "$sub" "$inner" --help) &&
+      grep -q 'Usage:' <<< "$inner_out" || {
+      echo "trimo $sub $inner --help failed; it printed:" >&2; echo "$inner_out" >&2; exit 1; }
     echo "ok: trimo $sub $inner --help"
   done
 done
