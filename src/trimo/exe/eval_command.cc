@@ -83,6 +83,7 @@ void RegisterEvalCommand(CLI::App& app) {
     auto* cmd = eval->add_subcommand(e.name, e.help);
     auto opts = std::make_shared<EvalOptions>();
     auto json = std::make_shared<bool>(false);
+    auto quiet = std::make_shared<bool>(false);
     cmd->add_option(
         "--motion", opts->motion,
         "Session evaluations (tracking, occlusion, realism, sweep): motion "
@@ -116,8 +117,10 @@ void RegisterEvalCommand(CLI::App& app) {
     }
     cmd->add_flag("--json", *json,
                   "Print one JSON object with the rows instead of the table");
-    cmd->callback([e, opts, json]() {
-      Progress bar(std::string("trimo eval ") + e.name);
+    cmd->add_flag("--quiet", *quiet,
+                  "No progress on stderr (the table is still printed)");
+    cmd->callback([e, opts, json, quiet]() {
+      Progress bar(std::string("trimo eval ") + e.name, *quiet);
       opts->progress = [&bar](double f) { bar.Update(f); };
       auto table = e.run(*opts);
       bar.Done();

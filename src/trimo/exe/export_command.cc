@@ -23,7 +23,7 @@ void RegisterExportCommand(CLI::App& app) {
     std::string in, out, format, method;
     double rate_hz = 30;
     uint64_t person = 0;
-    bool json = false;
+    bool json = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("recording", o->in, "Recording with fused frames")
@@ -43,9 +43,12 @@ void RegisterExportCommand(CLI::App& app) {
                   "frame "
                   "the person with most joints)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
+  cmd->add_flag("--quiet", o->quiet,
+                "No progress on stderr (errors and the results still "
+                "printed)");
   cmd->callback([o]() {
     auto fail = [](const Status& s) { ExitWithError("export", s); };
-    Progress bar("trimo export");
+    Progress bar("trimo export", o->quiet);
     auto rec = ReadRecording(o->in);
     if (!rec.ok()) fail(rec.status());
     bar.Update(0.5);

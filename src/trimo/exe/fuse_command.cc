@@ -25,7 +25,7 @@ void RegisterFuseCommand(CLI::App& app) {
     std::string in, out;
     OfflineFusionOptions fusion;
     std::string calibration;
-    bool json = false;
+    bool json = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("recording", o->in, "Recording to fuse")->required();
@@ -43,10 +43,13 @@ void RegisterFuseCommand(CLI::App& app) {
   cmd->add_flag("--overwrite", o->fusion.overwrite,
                 "Replace the output if it exists");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
+  cmd->add_flag("--quiet", o->quiet,
+                "No progress on stderr (errors and the results still "
+                "printed)");
   cmd->callback([o]() {
     if (!o->calibration.empty())
       o->fusion.calibration = ReadCalibrationOrExit("fuse", o->calibration);
-    Progress bar("trimo fuse");
+    Progress bar("trimo fuse", o->quiet);
     o->fusion.progress = [&](double f) { bar.Update(f); };
     auto s = FuseRecordingOffline(o->in, o->out, o->fusion);
     bar.Done();

@@ -26,7 +26,7 @@ void RegisterSimulateCommand(CLI::App& app) {
     double seconds = 0;
     long long seed = -1;
     int depth_every = -1;
-    bool overwrite = false, json = false;
+    bool overwrite = false, json = false, quiet = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option(
@@ -58,6 +58,9 @@ void RegisterSimulateCommand(CLI::App& app) {
   cmd->add_flag("--overwrite", o->overwrite,
                 "Replace the recording if it exists");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
+  cmd->add_flag("--quiet", o->quiet,
+                "No progress on stderr (errors and the results still "
+                "printed)");
   cmd->callback([o]() {
     Scenario scenario;
     if (!o->scenario.empty()) {
@@ -92,7 +95,7 @@ void RegisterSimulateCommand(CLI::App& app) {
       w.waved = o->wand == "waved";
       scenario.wand = w;
     }
-    Progress bar("trimo simulate");
+    Progress bar("trimo simulate", o->quiet);
     auto summary = WriteSimulation(scenario, o->out, o->overwrite,
                                    [&](double f) { bar.Update(f); });
     bar.Done();

@@ -11,8 +11,19 @@ trap 'rm -rf "$dir"' EXIT
 "$trimo" simulate --motion "$data/mocap/cmu/35_01.amc" --rig thesis4 --seconds 3 \
   --seed 7 --depth-every 30 --wand waved --out "$dir/a.trec" --json > "$dir/a.json" 2>/dev/null
 "$trimo" simulate --motion "$data/mocap/cmu/35_01.amc" --rig thesis4 --seconds 3 \
-  --seed 7 --depth-every 30 --wand waved --out "$dir/b.trec" 2>/dev/null >/dev/null
+  --seed 7 --depth-every 30 --wand waved --out "$dir/b.trec" 2> "$dir/b.err" > "$dir/b.out"
 cmp "$dir/a.trec" "$dir/b.trec"
+# Progress goes to stderr, a line per 10 % off a terminal, each once;
+# --quiet leaves only the summary on stdout.
+[ "$(grep -c '^trimo simulate: 100%$' "$dir/b.err")" -eq 1 ] ||
+  { echo "progress not ended once: $(cat "$dir/b.err")" >&2; exit 1; }
+[ "$(sort "$dir/b.err" | uniq -d | wc -l)" -eq 0 ] ||
+  { echo "a progress line printed twice: $(cat "$dir/b.err")" >&2; exit 1; }
+"$trimo" simulate --motion static --seconds 1 --quiet --out "$dir/q.trec" \
+  2> "$dir/q.err" > "$dir/q.out"
+[ ! -s "$dir/q.err" ] || { echo "--quiet printed: $(cat "$dir/q.err")" >&2; exit 1; }
+grep -q "^wrote $dir/q.trec" "$dir/q.out" ||
+  { echo "--quiet left out the summary: $(cat "$dir/q.out")" >&2; exit 1; }
 grep -q '"ground_truth_frames": 360' "$dir/a.json"
 
 "$trimo" info --json "$dir/a.trec" > "$dir/info.json"

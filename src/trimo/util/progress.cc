@@ -5,16 +5,19 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <utility>
 
 namespace trimo {
 
-Progress::Progress(std::string label)
-    : label_(std::move(label)), terminal_(isatty(STDERR_FILENO) == 1) {}
+Progress::Progress(std::string label, bool quiet)
+    : label_(std::move(label)),
+      terminal_(isatty(STDERR_FILENO) == 1),
+      quiet_(quiet) {}
 
 Progress::~Progress() { Done(); }
 
 void Progress::Update(double fraction) {
-  if (done_) return;
+  if (done_ || quiet_) return;
   const int percent =
       static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100 + 1e-9);
   if (terminal_) {
