@@ -37,7 +37,7 @@ void RegisterServerCommand(CLI::App& app) {
     std::string osc;
     double calibrate_seconds = 0;
     int calibrate_clients = 1;
-    double fuse_delay_ms = 2;
+    bool no_align = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--port", o->server.port,
@@ -73,18 +73,22 @@ void RegisterServerCommand(CLI::App& app) {
                   "Serve the live viewer on this port (0: any free one; "
                   "default: no viewer); prints 'viewer on http://...'")
       ->check(CLI::Range(0, 65535));
-  cmd->add_option("--fuse-delay-ms", o->fuse_delay_ms,
-                  "Fuse a frame this long after it arrives, together with "
-                  "the frames arriving meanwhile (less CPU, more latency; "
-                  "0: at once; default 2)")
-      ->check(CLI::Range(0.0, 33.0));
+  cmd->add_option("--rate", o->server.pipeline.rate_hz,
+                  "Fused frames per second, at instants k/RATE of server "
+                  "time (0: one at each arriving frame's capture instant; "
+                  "default 30)")
+      ->check(CLI::Range(0.0, 1000.0));
+  cmd->add_flag("--no-align", o->no_align,
+                "Fuse each sensor's newest frame as captured instead of "
+                "bringing every view to the fused instant by its motion "
+                "(the thesis's way)");
   cmd->add_option("--osc", o->osc,
                   "Stream fused skeletons as OSC to HOST:PORT (UDP, 30 Hz; "
                   "addresses in docs/protocol.md)");
   cmd->callback([o]() {
     if (!o->calibration.empty())
       o->server.calibration = ReadCalibrationOrExit("server", o->calibration);
-    o->server.fuse_delay_s = o->fuse_delay_ms / 1000;
+    o->server.pipeline.align = !o->no_align;
     if (o->calibrate_seconds > 0 && o->server.calibration_out.empty())
       o->server.calibration_out = "calibration.json";
     boost::asio::io_context io;

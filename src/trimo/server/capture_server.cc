@@ -17,9 +17,10 @@ CaptureServer::CaptureServer(boost::asio::io_context& io,
       options_(std::move(options)),
       acceptor_(io),
       heartbeat_timer_(io),
-      fuse_timer_(io) {}
+      fusion_(options_.pipeline) {}
 
 Status CaptureServer::Start() {
+  TRIMO_RETURN_IF_ERROR(options_.pipeline.Check());
   boost::system::error_code ec;
   const auto address = boost::asio::ip::make_address(options_.bind_address, ec);
   if (ec)
@@ -44,6 +45,13 @@ Status CaptureServer::Start() {
                            RecordingWriter::Create(options_.record_path,
                                                    "captured by trimo server",
                                                    options_.overwrite));
+    wire::RecordEntry e;
+    wire::FusionSettings* f = e.mutable_fusion_settings();
+    f->set_method(std::string(FusionMethodName(options_.pipeline.method)));
+    f->set_rate_hz(options_.pipeline.rate_hz);
+    f->set_lag_s(options_.pipeline.lag_s);
+    f->set_align(options_.pipeline.align);
+    RecordEntry(&e);
   }
   Accept();
   Heartbeat();
@@ -54,8 +62,10 @@ void CaptureServer::Stop() {
   boost::system::error_code ec;
   acceptor_.close(ec);
   heartbeat_timer_.cancel();
-  fuse_timer_.cancel();
-  FuseWaiting();  // frames that arrived are fused and recorded
+  // Instants still waiting for a look-ahead are fused and recorded.
+  instants_.clear();
+  fusion_.Flush(&instants_);
+  Publish(instants_, SteadyNowNanos());
   std::vector<uint64_t> keys;
   for (auto& [key, c] : clients_) keys.push_back(key);
   for (uint64_t key : keys) {
@@ -130,9 +140,20 @@ void CaptureServer::Accept() {
   });
 }
 
-void CaptureServer::Record(const Client& c, const wire::Envelope& m) {
+void CaptureServer::Record(const Client& c, const wire::Envelope& m,
+                           int64_t t_capture_ns) {
   if (!recording_) return;
-  const Status s = recording_->Append(SteadyNowNanos(), c.report.sensor_id, m);
+  wire::RecordEntry e;
+  e.set_sensor_id(c.report.sensor_id);
+  *e.mutable_message() = m;
+  e.set_t_capture_server_ns(t_capture_ns);
+  RecordEntry(&e);
+}
+
+void CaptureServer::RecordEntry(wire::RecordEntry* e) {
+  if (!recording_) return;
+  e->set_t_server_ns(SteadyNowNanos());
+  const Status s = recording_->AppendEntry(*e);
   if (!s.ok()) spdlog::error("recording: {}", s.message());
 }
 
@@ -270,8 +291,9 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
         return;
       }
       ++c.report.body_frames;
-      Record(c, m);
-      OnBodyFrame(c, std::move(*frame), c.last_heard_ns);
+      const std::optional<int64_t> t_capture = FusionTime(c, *frame);
+      Record(c, m, t_capture.value_or(0));
+      OnBodyFrame(c, std::move(*frame), c.last_heard_ns, t_capture);
       return;
     }
     case wire::Envelope::kDepthFrame: {
@@ -348,18 +370,18 @@ void CaptureServer::PlaceSensor(Client& c) {
   const PinholeCamera camera = CameraFromWire(c.sensor);
   if (options_.calibration) {
     if (const SensorCalibration* sc = options_.calibration->Find(id)) {
-      fusion_.SetSensor(id, sc->world_from_sensor, camera);
+      SetFusionPose(id, sc->world_from_sensor, camera);
       c.report.pose_source = "calibration";
       return;
     }
   }
   if (c.sensor.has_simulated_truth()) {
-    fusion_.SetSensor(
-        id, FromWire(c.sensor.simulated_truth().world_from_sensor()), camera);
+    SetFusionPose(id, FromWire(c.sensor.simulated_truth().world_from_sensor()),
+                  camera);
     c.report.pose_source = "simulated truth";
     return;
   }
-  fusion_.RemoveSensor(id);
+  SetFusionPose(id, std::nullopt, camera);
   c.report.pose_source = "none";
   spdlog::warn(
       "sensor {} has no pose yet: its frames are recorded, not fused, until "
@@ -367,13 +389,42 @@ void CaptureServer::PlaceSensor(Client& c) {
       id);
 }
 
-void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame,
-                                int64_t arrival_ns) {
+void CaptureServer::SetFusionPose(uint32_t sensor_id,
+                                  const std::optional<Rigid3>& pose,
+                                  const PinholeCamera& camera) {
+  if (pose)
+    fusion_.SetSensor(sensor_id, *pose, camera);
+  else
+    fusion_.RemoveSensor(sensor_id);
+  wire::RecordEntry e;
+  e.set_sensor_id(sensor_id);
+  wire::SensorPose* p = e.mutable_sensor_pose();
+  p->set_sensor_id(sensor_id);
+  if (pose)
+    ToWire(*pose, p->mutable_world_from_sensor());
+  else
+    p->set_removed(true);
+  RecordEntry(&e);
+}
+
+std::optional<int64_t> CaptureServer::FusionTime(const Client& c,
+                                                 const BodyFrame& frame) {
+  // No clock yet, or not yet a good one: recorded only.
+  if (!options_.fuse || !c.sync.ready() ||
+      c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s) ||
+      !fusion_.HasSensor(c.report.sensor_id))
+    return std::nullopt;
+  return c.sync.ClientToServer(frame.t_client_ns);
+}
+
+void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
+                                std::optional<int64_t> t_capture_ns) {
   // No clock yet, or not yet a good one: recorded only.
   if (!c.sync.ready() ||
       c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s))
     return;
-  const int64_t t_capture = c.sync.ClientToServer(frame.t_client_ns);
+  const int64_t t_capture =
+      t_capture_ns.value_or(c.sync.ClientToServer(frame.t_client_ns));
   if (c.first_frame_ns == 0) c.first_frame_ns = arrival_ns;
   if (arrival_ns > c.first_frame_ns) {
     c.report.frame_rate_hz = static_cast<double>(c.report.body_frames - 1) /
@@ -390,40 +441,29 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame,
     c.report.sync_error_times_s.push_back(
         NanosToSeconds(arrival_ns - c.handshake_ns));
   }
-  if (!options_.fuse) return;
-  if (!fusion_.Add(std::move(frame), t_capture)) return;
+  if (!t_capture_ns) return;  // not fused
+  instants_.clear();
+  if (!fusion_.Push(std::move(frame), t_capture, &instants_)) return;
   latency_.arrival_to_handoff_s.push_back(
       NanosToSeconds(SteadyNowNanos() - arrival_ns));
-  awaiting_fusion_.push_back({arrival_ns, t_capture});
-  if (options_.fuse_delay_s <= 0) return FuseWaiting();
-  if (awaiting_fusion_.size() > 1) return;  // a fusion is already due
-  fuse_timer_.expires_after(
-      std::chrono::nanoseconds(SecondsToNanos(options_.fuse_delay_s)));
-  fuse_timer_.async_wait([this](boost::system::error_code ec) {
-    if (!ec) FuseWaiting();
-  });
+  Publish(instants_, arrival_ns);
 }
 
-void CaptureServer::FuseWaiting() {
-  if (awaiting_fusion_.empty()) return;
-  int64_t t = 0;
-  for (const Arrival& a : awaiting_fusion_) t = std::max(t, a.t_capture_ns);
-  fusion_.Fuse(t, &fused_);
-  const int64_t done = SteadyNowNanos();
-  for (const Arrival& a : awaiting_fusion_) {
-    latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - a.arrival_ns));
+void CaptureServer::Publish(const std::vector<FusedInstant>& instants,
+                            int64_t arrival_ns) {
+  for (const FusedInstant& instant : instants) {
+    ToWire(instant, options_.pipeline.method, &fused_);
+    const int64_t done = SteadyNowNanos();
+    latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - arrival_ns));
     latency_.capture_to_fused_s.push_back(
-        NanosToSeconds(done - a.t_capture_ns));
+        NanosToSeconds(done - instant.newest_capture_ns));
+    if (recording_) {
+      wire::RecordEntry e;
+      *e.mutable_fused() = fused_;
+      RecordEntry(&e);
+    }
+    for (const auto& h : on_fused_) h(fused_);
   }
-  awaiting_fusion_.clear();
-  if (recording_) {
-    wire::RecordEntry e;
-    e.set_t_server_ns(done);
-    *e.mutable_fused() = fused_;
-    const Status s = recording_->AppendEntry(e);
-    if (!s.ok()) spdlog::error("recording: {}", s.message());
-  }
-  for (const auto& h : on_fused_) h(fused_);
 }
 
 int CaptureServer::connected_sensors() const {

@@ -11,7 +11,7 @@
 #include "trimo/calib/calibration.h"
 #include "trimo/io/recording.h"
 #include "trimo/net/connection.h"
-#include "trimo/server/live_fusion.h"
+#include "trimo/pipeline/fusion_pipeline.h"
 #include "trimo/sync/clock_sync.h"
 
 namespace trimo {
@@ -33,11 +33,8 @@ struct CaptureServerOptions {
   double heartbeat_s = 1.0;  // a heartbeat to every client this often
   double timeout_s = 5.0;    // a client silent this long is disconnected
   bool fuse = true;          // fuse body frames as they arrive
-  // A frame's arrival fuses it with every sensor's newest frame this long
-  // after, together with the frames that arrive meanwhile: the server's
-  // CPU shrinks with the number of frames each fusion covers, the latency
-  // grows by at most this. 0: every arrival fuses at once.
-  double fuse_delay_s = 0.002;
+  // The live fusion: its rate (or on arrival), look-ahead and alignment.
+  FusionPipelineOptions pipeline;
   // A client's frames are used (fused, calibrated with) once its clock is
   // known this well (ClockSync::ErrorBoundNs); before, only recorded.
   double max_sync_bound_s = 0.002;
@@ -87,7 +84,7 @@ struct LatencyStats {
 // each one's handshake (protocol version, token, a free sensor id), keeps
 // its clock in step with four-timestamp exchanges for as long as it is
 // connected, exchanges heartbeats (a client silent past the timeout is
-// dropped), fuses body frames the moment they arrive (LiveFusion) with
+// dropped), fuses body frames as they arrive (FusionPipeline) with
 // each sensor's pose from the calibration, and records every message it
 // receives with its arrival time, and every fused frame. It runs the wand
 // calibration over the network: StartCalibration tells the clients to
@@ -117,10 +114,10 @@ class CaptureServer {
     on_fused_.push_back(std::move(handler));
   }
   const LatencyStats& latency() const { return latency_; }
-  uint64_t fused_frames() const { return fusion_.fused_frames(); }
+  uint64_t fused_frames() const { return fusion_.fused_instants(); }
   // The sensors' poses as fusion uses them now.
   std::map<uint32_t, Rigid3> Poses() const { return fusion_.Poses(); }
-  std::vector<LiveFusion::RawBody> RawBodies() const {
+  std::vector<FusionPipeline::RawBody> RawBodies() const {
     return fusion_.RawBodies();
   }
   // Intrinsics and (for simulated sensors) true poses of connected sensors.
@@ -165,30 +162,37 @@ class CaptureServer {
   void OnHandshake(Client& c, const wire::Handshake& h);
   void ScheduleSync(uint64_t key);
   void Heartbeat();
-  void Record(const Client& c, const wire::Envelope& m);
-  void OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns);
-  void FuseWaiting();  // fuses what awaiting_fusion_ holds
+  // t_capture_ns: a body frame's capture time as fusion takes it (0: not
+  // fused).
+  void Record(const Client& c, const wire::Envelope& m,
+              int64_t t_capture_ns = 0);
+  void RecordEntry(wire::RecordEntry* e);  // stamped now
+  // The frame's capture time in server time when it goes to fusion (its
+  // client's clock known well enough, fusion on), else nothing.
+  std::optional<int64_t> FusionTime(const Client& c, const BodyFrame& frame);
+  void OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
+                   std::optional<int64_t> t_capture_ns);
+  void Publish(const std::vector<FusedInstant>& instants, int64_t arrival_ns);
   void PlaceSensor(Client& c);
+  // Sets (or, without a pose, removes) a sensor in the fusion, and records
+  // it so that the recording fuses again the same way.
+  void SetFusionPose(uint32_t sensor_id, const std::optional<Rigid3>& pose,
+                     const PinholeCamera& camera);
   void SendToAll(const wire::Envelope& m);
 
   boost::asio::io_context& io_;
   CaptureServerOptions options_;
   boost::asio::ip::tcp::acceptor acceptor_;
   boost::asio::steady_timer heartbeat_timer_;
-  boost::asio::steady_timer fuse_timer_;
-  struct Arrival {
-    int64_t arrival_ns;
-    int64_t t_capture_ns;
-  };
-  std::vector<Arrival> awaiting_fusion_;  // added, not yet fused
-  wire::FusedFrame fused_;                // the newest fused frame
+  wire::FusedFrame fused_;  // the newest fused frame
   uint16_t port_ = 0;
   int64_t session_start_ns_ = 0;
   std::unique_ptr<RecordingWriter> recording_;
   std::map<uint64_t, std::unique_ptr<Client>> clients_;
   std::map<uint64_t, ClientReport> closed_;
   uint64_t next_key_ = 1;
-  LiveFusion fusion_;
+  FusionPipeline fusion_;
+  std::vector<FusedInstant> instants_;  // reused for each frame's output
   std::vector<FusedHandler> on_fused_;
   LatencyStats latency_;
   bool calibrating_ = false;

@@ -2,15 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 
-#include "trimo/fusion/body_fusion.h"
-#include "trimo/fusion/people_tracker.h"
 #include "trimo/io/recording.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/sync/clock_sync.h"
-#include "trimo/sync/frame_aligner.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -70,27 +69,44 @@ class TruthTrack {
   std::vector<wire::GroundTruthFrame> frames_;
 };
 
+// The largest distance between the joints of two fused frames, or nothing
+// when they differ in their people or in which joints are valid.
+std::optional<double> FusedFrameDifference(const wire::FusedFrame& a,
+                                           const wire::FusedFrame& b) {
+  if (a.people_size() != b.people_size()) return std::nullopt;
+  double worst = 0;
+  for (int i = 0; i < a.people_size(); ++i) {
+    const wire::FusedPersonMsg& pa = a.people(i);
+    const wire::FusedPersonMsg& pb = b.people(i);
+    if (pa.person_id() != pb.person_id() ||
+        pa.joints_size() != pb.joints_size())
+      return std::nullopt;
+    for (int j = 0; j < pa.joints_size(); ++j) {
+      if (pa.joints(j).valid() != pb.joints(j).valid()) return std::nullopt;
+      if (!pa.joints(j).valid()) continue;
+      worst = std::max(worst, (ToEigen(pa.joints(j).position()) -
+                               ToEigen(pb.joints(j).position()))
+                                  .norm());
+    }
+  }
+  return worst;
+}
+
 }  // namespace
 
 StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     const std::filesystem::path& in, const std::filesystem::path& out,
     const OfflineFusionOptions& options) {
-  static const std::set<std::string> kMethods = {"trimo", "nls", "linear",
-                                                 "geometric"};
-  if (!kMethods.count(options.method)) {
-    return InvalidArgumentError(
-        fmt::format("unknown method '{}' (trimo, nls, linear or geometric)",
-                    options.method));
-  }
-  if (!(options.rate_hz > 0 && options.rate_hz <= 1000)) {
-    return InvalidArgumentError(
-        fmt::format("rate {} Hz is not in (0, 1000]", options.rate_hz));
-  }
+  TRIMO_ASSIGN_OR_RETURN(const FusionMethod method,
+                         ParseFusionMethod(options.method));
   TRIMO_ASSIGN_OR_RETURN(RecordingContents contents, ReadRecording(in));
   OfflineFusionSummary summary;
   summary.tail_problem = contents.tail_problem;
   std::map<uint32_t, SensorState> sensors;
   TruthTrack truth;
+  std::optional<wire::FusionSettings> live_settings;
+  // The live session's fused frames of this method, by instant.
+  std::map<int64_t, const wire::FusedFrame*> live_frames;
   for (const wire::RecordEntry& e : contents.entries) {
     if (e.has_sensor_truth()) {
       const wire::SensorTruth& t = e.sensor_truth();
@@ -107,6 +123,11 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       s.clock_drift = t.clock_drift();
     } else if (e.has_ground_truth()) {
       truth.Add(e.ground_truth());
+    } else if (e.has_fusion_settings()) {
+      live_settings = e.fusion_settings();
+    } else if (e.has_fused()) {
+      if (e.fused().method() == FusionMethodName(method))
+        live_frames[e.fused().t_server_ns()] = &e.fused();
     } else if (e.has_message() && e.message().has_handshake()) {
       // A server recording: the sensor as it described itself.
       const wire::Handshake& h = e.message().handshake();
@@ -126,16 +147,29 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       it->second.has_sync = true;
     }
   }
+  // A live session's recording says how it fused: the same again.
+  summary.live_session = live_settings.has_value();
+  FusionPipelineOptions po;
+  po.method = method;
+  po.rate_hz = options.rate_hz.value_or(live_settings ? live_settings->rate_hz()
+                                                      : po.rate_hz);
+  po.lag_s =
+      options.lag_s.value_or(live_settings ? live_settings->lag_s() : 0.0);
+  po.align =
+      options.align.value_or(live_settings ? live_settings->align() : true);
+  TRIMO_RETURN_IF_ERROR(po.Check());
+  std::set<uint32_t> calibrated;
   if (options.calibration) {
     for (auto& [id, s] : sensors) {
       const SensorCalibration* c = options.calibration->Find(id);
       if (!c) continue;
       s.world_from_sensor = c->world_from_sensor;
       s.has_pose = true;
+      calibrated.insert(id);
     }
   }
-  std::erase_if(sensors, [](const auto& kv) { return !kv.second.has_pose; });
-  if (sensors.empty()) {
+  if (std::none_of(sensors.begin(), sensors.end(),
+                   [](const auto& kv) { return kv.second.has_pose; })) {
     return FailedPreconditionError(
         in.string() +
         " has no sensor poses: give a calibration file (--calibration) that "
@@ -151,121 +185,106 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     if (e.has_sensor_truth() || e.has_ground_truth())
       TRIMO_RETURN_IF_ERROR(writer->AppendEntry(e));
   }
-  const double period_s = 1.0 / options.rate_hz;
-  PeopleTracker tracker;
+  FusionPipeline pipeline(po);
+  // A live session's poses are set as it set them; otherwise (and for the
+  // sensors a calibration places) once, before the first frame.
+  for (const auto& [id, s] : sensors) {
+    if (s.has_pose && (!summary.live_session || calibrated.count(id)))
+      pipeline.SetSensor(id, s.world_from_sensor, s.camera);
+  }
   std::set<uint64_t> ids;
   double error_sum = 0;
   uint64_t error_n = 0;
   std::map<std::string, std::pair<double, uint64_t>> by_joint;
-  double next_tick = -1;
-  FrameAligner aligner(SecondsToNanos(period_s));
-  auto tick = [&](double t) -> Status {
-    const std::vector<AlignedFrame> frames = aligner.Take(SecondsToNanos(t));
-    std::vector<BodyView> views;
-    for (const AlignedFrame& f : frames) {
-      const SensorState& s = sensors.at(f.frame.sensor_id.value);
-      for (const Body& b : f.frame.bodies) {
-        views.push_back({f.frame.sensor_id.value, s.world_from_sensor, s.camera,
-                         &b, NanosToSeconds(f.t_capture_server_ns)});
-      }
-    }
-    if (views.empty()) return Status::Ok();
-    const std::vector<FusedPerson> people = tracker.Update(t, views);
-    wire::RecordEntry entry;
-    entry.set_t_server_ns(SecondsToNanos(t));
-    wire::FusedFrame* frame = entry.mutable_fused();
-    frame->set_t_server_ns(SecondsToNanos(t));
-    frame->set_method(options.method);
-    double mean_capture = 0;
-    for (const BodyView& v : views)
-      mean_capture += v.t_s / static_cast<double>(views.size());
-    const std::vector<JointPositions> true_people = truth.At(mean_capture);
-    for (const FusedPerson& p : people) {
-      ids.insert(p.id);
-      std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
-      if (options.method == "trimo") {
-        for (int j = 0; j < kJointCount; ++j) {
-          if (p.body.joints[static_cast<size_t>(j)].valid)
-            joints[static_cast<size_t>(j)] =
-                p.body.joints[static_cast<size_t>(j)].position;
+  std::vector<FusedInstant> instants;
+  auto write = [&]() -> Status {
+    for (const FusedInstant& instant : instants) {
+      wire::RecordEntry entry;
+      entry.set_t_server_ns(instant.t_ns);
+      wire::FusedFrame* frame = entry.mutable_fused();
+      ToWire(instant, method, frame);
+      ++summary.fused_frames;
+      if (auto live = live_frames.find(instant.t_ns);
+          live != live_frames.end()) {
+        const std::optional<double> d =
+            FusedFrameDifference(*live->second, *frame);
+        if (d) {
+          ++summary.live_frames_matched;
+          summary.live_max_difference_m =
+              std::max(summary.live_max_difference_m, *d);
         }
-      } else {
-        std::vector<BodyView> mine;
-        for (size_t i : p.views) mine.push_back(views[i]);
-        ThesisOptions to;
-        to.method = options.method == "nls"      ? ThesisMethod::kNls
-                    : options.method == "linear" ? ThesisMethod::kLinear
-                                                 : ThesisMethod::kGeometric;
-        joints = FuseBodyThesis(mine, to);
       }
-      wire::FusedPersonMsg* m = frame->add_people();
-      m->set_person_id(p.id);
-      m->set_sensors(static_cast<uint32_t>(p.sensors));
-      m->set_side_confidence(p.side_confidence);
-      m->set_side_switches(static_cast<uint32_t>(p.side_switches));
-      for (int j = 0; j < kJointCount; ++j) {
-        wire::FusedJointMsg* jm = m->add_joints();
-        const auto& q = joints[static_cast<size_t>(j)];
-        jm->set_valid(q.has_value());
-        if (q) SetVec3(*q, jm->mutable_position());
-        const FusedJoint& fj = p.body.joints[static_cast<size_t>(j)];
-        jm->set_views(static_cast<uint32_t>(fj.views_used));
-        if (options.method == "trimo" && fj.valid)
-          jm->set_sigma_m(std::sqrt(fj.covariance.trace() / 3));
-      }
-      // Against the nearest true person (by pelvis).
-      if (!true_people.empty() && joints[0]) {
+      const std::vector<JointPositions> true_people =
+          truth.At(NanosToSeconds(instant.t_ns));
+      for (const FusedPerson& p : instant.people) {
+        ids.insert(p.id);
+        const FusedJoint& pelvis = p.body.joints[0];
+        if (true_people.empty() || !pelvis.valid) continue;
+        // Against the nearest true person (by pelvis).
         const JointPositions* best = &true_people[0];
         for (const auto& tp : true_people) {
-          if ((tp[0] - *joints[0]).norm() < ((*best)[0] - *joints[0]).norm())
+          if ((tp[0] - pelvis.position).norm() <
+              ((*best)[0] - pelvis.position).norm())
             best = &tp;
         }
-        for (int j = 0; j < kJointCount; ++j) {
-          if (!joints[static_cast<size_t>(j)]) continue;
-          const double err = (*joints[static_cast<size_t>(j)] -
-                              (*best)[static_cast<size_t>(j)])
-                                 .norm();
+        for (size_t j = 0; j < static_cast<size_t>(kJointCount); ++j) {
+          const FusedJoint& fj = p.body.joints[j];
+          if (!fj.valid) continue;
+          const double err = (fj.position - (*best)[j]).norm();
           error_sum += err;
           ++error_n;
-          auto& bj = by_joint[std::string(JointName(JointAt(j)))];
+          auto& bj =
+              by_joint[std::string(JointName(JointAt(static_cast<int>(j))))];
           bj.first += err;
           ++bj.second;
         }
       }
+      TRIMO_RETURN_IF_ERROR(writer->AppendEntry(entry));
     }
-    ++summary.fused_frames;
-    return writer->AppendEntry(entry);
+    instants.clear();
+    return Status::Ok();
   };
   size_t done = 0;
   for (const wire::RecordEntry& e : contents.entries) {
     if (options.progress && ++done % 2000 == 0)
       options.progress(static_cast<double>(done) /
                        static_cast<double>(contents.entries.size()));
-    if (!e.has_message() || !e.message().has_body_frame()) continue;
-    const double arrival = NanosToSeconds(e.t_server_ns());
-    if (next_tick < 0) next_tick = arrival;
-    // Tick t runs once arrivals have reached t + latency, so frames captured
-    // before t but still on the wire are not lost to it.
-    while (arrival >= next_tick + options.latency_s) {
-      TRIMO_RETURN_IF_ERROR(tick(next_tick));
-      next_tick += period_s;
+    if (e.has_sensor_pose() && summary.live_session) {
+      const wire::SensorPose& p = e.sensor_pose();
+      if (calibrated.count(p.sensor_id())) continue;
+      if (p.removed()) {
+        pipeline.RemoveSensor(p.sensor_id());
+      } else {
+        pipeline.SetSensor(p.sensor_id(), FromWire(p.world_from_sensor()),
+                           sensors[p.sensor_id()].camera);
+      }
+      continue;
     }
+    if (!e.has_message() || !e.message().has_body_frame()) continue;
+    // A live session fused only the frames it stamped.
+    if (summary.live_session && e.t_capture_server_ns() == 0) continue;
     auto frame = FromWire(e.message().body_frame());
     if (!frame.ok()) continue;  // a bad frame is skipped, the rest fused
     auto it = sensors.find(frame->sensor_id.value);
     if (it == sensors.end()) continue;
     const SensorState& s = it->second;
     ++summary.body_frames;
-    // Client clock to server clock: by the recorded exchanges, or the
-    // simulator's clock (t_client = offset + (1 + drift) t).
-    const double t_capture =
-        s.has_sync ? NanosToSeconds(s.sync.ClientToServer(frame->t_client_ns))
-                   : NanosToSeconds(frame->t_client_ns - s.clock_offset_ns) /
-                         (1 + s.clock_drift);
-    const uint32_t id = frame->sensor_id.value;
-    aligner.Push(id, {std::move(*frame), SecondsToNanos(t_capture)});
+    // Client clock to server clock: as the live session had it, by the
+    // recorded exchanges, or the simulator's clock (t_client = offset +
+    // (1 + drift) t).
+    const int64_t t_capture =
+        summary.live_session ? e.t_capture_server_ns()
+        : s.has_sync         ? s.sync.ClientToServer(frame->t_client_ns)
+                     : SecondsToNanos(NanosToSeconds(frame->t_client_ns -
+                                                     s.clock_offset_ns) /
+                                      (1 + s.clock_drift));
+    pipeline.Push(std::move(*frame), t_capture, &instants);
+    TRIMO_RETURN_IF_ERROR(write());
   }
-  for (const auto& [id, n] : aligner.dropped())
+  pipeline.Flush(&instants);
+  TRIMO_RETURN_IF_ERROR(write());
+  summary.live_frames = live_frames.size();
+  for (const auto& [id, n] : pipeline.dropped())
     summary.dropped_by_sensor[id] = n;
   summary.people = ids.size();
   summary.mae_m = error_n ? error_sum / static_cast<double>(error_n) : 0;

@@ -327,7 +327,7 @@ std::string ViewerServer::StateJson() const {
     j["sensors"].push_back(std::move(js));
   }
   j["raw"] = json::array();
-  for (const LiveFusion::RawBody& b : server_.RawBodies()) {
+  for (const FusionPipeline::RawBody& b : server_.RawBodies()) {
     json joints = json::array();
     for (const auto& p : b.joints) {
       if (p) {
