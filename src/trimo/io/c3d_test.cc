@@ -209,7 +209,7 @@ TEST(C3d, TrimosOwnExportPlaysAsAMotion) {
   EXPECT_NEAR(HeadToFootHeight(clip->frames[0]), HeadToFootHeight(pose), 1e-6);
   auto motion = LoadMotion(path.string());
   ASSERT_TRUE(motion.ok()) << motion.status().ToString();
-  EXPECT_NEAR((*motion)->PeriodSeconds(), 59.0 / 30, 0.05);
+  EXPECT_NEAR((*motion)->PeriodSeconds(), 2 * 59.0 / 30, 0.05);
   std::filesystem::remove(path);
 }
 

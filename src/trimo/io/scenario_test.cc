@@ -115,7 +115,7 @@ TEST(Scenario, MotionsFromNamesAndMocapFiles) {
   // the floor, about 1.5-1.7 m head to foot.
   const JointPositions first = (*walk)->PoseAt(0);
   EXPECT_LT(first[0].z(), -0.5);
-  EXPECT_GT((*walk)->PoseAt((*walk)->PeriodSeconds() - 0.01)[0].z(), 0.5);
+  EXPECT_GT((*walk)->PoseAt((*walk)->PeriodSeconds() / 2 - 0.01)[0].z(), 0.5);
   EXPECT_GT(HeadToFootHeight(first), 1.4);
   EXPECT_LT(HeadToFootHeight(first), 1.8);
   EXPECT_TRUE(

@@ -256,13 +256,17 @@ ClipMotion::ClipMotion(const MotionClip& clip)
 }
 
 double ClipMotion::PeriodSeconds() const {
-  return static_cast<double>(frames_.size()) / rate_hz_;
+  return 2 * static_cast<double>(frames_.size() - 1) / rate_hz_;
 }
 
 JointPositions ClipMotion::PoseAt(double t_s) const {
+  // Forward, then backward: a loop that jumps from the clip's end back to
+  // its start would teleport the person metres in one frame.
   const double period = PeriodSeconds();
+  if (period <= 0) return frames_.front();
   double t = std::fmod(t_s, period);
   if (t < 0) t += period;
+  if (t > period / 2) t = period - t;
   const double x = t * rate_hz_;
   const size_t i = std::min(static_cast<size_t>(x), frames_.size() - 1);
   const size_t k = std::min(i + 1, frames_.size() - 1);

@@ -44,8 +44,9 @@ const std::vector<std::string>& ParametricMotionNames();
 // put into the body frame: its first pelvis position on the origin, its
 // overall direction of travel along +z (or, for a clip that hardly moves,
 // its first facing direction), its lowest foot on the floor; then the
-// path is centred on the origin. It loops; joints between samples are
-// interpolated linearly.
+// path is centred on the origin. It plays forward, then backward (the
+// person walks back the way they came, with no jump), and so on; joints
+// between samples are interpolated linearly.
 class ClipMotion : public MotionSource {
  public:
   explicit ClipMotion(const MotionClip& clip);

@@ -97,10 +97,17 @@ TEST(ClipMotion, NormalizesPlacementAndLoops) {
       std::min(first[Index(J::kFootLeft)].y(), first[Index(J::kAnkleLeft)].y()),
       0.03, 1e-9);
   EXPECT_GT(FacingDirection(first).z(), 0.99);
-  // Interpolated between samples, and looping with the clip's length.
+  // Interpolated between samples; then played backward, with no jump
+  // (the walker walks back), and forward again.
   EXPECT_NEAR(motion.PoseAt(0.05)[0].z(), -0.9, 1e-9);
-  EXPECT_NEAR(motion.PeriodSeconds(), 2.0, 1e-12);
-  EXPECT_NEAR(motion.PoseAt(2.05)[0].z(), -0.9, 1e-9);
+  EXPECT_NEAR(motion.PeriodSeconds(), 3.8, 1e-12);
+  EXPECT_NEAR(motion.PoseAt(1.95)[0].z(), 0.9, 1e-9);
+  EXPECT_NEAR(motion.PoseAt(3.75)[0].z(), -0.9, 1e-9);
+  EXPECT_NEAR(motion.PoseAt(3.85)[0].z(), -0.9, 1e-9);
+  for (double t = 0; t < 8; t += 0.01)
+    EXPECT_LT((motion.PoseAt(t + 0.01)[0] - motion.PoseAt(t)[0]).norm(),
+              0.0101)  // 1 m/s
+        << t;
 }
 
 }  // namespace
