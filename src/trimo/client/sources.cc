@@ -35,6 +35,7 @@ StatusOr<std::unique_ptr<SimSource>> SimSource::Create(
     scenario.params.clock.max_offset_s = o.clock_max_offset_s;
   if (o.clock_drift_sigma_ppm >= 0)
     scenario.params.clock.drift_sigma_ppm = o.clock_drift_sigma_ppm;
+  scenario.params.timing.triggered = o.triggered;
   if (o.people < 1 || o.people > 6)
     return InvalidArgumentError("people must be 1 to 6 (Kinect v2 tracks 6)");
   scenario.people = {PersonScenario{o.motion}};

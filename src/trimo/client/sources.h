@@ -27,6 +27,8 @@ struct SimSourceOptions {
   // defaults, +-3 s and 20 ppm).
   double clock_max_offset_s = -1;
   double clock_drift_sigma_ppm = -1;
+  // Every sensor captures at the same instants (TimingParams::triggered).
+  bool triggered = false;
 };
 
 // One virtual Kinect of a simulated scene: every client given the same

@@ -44,6 +44,8 @@ struct DemoOptions {
   uint64_t seed = 1;
   bool json = false;
   bool quiet = false;
+  bool triggered = false;  // the sensors capture together (a reference)
+  bool align = true;       // the live fusion's time alignment
 };
 
 // Wand positions each sensor should have before the demo solves.
@@ -132,6 +134,7 @@ int RunDemo(const DemoOptions& o) {
   so.overwrite = true;
   so.calibration_out = (out / "calibration.json").string();
   so.fuse = false;  // until calibrated
+  so.pipeline.align = o.align;
   CaptureServer server(io, so);
   if (Status s = server.Start(); !s.ok()) {
     std::cerr << "trimo demo: " << s.message() << "\n";
@@ -154,7 +157,7 @@ int RunDemo(const DemoOptions& o) {
   std::vector<pid_t> children;
   const double client_seconds = o.calibration_seconds + o.seconds + 30;
   for (size_t i = 0; i < rig->sensors.size(); ++i) {
-    const std::vector<std::string> args = {
+    std::vector<std::string> args = {
         "trimo",     "client",
         "--server",  fmt::format("127.0.0.1:{}", server.port()),
         "--token",   so.token,
@@ -164,6 +167,7 @@ int RunDemo(const DemoOptions& o) {
         "--motion",  motion,
         "--seed",    std::to_string(o.seed),
         "--seconds", fmt::format("{:.0f}", client_seconds)};
+    if (o.triggered) args.push_back("--triggered");
     const pid_t pid =
         Spawn(args, (out / fmt::format("client-{}.log", i + 1)).string());
     if (pid < 0) {
@@ -557,6 +561,13 @@ void RegisterDemoCommand(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Scene seed (default 1)");
   cmd->add_flag("--json", o->json,
                 "Print the summary as one JSON object on stdout");
+  cmd->add_flag("--triggered", o->triggered,
+                "The simulated sensors capture at the same instants (as if "
+                "triggered together): the reference for the live fusion's "
+                "time alignment");
+  cmd->add_flag("!--no-align", o->align,
+                "Fuse each sensor's newest frame as captured, not brought to "
+                "the fused instant (the thesis's way)");
   cmd->add_flag("--quiet", o->quiet,
                 "No progress, and only warnings and errors in the log: "
                 "the summary alone");

@@ -268,6 +268,10 @@ void RegisterClientCommand(CLI::App& app) {
                   "sim: people in the scene, 1-6 (default 1; more walk the "
                   "same motion around a 1.5 m circle)")
       ->check(CLI::Range(1, 6));
+  cmd->add_flag("--triggered", o->sim.triggered,
+                "sim: capture at the same instants as every other sensor "
+                "(as if triggered together; by default each has its own "
+                "phase)");
   cmd->add_option("--seconds", o->sim.seconds,
                   "sim: how long to stream (default 10)")
       ->check(CLI::Range(0.0, 1e7));

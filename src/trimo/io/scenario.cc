@@ -166,6 +166,7 @@ Status ParseParams(const json& j, const std::string& path,
         g.Number("capture_jitter_s", &p->timing.capture_jitter_s));
     TRIMO_RETURN_IF_ERROR(
         g.Number("drop_probability", &p->timing.drop_probability));
+    TRIMO_RETURN_IF_ERROR(g.Bool("triggered", &p->timing.triggered));
     TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
   }
   if (const json* c = f.Object("clock")) {

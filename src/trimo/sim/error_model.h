@@ -161,6 +161,10 @@ struct TimingParams {
   double frame_rate_hz = 30.0;
   double capture_jitter_s = 0.001;  // sigma of the capture instant
   double drop_probability = 0.005;  // frames lost before sending
+  // Every sensor captures at the same instants (phase 0; as if triggered
+  // together): the reference the live fusion's time alignment is
+  // measured against.
+  bool triggered = false;
   std::string Check() const;
 };
 

@@ -87,7 +87,10 @@ SensorSimulator::SensorSimulator(const VirtualSensor& sensor,
   clock_.drift = params_.clock.drift_sigma_ppm * 1e-6 * normal(rng_);
   std::uniform_real_distribution<double> phase(
       0.0, 1.0 / params_.timing.frame_rate_hz);
-  phase_ns_ = SecondsToNanos(phase(rng_));
+  // Drawn even when triggered, so that the rest of the session's random
+  // draws stay the same.
+  const double drawn_phase_s = phase(rng_);
+  phase_ns_ = params_.timing.triggered ? 0 : SecondsToNanos(drawn_phase_s);
 }
 
 Eigen::Vector3d SensorSimulator::RandomUnit() {
