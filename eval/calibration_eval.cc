@@ -137,11 +137,11 @@ double FusedMae(const SimulatedSession& s,
                 const std::map<uint32_t, Rigid3>& poses, double seconds) {
   double sum = 0;
   uint64_t n = 0;
-  ForEachTick(s, seconds, [&](double, const std::vector<BodyView>& at_tick) {
+  ForEachTick(s, seconds, [&](double t, const std::vector<BodyView>& at_tick) {
     std::vector<BodyView> views = at_tick;
     for (BodyView& v : views) v.world_from_sensor = poses.at(v.sensor_id);
     const FusedBody body = FuseBody(views, FusionOptions());
-    const JointPositions truth = s.scene.PoseInWorld(0, MeanTime(views));
+    const JointPositions truth = s.scene.PoseInWorld(0, t);
     for (int j = 0; j < kJointCount; ++j) {
       const FusedJoint& fj = body.joints[static_cast<size_t>(j)];
       if (!fj.valid) continue;

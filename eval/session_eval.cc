@@ -9,7 +9,6 @@
 #include "eval/evals.h"
 #include "eval/simulated_session.h"
 #include "trimo/fusion/body_fusion.h"
-#include "trimo/fusion/body_tracker.h"
 #include "trimo/io/scenario.h"
 #include "trimo/sim/sensor_sim.h"
 #include "trimo/util/data_dir.h"
@@ -61,38 +60,41 @@ StatusOr<EvalTable> EvalTracking(const EvalOptions& options) {
       {"knee", {J::kKneeLeft, J::kKneeRight}},
       {"ankle", {J::kAnkleLeft, J::kAnkleRight}}};
   const std::vector<std::string> methods = {"geometric", "linear", "nls",
-                                            "trimo", "trimo+filter"};
+                                            "trimo, as captured", "trimo"};
   std::map<std::string, std::map<std::string, ErrorStats>> stats;
-  std::optional<JointPositions> previous;
   const FusionOptions fo;
-  BodyTracker tracker(fo);
-  std::map<uint32_t, double> fed_until;  // per sensor: newest view fed
+  auto score =
+      [&](const std::string& method,
+          const std::array<std::optional<Eigen::Vector3d>, kJointCount>& joints,
+          const JointPositions& truth) {
+        for (const JointGroup& g : groups) {
+          for (J j : g.joints) {
+            if (joints[Index(j)])
+              stats[method][g.name].Add(
+                  (*joints[Index(j)] - truth[Index(j)]).norm());
+          }
+        }
+      };
+  auto trimo = [&](const std::vector<BodyView>& views,
+                   std::optional<JointPositions>* previous) {
+    const FusedBody fused =
+        FuseBody(views, fo, *previous ? &**previous : nullptr);
+    std::array<std::optional<Eigen::Vector3d>, kJointCount> out;
+    JointPositions now;
+    for (size_t j = 0; j < static_cast<size_t>(kJointCount); ++j) {
+      if (fused.joints[j].valid) out[j] = fused.joints[j].position;
+      now[j] = fused.joints[j].position;
+    }
+    *previous = now;
+    return out;
+  };
+  // The thesis's methods as the thesis ran them: each sensor's newest
+  // frame as captured (algorithm 5); trimo on the same views.
+  std::optional<JointPositions> previous;
   ForEachTick(
       s, scenario.seconds,
       [&](double tick, const std::vector<BodyView>& views) {
-        // The filter takes each view once, at its capture time, and
-        // answers for the tick's own time (no waiting: no added latency).
-        std::vector<BodyView> fresh;
-        for (const BodyView& v : views) {
-          auto it = fed_until.find(v.sensor_id);
-          if (it != fed_until.end() && v.t_s <= it->second) continue;
-          fed_until[v.sensor_id] = v.t_s;
-          fresh.push_back(v);
-        }
-        if (!fresh.empty()) tracker.Update(fresh);
-        if (const auto pose = tracker.PoseAt(tick)) {
-          const JointPositions truth_now = s.scene.PoseInWorld(0, tick);
-          for (const JointGroup& g : groups) {
-            for (J j : g.joints) {
-              stats["trimo+filter"][g.name].Add(
-                  ((*pose)[Index(j)] - truth_now[Index(j)]).norm());
-            }
-          }
-        }
-        const JointPositions truth = s.scene.PoseInWorld(0, MeanTime(views));
-        std::map<std::string,
-                 std::array<std::optional<Eigen::Vector3d>, kJointCount>>
-            out;
+        const JointPositions truth = s.scene.PoseInWorld(0, tick);
         ThesisOptions to;
         // The thesis's geometric system runs on 3 sensors (section 4.5).
         std::vector<BodyView> three;
@@ -100,32 +102,22 @@ StatusOr<EvalTable> EvalTracking(const EvalOptions& options) {
           if (v.sensor_id <= 3) three.push_back(v);
         }
         to.method = ThesisMethod::kGeometric;
-        if (three.size() >= 2) out["geometric"] = FuseBodyThesis(three, to);
+        if (three.size() >= 2)
+          score("geometric", FuseBodyThesis(three, to), truth);
         to.method = ThesisMethod::kLinear;
-        out["linear"] = FuseBodyThesis(views, to);
+        score("linear", FuseBodyThesis(views, to), truth);
         to.method = ThesisMethod::kNls;
-        out["nls"] = FuseBodyThesis(views, to);
-        const FusedBody fused =
-            FuseBody(views, fo, previous ? &*previous : nullptr);
-        JointPositions now;
-        for (int j = 0; j < kJointCount; ++j) {
-          if (fused.joints[static_cast<size_t>(j)].valid)
-            out["trimo"][static_cast<size_t>(j)] =
-                fused.joints[static_cast<size_t>(j)].position;
-          now[static_cast<size_t>(j)] =
-              fused.joints[static_cast<size_t>(j)].position;
-        }
-        previous = now;
-        for (const auto& [method, joints] : out) {
-          for (const JointGroup& g : groups) {
-            for (J j : g.joints) {
-              if (joints[Index(j)])
-                stats[method][g.name].Add(
-                    (*joints[Index(j)] - truth[Index(j)]).norm());
-            }
-          }
-        }
-      });
+        score("nls", FuseBodyThesis(views, to), truth);
+        score("trimo, as captured", trimo(views, &previous), truth);
+      },
+      /*align=*/false);
+  // trimo as its pipeline runs: every view brought to the tick.
+  previous.reset();
+  ForEachTick(s, scenario.seconds,
+              [&](double tick, const std::vector<BodyView>& views) {
+                score("trimo", trimo(views, &previous),
+                      s.scene.PoseInWorld(0, tick));
+              });
   EvalTable t;
   t.name = "tracking";
   t.title = fmt::format(
@@ -183,11 +175,10 @@ StatusOr<EvalTable> EvalTracking(const EvalOptions& options) {
       "nls: head 5.3/5.5/5.3, "
       "shoulder 10.5/11.8/7.6, elbow 8.6/13.9/7.3, wrist 18.3/25.0/14.2, "
       "average 10.8/14.1/8.7. "
-      "Errors are against the truth at each method's mean capture time of its "
-      "views; trimo+filter (a constant-velocity Kalman filter per joint, fed "
-      "each view "
-      "at its own capture time) against the truth at the tick itself, in real "
-      "time.");
+      "Errors are against the truth at the tick. The thesis's methods and "
+      "'trimo, as captured' fuse each sensor's newest frame as captured "
+      "(algorithm 5); 'trimo' brings each view to the tick by its motion, "
+      "as the live pipeline does, in real time.");
   return t;
 }
 
@@ -237,8 +228,9 @@ StatusOr<EvalTable> EvalOcclusion(const EvalOptions& options) {
     const FusionOptions ours;
     std::optional<JointPositions> prev_plain, prev_ours;
     ForEachTick(
-        s, scenario.seconds, [&](double, const std::vector<BodyView>& views) {
-          const JointPositions truth = s.scene.PoseInWorld(0, MeanTime(views));
+        s, scenario.seconds,
+        [&](double tick, const std::vector<BodyView>& views) {
+          const JointPositions truth = s.scene.PoseInWorld(0, tick);
           ThesisOptions to;
           to.occlusion_compensation = false;
           const auto nls_plain = FuseBodyThesis(views, to);

@@ -14,10 +14,4 @@ StatusOr<SimulatedSession> SimulateSession(const Scenario& scenario) {
   return s;
 }
 
-double MeanTime(const std::vector<BodyView>& views) {
-  double t = 0;
-  for (const BodyView& v : views) t += v.t_s;
-  return t / static_cast<double>(views.size());
-}
-
 }  // namespace trimo

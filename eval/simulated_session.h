@@ -1,9 +1,11 @@
 #pragma once
 
+#include <deque>
 #include <vector>
 
 #include "trimo/fusion/body_fusion.h"
 #include "trimo/io/scenario.h"
+#include "trimo/pipeline/fusion_pipeline.h"
 #include "trimo/sim/rig.h"
 #include "trimo/sim/scene.h"
 #include "trimo/sim/sensor_sim.h"
@@ -22,33 +24,37 @@ struct SimulatedSession {
 
 StatusOr<SimulatedSession> SimulateSession(const Scenario& scenario);
 
-// Fusion ticks at 30 Hz of true time: each sensor's newest frame captured
-// within the last frame period (the thesis's buffer check, algorithm 5),
-// its first body; `fn(t, views)` for every tick with at least two views.
+// Fusion ticks at 30 Hz of true time, each sensor's view brought to the
+// tick as the live pipeline brings it (ViewAligner: from its frames up to
+// the tick, in real time; `align` false: its newest frame as captured,
+// the thesis's algorithm 5), its first body; `fn(t, views)` for every
+// tick with at least two views. Scored against the truth at t.
 template <typename F>
-void ForEachTick(const SimulatedSession& s, double seconds, F&& fn) {
+void ForEachTick(const SimulatedSession& s, double seconds, F&& fn,
+                 bool align = true) {
   const double period = 1.0 / 30;
+  ViewAligner::Options options;
+  options.align = align;
+  ViewAligner aligner(options);
+  for (const VirtualSensor& v : s.rig.sensors)
+    aligner.SetSensor(v.id, v.world_from_sensor, v.camera);
   std::vector<size_t> next(s.frames.size(), 0);
   for (double t = period; t < seconds; t += period) {
-    std::vector<BodyView> views;
+    const int64_t t_ns = SecondsToNanos(t);
     for (size_t k = 0; k < s.frames.size(); ++k) {
       const auto& f = s.frames[k];
-      while (next[k] < f.size() && NanosToSeconds(f[next[k]].t_true_ns) <= t)
-        ++next[k];
-      if (next[k] == 0) continue;
-      const SimulatedBodyFrame& latest = f[next[k] - 1];
-      if (t - NanosToSeconds(latest.t_true_ns) > period ||
-          latest.frame.bodies.empty())
-        continue;
-      views.push_back({s.rig.sensors[k].id, s.rig.sensors[k].world_from_sensor,
-                       s.rig.sensors[k].camera, &latest.frame.bodies[0],
-                       NanosToSeconds(latest.t_true_ns)});
+      for (; next[k] < f.size() && f[next[k]].t_true_ns <= t_ns; ++next[k])
+        aligner.Add(f[next[k]].frame, f[next[k]].t_true_ns);
+    }
+    std::deque<Body> storage;
+    std::vector<BodyView> views;
+    for (const BodyView& v : aligner.ViewsAt(t_ns, &storage)) {
+      if (views.empty() || views.back().sensor_id != v.sensor_id)
+        views.push_back(v);
     }
     if (views.size() >= 2) fn(t, views);
+    aligner.ForgetBefore(t_ns);
   }
 }
-
-// The mean capture time of views: the instant their fusion represents.
-double MeanTime(const std::vector<BodyView>& views);
 
 }  // namespace trimo

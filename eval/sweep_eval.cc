@@ -53,7 +53,7 @@ void ScoreFusion(const SimulatedSession& s, double seconds, Run* run) {
     const FusedPerson& p = people.front();
     for (const FusedPerson& q : people) ids.insert(q.id);
     run->switches = std::max(run->switches, p.side_switches);
-    const JointPositions truth = s.scene.PoseInWorld(0, MeanTime(views));
+    const JointPositions truth = s.scene.PoseInWorld(0, t);
     double as_is = 0, mirror = 0;
     int sided_n = 0;
     for (int j = 0; j < kJointCount; ++j) {

@@ -473,11 +473,11 @@ int RunDemo(const DemoOptions& o) {
   }
   summary["latency_p99_ms"] = {
       {"arrival_to_handoff",
-       Percentile(server.latency().arrival_to_handoff_s, 0.99) * 1000},
+       server.latency().arrival_to_handoff_s.Quantile(0.99) * 1000},
       {"arrival_to_fused",
-       Percentile(server.latency().arrival_to_fused_s, 0.99) * 1000},
+       server.latency().arrival_to_fused_s.Quantile(0.99) * 1000},
       {"capture_to_fused",
-       Percentile(server.latency().capture_to_fused_s, 0.99) * 1000}};
+       server.latency().capture_to_fused_s.Quantile(0.99) * 1000}};
   summary["outputs"] = outputs;
   if (!export_problem.empty()) summary["export_problem"] = export_problem;
 

@@ -55,13 +55,22 @@ print("demo: MAE %.1f cm, sync p99 %.3f ms, calibration %.1f mm"
 PY
 "$trimo" info "$dir/out/session.trc" > /dev/null
 "$trimo" info "$dir/out/session.bvh" > /dev/null
-# The recording fused again offline with the calibration the demo wrote.
+# The recording fused again offline gives what the live session fused,
+# frame for frame: as recorded (the poses the session set), and with the
+# calibration file the demo wrote (the same poses, from the file).
+"$trimo" fuse "$dir/out/session.trec" --out "$dir/refused.trec" --json \
+  > "$dir/refused.json" 2>/dev/null
 "$trimo" fuse "$dir/out/session.trec" --calibration "$dir/out/calibration.json" \
-  --out "$dir/refused.trec" --json > "$dir/refused.json" 2>/dev/null
-python3 - "$dir/refused.json" <<'PY'
+  --out "$dir/refused-cal.trec" --json > "$dir/refused-cal.json" 2>/dev/null
+python3 - "$dir/refused.json" "$dir/refused-cal.json" <<'PY'
 import json, sys
-r = json.load(open(sys.argv[1]))
-assert r["fused_frames"] > 100, r
+for path in sys.argv[1:]:
+    r = json.load(open(path))
+    assert r["live_session"] is True, r
+    assert r["live_frames"] > 100, r
+    assert r["fused_frames"] == r["live_frames"], r
+    assert r["live_frames_matched"] == r["live_frames"], r
+    assert r["live_max_difference_m"] <= 1e-9, r
 PY
 # The clients ended with the demo.
 if pgrep -f "trimo client --server 127.0.0.1:.* --token trimo-demo" > /dev/null; then

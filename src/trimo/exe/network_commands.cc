@@ -203,11 +203,7 @@ void RegisterServerCommand(CLI::App& app) {
                                 {"closed_because", r.closed_because}});
       }
       j["fused_frames"] = server.fused_frames();
-      auto p99 = [](std::vector<double> v) {
-        if (v.empty()) return 0.0;
-        std::sort(v.begin(), v.end());
-        return v[std::min(v.size() - 1, v.size() * 99 / 100)];
-      };
+      auto p99 = [](const LogHistogram& h) { return h.Quantile(0.99); };
       j["latency_p99_s"] = {
           {"arrival_to_handoff", p99(server.latency().arrival_to_handoff_s)},
           {"arrival_to_fused", p99(server.latency().arrival_to_fused_s)},

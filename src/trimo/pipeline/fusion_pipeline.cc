@@ -94,41 +94,52 @@ Status FusionPipelineOptions::Check() const {
   return Status::Ok();
 }
 
-FusionPipeline::FusionPipeline(FusionPipelineOptions options)
-    : options_(std::move(options)), tracker_(options_.tracker) {}
-
-void FusionPipeline::SetSensor(uint32_t sensor_id,
-                               const Rigid3& world_from_sensor,
-                               const PinholeCamera& camera) {
+void ViewAligner::SetSensor(uint32_t sensor_id, const Rigid3& world_from_sensor,
+                            const PinholeCamera& camera) {
   Sensor& s = sensors_[sensor_id];
   s.world_from_sensor = world_from_sensor;
   s.camera = camera;
 }
 
-void FusionPipeline::RemoveSensor(uint32_t sensor_id) {
-  sensors_.erase(sensor_id);
-}
-
-std::map<uint32_t, Rigid3> FusionPipeline::Poses() const {
+std::map<uint32_t, Rigid3> ViewAligner::Poses() const {
   std::map<uint32_t, Rigid3> out;
   for (const auto& [id, s] : sensors_) out[id] = s.world_from_sensor;
   return out;
 }
 
-bool FusionPipeline::Push(BodyFrame frame, int64_t t_ns,
-                          std::vector<FusedInstant>* out) {
-  const uint32_t id = frame.sensor_id.value;
-  auto it = sensors_.find(id);
-  const int64_t reach_ns = SecondsToNanos(options_.max_extrapolation_s);
+bool ViewAligner::Add(BodyFrame frame, int64_t t_ns) {
+  auto it = sensors_.find(frame.sensor_id.value);
   if (it == sensors_.end() ||
-      (!it->second.frames.empty() && t_ns <= it->second.frames.back().t_ns) ||
-      (last_fused_ns_ != INT64_MIN && t_ns < last_fused_ns_ - reach_ns)) {
-    ++dropped_[id];
+      (!it->second.frames.empty() && t_ns <= it->second.frames.back().t_ns))
     return false;
-  }
   Sensor& sensor = it->second;
   sensor.frames.push_back({t_ns, std::move(frame)});
   if (sensor.frames.size() > kMaxFramesPerSensor) sensor.frames.pop_front();
+  return true;
+}
+
+void ViewAligner::ForgetBefore(int64_t t_ns) {
+  for (auto& [id, s] : sensors_) {
+    while (s.frames.size() > 2 && s.frames[2].t_ns <= t_ns)
+      s.frames.pop_front();
+  }
+}
+
+FusionPipeline::FusionPipeline(FusionPipelineOptions options)
+    : options_(std::move(options)),
+      tracker_(options_.tracker),
+      aligner_({options_.align, options_.max_extrapolation_s,
+                options_.max_speed_mps}) {}
+
+bool FusionPipeline::Push(BodyFrame frame, int64_t t_ns,
+                          std::vector<FusedInstant>* out) {
+  const uint32_t id = frame.sensor_id.value;
+  const int64_t reach_ns = SecondsToNanos(options_.max_extrapolation_s);
+  if ((last_fused_ns_ != INT64_MIN && t_ns < last_fused_ns_ - reach_ns) ||
+      !aligner_.Add(std::move(frame), t_ns)) {
+    ++dropped_[id];
+    return false;
+  }
   if (!started_) {
     started_ = true;
     if (options_.rate_hz > 0) {
@@ -176,20 +187,12 @@ void FusionPipeline::EmitDue(int64_t up_to_ns, std::vector<FusedInstant>* out) {
       FuseAt(t, out);
     }
   }
-  Trim();
+  aligner_.ForgetBefore(last_fused_ns_);
 }
 
-void FusionPipeline::Trim() {
-  // Kept per sensor: the two newest frames at or before the last instant
-  // fused (the velocity on from it) and every frame after it.
-  for (auto& [id, s] : sensors_) {
-    while (s.frames.size() > 2 && s.frames[2].t_ns <= last_fused_ns_)
-      s.frames.pop_front();
-  }
-}
-
-std::vector<BodyView> FusionPipeline::ViewsAt(int64_t t_ns,
-                                              std::deque<Body>* storage) const {
+std::vector<BodyView> ViewAligner::ViewsAt(int64_t t_ns,
+                                           std::deque<Body>* storage,
+                                           int64_t* newest_used_ns) const {
   std::vector<BodyView> views;
   const int64_t reach_ns = SecondsToNanos(options_.max_extrapolation_s);
   const int64_t gap_ns = SecondsToNanos(kMaxFrameGapS);
@@ -206,6 +209,11 @@ std::vector<BodyView> FusionPipeline::ViewsAt(int64_t t_ns,
                                  : nullptr;
     if (before && t_ns - before->t_ns > reach_ns) before = nullptr;
     if (next && next->t_ns - t_ns > reach_ns) next = nullptr;
+    if (!options_.align) next = nullptr;
+    if (newest_used_ns) {
+      for (const Stamped* f : {before, next})
+        if (f) *newest_used_ns = std::max(*newest_used_ns, f->t_ns);
+    }
     auto add = [&](const Body& b, double view_t_s) {
       views.push_back({sid, s.world_from_sensor, s.camera, &b, view_t_s});
     };
@@ -261,16 +269,11 @@ void FusionPipeline::FuseAt(int64_t t_ns, std::vector<FusedInstant>* out) {
   if (t_ns <= last_fused_ns_) return;
   last_fused_ns_ = t_ns;
   std::deque<Body> storage;
-  const std::vector<BodyView> views = ViewsAt(t_ns, &storage);
-  if (views.empty()) return;
   FusedInstant instant;
   instant.t_ns = t_ns;
-  for (const auto& [sid, s] : sensors_) {
-    for (const Stamped& f : s.frames) {
-      if (f.t_ns <= t_ns + SecondsToNanos(options_.max_extrapolation_s))
-        instant.newest_capture_ns = std::max(instant.newest_capture_ns, f.t_ns);
-    }
-  }
+  const std::vector<BodyView> views =
+      aligner_.ViewsAt(t_ns, &storage, &instant.newest_capture_ns);
+  if (views.empty()) return;
   instant.people = tracker_.Update(NanosToSeconds(t_ns), views);
   if (options_.method != FusionMethod::kTrimo) {
     ThesisOptions thesis;
@@ -295,7 +298,7 @@ void FusionPipeline::FuseAt(int64_t t_ns, std::vector<FusedInstant>* out) {
   out->push_back(std::move(instant));
 }
 
-std::vector<FusionPipeline::RawBody> FusionPipeline::RawBodies() const {
+std::vector<ViewAligner::RawBody> ViewAligner::RawBodies() const {
   std::vector<RawBody> out;
   for (const auto& [id, s] : sensors_) {
     if (s.frames.empty()) continue;

@@ -50,6 +50,68 @@ struct FusionPipelineOptions {
   Status Check() const;
 };
 
+// Each sensor's recent frames, and its view of the scene at any instant
+// near them: sensors are not triggered together, so at an instant a
+// joint's position is interpolated between the sensor's frame before and
+// its frame after the instant, or carried on from its last two frames at
+// their velocity (the same tracking id in both; at most max_speed_mps); a
+// joint in only one of them keeps that position. A sensor whose frames
+// are all further than max_extrapolation_s from the instant gives no
+// view. Without `align`, a sensor's view is its newest frame at or before
+// the instant, as captured (the thesis's buffer check, algorithm 5).
+//
+// Not thread-safe.
+class ViewAligner {
+ public:
+  struct Options {
+    bool align = true;
+    double max_extrapolation_s = 0.05;
+    double max_speed_mps = 5;
+  };
+  explicit ViewAligner(Options options) : options_(options) {}
+
+  void SetSensor(uint32_t sensor_id, const Rigid3& world_from_sensor,
+                 const PinholeCamera& camera);
+  void RemoveSensor(uint32_t sensor_id) { sensors_.erase(sensor_id); }
+  bool HasSensor(uint32_t sensor_id) const {
+    return sensors_.count(sensor_id) != 0;
+  }
+  std::map<uint32_t, Rigid3> Poses() const;
+
+  // Keeps `frame` as its sensor's newest; false when its sensor has no
+  // pose or the frame is not newer than the sensor's last.
+  bool Add(BodyFrame frame, int64_t t_ns);
+  // Every body every sensor sees at `t_ns`, brought to it (stamped t) or
+  // as captured; aligned bodies are kept in `storage`. `newest_used_ns`:
+  // the newest capture time among the frames the views came from.
+  std::vector<BodyView> ViewsAt(int64_t t_ns, std::deque<Body>* storage,
+                                int64_t* newest_used_ns = nullptr) const;
+  // Forgets what no instant at or after `t_ns` needs: per sensor, all but
+  // the two newest frames at or before it, and the frames after it.
+  void ForgetBefore(int64_t t_ns);
+
+  // Each sensor's newest bodies as it saw them, in world coordinates
+  // (NotTracked joints left out), for the viewer.
+  struct RawBody {
+    uint32_t sensor_id;
+    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+  };
+  std::vector<RawBody> RawBodies() const;
+
+ private:
+  struct Stamped {
+    int64_t t_ns;
+    BodyFrame frame;
+  };
+  struct Sensor {
+    Rigid3 world_from_sensor;
+    PinholeCamera camera;
+    std::deque<Stamped> frames;  // oldest first
+  };
+  Options options_;
+  std::map<uint32_t, Sensor> sensors_;
+};
+
 // One fused instant.
 struct FusedInstant {
   int64_t t_ns = 0;  // the instant it represents, server time
@@ -65,13 +127,7 @@ struct FusedInstant {
 // order) and take what it fuses. The output depends on nothing else, so a
 // recording of the same inputs fused again gives the same frames.
 //
-// Time alignment: sensors are not triggered together, so at an instant
-// each sensor's view is that of its frames around it: a joint's position
-// is interpolated between the frame before and the frame after the
-// instant, or carried on from the last two frames at their velocity (the
-// same tracking id in both); a joint in only one of them keeps that
-// position. A view more than max_extrapolation_s from the instant is
-// left out.
+// Each sensor's view is brought to the instant fused (ViewAligner).
 //
 // Not thread-safe; one caller owns it.
 class FusionPipeline {
@@ -79,12 +135,14 @@ class FusionPipeline {
   explicit FusionPipeline(FusionPipelineOptions options);
 
   void SetSensor(uint32_t sensor_id, const Rigid3& world_from_sensor,
-                 const PinholeCamera& camera);
-  void RemoveSensor(uint32_t sensor_id);
-  bool HasSensor(uint32_t sensor_id) const {
-    return sensors_.count(sensor_id) != 0;
+                 const PinholeCamera& camera) {
+    aligner_.SetSensor(sensor_id, world_from_sensor, camera);
   }
-  std::map<uint32_t, Rigid3> Poses() const;
+  void RemoveSensor(uint32_t sensor_id) { aligner_.RemoveSensor(sensor_id); }
+  bool HasSensor(uint32_t sensor_id) const {
+    return aligner_.HasSensor(sensor_id);
+  }
+  std::map<uint32_t, Rigid3> Poses() const { return aligner_.Poses(); }
 
   // Takes a frame of a sensor with a pose (false, and counted as dropped,
   // when its sensor has none, when it is not newer than the sensor's last
@@ -96,37 +154,20 @@ class FusionPipeline {
   // recording), as far as the newest frame.
   void Flush(std::vector<FusedInstant>* out);
 
-  // Each sensor's newest bodies as it saw them, in world coordinates
-  // (NotTracked joints left out), for the viewer.
-  struct RawBody {
-    uint32_t sensor_id;
-    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
-  };
-  std::vector<RawBody> RawBodies() const;
+  using RawBody = ViewAligner::RawBody;
+  std::vector<RawBody> RawBodies() const { return aligner_.RawBodies(); }
 
   const std::map<uint32_t, uint64_t>& dropped() const { return dropped_; }
   uint64_t fused_instants() const { return fused_instants_; }
   const FusionPipelineOptions& options() const { return options_; }
 
  private:
-  struct Stamped {
-    int64_t t_ns;
-    BodyFrame frame;
-  };
-  struct Sensor {
-    Rigid3 world_from_sensor;
-    PinholeCamera camera;
-    std::deque<Stamped> frames;  // oldest first, as many as alignment needs
-  };
-  // The views of every sensor at instant t (bodies in `storage`).
-  std::vector<BodyView> ViewsAt(int64_t t_ns, std::deque<Body>* storage) const;
   void FuseAt(int64_t t_ns, std::vector<FusedInstant>* out);
   void EmitDue(int64_t up_to_ns, std::vector<FusedInstant>* out);
-  void Trim();
 
   FusionPipelineOptions options_;
   PeopleTracker tracker_;
-  std::map<uint32_t, Sensor> sensors_;
+  ViewAligner aligner_;
   std::map<uint32_t, uint64_t> dropped_;
   int64_t newest_ns_ = 0;
   bool started_ = false;

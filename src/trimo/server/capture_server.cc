@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "trimo/calib/calibration_file.h"
 #include "trimo/protocol/convert.h"
@@ -436,15 +437,19 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
     const double true_session =
         static_cast<double>(frame.t_client_ns - t.clock_offset_ns()) /
         (1 + t.clock_drift());
-    c.report.sync_errors_s.push_back(NanosToSeconds(
-        t_capture - session_start_ns_ - static_cast<int64_t>(true_session)));
-    c.report.sync_error_times_s.push_back(
-        NanosToSeconds(arrival_ns - c.handshake_ns));
+    const double error_s = NanosToSeconds(t_capture - session_start_ns_ -
+                                          static_cast<int64_t>(true_session));
+    const double since_s = NanosToSeconds(arrival_ns - c.handshake_ns);
+    if (c.report.sync_errors_s.size() < ClientReport::kSyncErrorWindow) {
+      c.report.sync_errors_s.push_back(error_s);
+      c.report.sync_error_times_s.push_back(since_s);
+    }
+    if (since_s >= 2.0) c.report.sync_error_steady_abs_s.Add(std::abs(error_s));
   }
   if (!t_capture_ns) return;  // not fused
   instants_.clear();
   if (!fusion_.Push(std::move(frame), t_capture, &instants_)) return;
-  latency_.arrival_to_handoff_s.push_back(
+  latency_.arrival_to_handoff_s.Add(
       NanosToSeconds(SteadyNowNanos() - arrival_ns));
   Publish(instants_, arrival_ns);
 }
@@ -454,8 +459,8 @@ void CaptureServer::Publish(const std::vector<FusedInstant>& instants,
   for (const FusedInstant& instant : instants) {
     ToWire(instant, options_.pipeline.method, &fused_);
     const int64_t done = SteadyNowNanos();
-    latency_.arrival_to_fused_s.push_back(NanosToSeconds(done - arrival_ns));
-    latency_.capture_to_fused_s.push_back(
+    latency_.arrival_to_fused_s.Add(NanosToSeconds(done - arrival_ns));
+    latency_.capture_to_fused_s.Add(
         NanosToSeconds(done - instant.newest_capture_ns));
     if (recording_) {
       wire::RecordEntry e;

@@ -13,6 +13,7 @@
 #include "trimo/net/connection.h"
 #include "trimo/pipeline/fusion_pipeline.h"
 #include "trimo/sync/clock_sync.h"
+#include "trimo/util/histogram.h"
 
 namespace trimo {
 
@@ -67,17 +68,22 @@ struct ClientReport {
   bool connected = false;
   std::string closed_because;
   // Simulated clients: the error of mapped frame time stamps against
-  // their true clock (seconds; every frame's).
+  // their true clock (seconds), for the first kSyncErrorWindow frames
+  // (the clock filter converging, and a steady state after), and when
+  // each of those frames arrived, seconds after the handshake.
+  static constexpr size_t kSyncErrorWindow = 1800;  // a minute at 30 Hz
   std::vector<double> sync_errors_s;
-  // When each of those frames arrived, seconds after the handshake.
   std::vector<double> sync_error_times_s;
+  // The size of every frame's error from 2 s after the handshake on, for
+  // as long as the session runs.
+  LogHistogram sync_error_steady_abs_s;
 };
 
-// Latency of the live path, seconds.
+// Latency of the live path, seconds; bounded whatever the session's length.
 struct LatencyStats {
-  std::vector<double> arrival_to_handoff_s;  // frame arrives -> in fusion
-  std::vector<double> arrival_to_fused_s;    // frame arrives -> fused frame
-  std::vector<double> capture_to_fused_s;    // captured -> fused (server clock)
+  LogHistogram arrival_to_handoff_s;  // frame arrives -> in fusion
+  LogHistogram arrival_to_fused_s;    // frame arrives -> fused frame
+  LogHistogram capture_to_fused_s;    // newest capture used -> fused frame
 };
 
 // The server side of a capture session over TCP: accepts clients, checks

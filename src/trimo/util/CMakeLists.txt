@@ -1,5 +1,5 @@
 trimo_add_library(NAME trimo_util
-  SRCS status.cc data_dir.cc logging.cc version.cc progress.cc console.cc
+  SRCS status.cc data_dir.cc logging.cc version.cc progress.cc console.cc histogram.cc
   DEPS spdlog::spdlog fmt::fmt)
 target_compile_definitions(trimo_util PRIVATE
   TRIMO_DATA_DIR_DEFAULT="${TRIMO_DATA_DIR}"
@@ -13,3 +13,4 @@ endif()
 
 trimo_add_test(NAME trimo_util_status_test SRCS status_test.cc DEPS trimo_util)
 trimo_add_test(NAME trimo_util_console_test SRCS console_test.cc DEPS trimo_util)
+trimo_add_test(NAME trimo_util_histogram_test SRCS histogram_test.cc DEPS trimo_util)
