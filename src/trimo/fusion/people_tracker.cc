@@ -124,7 +124,13 @@ std::vector<FusedPerson> PeopleTracker::Update(
     for (size_t r = 0; r < list.size(); ++r) {
       const BodyView& b = bodies[list[r]];
       for (size_t k = 0; k < tracks_.size(); ++k) {
-        double d = (Pelvis(b) - Pelvis(tracks_[k].pose)).norm();
+        // Over a gap, where the person was heading, and a wider gate.
+        const double gap = std::max(0.0, t_s - tracks_[k].last_seen_s);
+        const double ahead = gap > 0.1 ? gap : 0.0;
+        double d = (Pelvis(b) -
+                    (Pelvis(tracks_[k].pose) + ahead * tracks_[k].velocity))
+                       .norm();
+        d = std::max(0.0, d - options_.gap_gate_mps * ahead);
         auto it = tracks_[k].tracking_ids.find(sensor);
         if (it != tracks_[k].tracking_ids.end() &&
             it->second == b.body->tracking_id) {
@@ -165,7 +171,11 @@ std::vector<FusedPerson> PeopleTracker::Update(
     }
     if (views.empty()) continue;
     Track& track = tracks_[k];
-    const bool fresh = track.last_seen_s == t_s && track.tracking_ids.empty();
+    // New, or back after a gap: the last pose is no reference for the
+    // labelling nor for the velocity.
+    const bool fresh =
+        (track.last_seen_s == t_s && track.tracking_ids.empty()) ||
+        t_s - track.last_seen_s > 0.5;
     person.id = track.id;
     person.sensors = static_cast<int>(views.size());
     person.body =

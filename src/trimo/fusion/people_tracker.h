@@ -31,7 +31,8 @@ struct FusedPerson {
 
 // Several people seen by several sensors. Each sensor's bodies are
 // associated with the people being followed by the world distance of their
-// pelvis to each person's last pelvis (an assignment per sensor, gated;
+// pelvis to each person's last pelvis, carried on at its velocity over a
+// gap (an assignment per sensor, gated;
 // keeping a sensor's own tracking id on the same person is favoured);
 // bodies left over, matched across sensors by distance, start new people.
 // A person not seen for `forget_after_s` is dropped.
@@ -49,7 +50,12 @@ class PeopleTracker {
   struct Options {
     FusionOptions fusion;
     double gate_m = 0.6;  // farther than this: not the same person
-    double forget_after_s = 1.0;
+    // Out of every view for up to this long, a person keeps their id: a
+    // body is compared with where the person's last pelvis velocity has
+    // taken them since, and the gate widens by gap_gate_mps for every
+    // second of the gap (they may have turned or stopped).
+    double forget_after_s = 2.5;
+    double gap_gate_mps = 0.5;
     double same_id_bonus_m =
         0.2;  // a body keeping its tracking id counts as closer
     double side_time_constant_s = 2.0;

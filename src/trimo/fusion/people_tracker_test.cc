@@ -268,3 +268,49 @@ TEST(PeopleTracker, KeepsARightLabellingWithoutSwitching) {
 
 }  // namespace
 }  // namespace trimo
+
+namespace trimo {
+namespace {
+
+// A walker seen by thesis4, out of every view from 2 s for `gap_s`; the
+// ids the tracker gave them.
+std::set<uint64_t> IdsAcrossAGap(double gap_s) {
+  Scene scene;
+  PersonSpec p;
+  p.motion = MakeParametricMotion("walk_arm_swing");
+  scene.AddPerson(p);
+  const Rig rig = *MakeRigPreset("thesis4");
+  std::vector<SensorSimulator> sims;
+  for (const VirtualSensor& s : rig.sensors)
+    sims.emplace_back(s, SimulationParams(), 5);
+  PeopleTracker tracker;
+  std::set<uint64_t> ids;
+  for (int tick = 0; tick < 30 * (4 + static_cast<int>(gap_s)); ++tick) {
+    const double t = tick / 30.0;
+    std::vector<BodyFrame> frames;
+    frames.reserve(sims.size());
+    for (auto& sim : sims) frames.push_back(sim.Measure(scene, t));
+    std::vector<BodyView> views;
+    const bool hidden = t >= 2.0 && t < 2.0 + gap_s;
+    for (size_t k = 0; k < frames.size() && !hidden; ++k) {
+      for (const Body& b : frames[k].bodies) {
+        views.push_back({rig.sensors[k].id, rig.sensors[k].world_from_sensor,
+                         rig.sensors[k].camera, &b, t});
+      }
+    }
+    for (const FusedPerson& person : tracker.Update(t, views))
+      ids.insert(person.id);
+  }
+  return ids;
+}
+
+TEST(PeopleTracker, AWalkerOutOfEveryViewForTwoSecondsKeepsTheirId) {
+  // The circle walk turns about 1.1 m away from the straight line in 2 s:
+  // the gap's wider gate still finds them.
+  EXPECT_EQ(IdsAcrossAGap(2.0).size(), 1u);
+  // Beyond forget_after_s (2.5 s) they are someone new.
+  EXPECT_EQ(IdsAcrossAGap(3.0).size(), 2u);
+}
+
+}  // namespace
+}  // namespace trimo
