@@ -20,7 +20,8 @@ trimo_add_script_test(NAME trimo_simulate_smoke_test SCRIPT simulate_smoke_test.
 if(TRIMO_BUILD_EVALS)
   trimo_add_script_test(NAME trimo_eval_smoke_test SCRIPT eval_smoke_test.sh TIMEOUT 600)
 endif()
-trimo_add_script_test(NAME trimo_fuse_smoke_test SCRIPT fuse_smoke_test.sh)
+trimo_add_script_test(NAME trimo_fuse_smoke_test SCRIPT fuse_smoke_test.sh
+  ARGS ${TRIMO_DATA_DIR})
 trimo_add_script_test(NAME trimo_c3d_test SCRIPT c3d_test.sh ARGS ${PROJECT_SOURCE_DIR})
 trimo_add_script_test(NAME trimo_network_4_clients_test SCRIPT network_smoke_test.sh ARGS 4)
 trimo_add_script_test(NAME trimo_network_16_clients_test SCRIPT network_smoke_test.sh ARGS 16)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace trimo {
 
@@ -101,6 +102,19 @@ Eigen::Vector3d Pelvis(const BodyView& b) {
          (n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d::Zero());
 }
 
+// Whether a body reports any of its trunk: one that does not (a hand or
+// a foot at the edge of the view) may join a person but not start one.
+bool HasTrunk(const BodyView& b) {
+  for (JointType j :
+       {JointType::kSpineBase, JointType::kSpineMid, JointType::kSpineShoulder,
+        JointType::kHipLeft, JointType::kHipRight}) {
+    if (b.body->joints[static_cast<size_t>(Index(j))].state !=
+        TrackingState::kNotTracked)
+      return true;
+  }
+  return false;
+}
+
 // The same point of a fused or predicted pose.
 Eigen::Vector3d Pelvis(const JointPositions& p) {
   return (p[Index(JointType::kSpineBase)] + p[Index(JointType::kSpineMid)] +
@@ -145,7 +159,7 @@ std::vector<FusedPerson> PeopleTracker::Update(
   // Bodies no track claimed: group them across sensors (one body per
   // sensor, near each other) into new people.
   for (size_t b = 0; b < bodies.size(); ++b) {
-    if (owner[b] >= 0) continue;
+    if (owner[b] >= 0 || !HasTrunk(bodies[b])) continue;
     Track t{next_id_++, {}, t_s, {}};
     for (auto& p : t.pose) p = Pelvis(bodies[b]);
     tracks_.push_back(t);
@@ -212,10 +226,26 @@ std::vector<FusedPerson> PeopleTracker::Update(
       track.tracking_ids[v.sensor_id] = v.body->tracking_id;
     out.push_back(std::move(person));
   }
+  // A track seen now on top of an older one seen now is that one.
+  std::set<uint64_t> merged;
+  for (size_t a = 0; a < tracks_.size(); ++a) {
+    for (size_t b = a + 1; b < tracks_.size(); ++b) {
+      const Track& older =
+          tracks_[a].id < tracks_[b].id ? tracks_[a] : tracks_[b];
+      const Track& newer =
+          tracks_[a].id < tracks_[b].id ? tracks_[b] : tracks_[a];
+      if (older.last_seen_s == t_s && newer.last_seen_s == t_s &&
+          !merged.count(older.id) &&
+          (Pelvis(older.pose) - Pelvis(newer.pose)).norm() < options_.merge_m)
+        merged.insert(newer.id);
+    }
+  }
+  std::erase_if(out, [&](const FusedPerson& p) { return merged.count(p.id); });
   tracks_.erase(std::remove_if(tracks_.begin(), tracks_.end(),
                                [&](const Track& t) {
-                                 return t_s - t.last_seen_s >
-                                        options_.forget_after_s;
+                                 return merged.count(t.id) ||
+                                        t_s - t.last_seen_s >
+                                            options_.forget_after_s;
                                }),
                 tracks_.end());
   std::sort(

@@ -56,6 +56,11 @@ class PeopleTracker {
     // second of the gap (they may have turned or stopped).
     double forget_after_s = 2.5;
     double gap_gate_mps = 0.5;
+    // Two people whose pelvises are this close are one: a body that
+    // missed its person for a frame (a glitch, a wrong label) starts a
+    // track on top of them, which would otherwise take part of their
+    // views from then on. The newer track is dropped.
+    double merge_m = 0.3;
     double same_id_bonus_m =
         0.2;  // a body keeping its tracking id counts as closer
     double side_time_constant_s = 2.0;
