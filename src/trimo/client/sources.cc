@@ -130,6 +130,19 @@ void SimSource::TakeDue(int64_t steady_now_ns,
     if (frames_.size() == 1) Fill();
     wire::Envelope m;
     ToWire(frames_.front().frame, m.mutable_body_frame());
+    // The truth at the capture instant, for scoring the live session.
+    const int64_t t_true_ns = frames_.front().t_true_ns;
+    wire::GroundTruthFrame* truth =
+        m.mutable_body_frame()->mutable_simulated_truth();
+    truth->set_t_true_ns(t_true_ns);
+    const double t_s = NanosToSeconds(t_true_ns);
+    for (size_t k = 0; k < scene_.person_count(); ++k) {
+      if (!scene_.Present(k, t_s)) continue;
+      wire::PersonTruth* p = truth->add_people();
+      p->set_person_id(static_cast<uint32_t>(k));
+      for (const Eigen::Vector3d& q : scene_.PoseInWorld(k, t_s))
+        SetVec3(q, p->add_joints());
+    }
     out->push_back(std::move(m));
     last_bodies_ = std::move(frames_.front().frame.bodies);
     frames_.pop_front();

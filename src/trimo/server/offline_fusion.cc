@@ -107,6 +107,7 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
   std::optional<wire::FusionSettings> live_settings;
   // The live session's fused frames of this method, by instant.
   std::map<int64_t, const wire::FusedFrame*> live_frames;
+  std::vector<wire::GroundTruthFrame> live_truth;
   for (const wire::RecordEntry& e : contents.entries) {
     if (e.has_sensor_truth()) {
       const wire::SensorTruth& t = e.sensor_truth();
@@ -138,6 +139,14 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
             FromWire(h.sensor().simulated_truth().world_from_sensor());
         s.has_pose = true;
       }
+    } else if (e.has_message() && e.message().has_body_frame() &&
+               e.message().body_frame().has_simulated_truth() &&
+               e.t_capture_server_ns() != 0) {
+      // A live session with simulated sensors: the truth each frame
+      // carried, at its capture instant in server time.
+      wire::GroundTruthFrame g = e.message().body_frame().simulated_truth();
+      g.set_t_true_ns(e.t_capture_server_ns());
+      live_truth.push_back(std::move(g));
     } else if (e.has_message() && e.message().has_time_sync_reply()) {
       auto it = sensors.find(e.sensor_id());
       if (it == sensors.end()) continue;
@@ -149,6 +158,14 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
   }
   // A live session's recording says how it fused: the same again.
   summary.live_session = live_settings.has_value();
+  if (summary.live_session && truth.empty()) {
+    std::sort(
+        live_truth.begin(), live_truth.end(),
+        [](const wire::GroundTruthFrame& a, const wire::GroundTruthFrame& b) {
+          return a.t_true_ns() < b.t_true_ns();
+        });
+    for (const wire::GroundTruthFrame& g : live_truth) truth.Add(g);
+  }
   FusionPipelineOptions po;
   po.method = method;
   po.rate_hz = options.rate_hz.value_or(live_settings ? live_settings->rate_hz()
@@ -184,6 +201,14 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
   for (const wire::RecordEntry& e : contents.entries) {
     if (e.has_sensor_truth() || e.has_ground_truth())
       TRIMO_RETURN_IF_ERROR(writer->AppendEntry(e));
+  }
+  if (summary.live_session && !live_truth.empty()) {
+    for (const wire::GroundTruthFrame& g : live_truth) {
+      wire::RecordEntry e;
+      e.set_t_server_ns(g.t_true_ns());
+      *e.mutable_ground_truth() = g;
+      TRIMO_RETURN_IF_ERROR(writer->AppendEntry(e));
+    }
   }
   FusionPipeline pipeline(po);
   // A live session's poses are set as it set them; otherwise (and for the
