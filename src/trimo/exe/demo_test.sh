@@ -62,10 +62,17 @@ PY
   > "$dir/refused.json" 2>/dev/null
 "$trimo" fuse "$dir/out/session.trec" --calibration "$dir/out/calibration.json" \
   --out "$dir/refused-cal.trec" --json > "$dir/refused-cal.json" 2>/dev/null
-python3 - "$dir/refused.json" "$dir/refused-cal.json" <<'PY'
+python3 - "$dir/summary.json" "$dir/refused.json" "$dir/refused-cal.json" <<'PY'
 import json, sys
-for path in sys.argv[1:]:
+live = json.load(open(sys.argv[1]))
+for path in sys.argv[2:]:
     r = json.load(open(path))
+    # The simulated clients sent the truth of each capture instant: the
+    # recording is scored as the demo scored it live (the truth there
+    # exact at each instant, here interpolated between capture instants
+    # 8 ms apart: well under a millimetre on a walk).
+    assert r["has_ground_truth"] is True, r
+    assert abs(r["mae_m"] - live["mean_mae_m"]) < 0.002, (r["mae_m"], live["mean_mae_m"])
     assert r["live_session"] is True, r
     assert r["live_frames"] > 100, r
     assert r["fused_frames"] == r["live_frames"], r

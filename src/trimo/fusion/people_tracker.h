@@ -59,8 +59,10 @@ class PeopleTracker {
     // Two people whose pelvises are this close are one: a body that
     // missed its person for a frame (a glitch, a wrong label) starts a
     // track on top of them, which would otherwise take part of their
-    // views from then on. The newer track is dropped.
-    double merge_m = 0.3;
+    // views from then on. The newer track is dropped. (Two real people's
+    // pelvises stay some 0.3 m apart; simulated people may walk through
+    // each other, so this is kept below that.)
+    double merge_m = 0.15;
     double same_id_bonus_m =
         0.2;  // a body keeping its tracking id counts as closer
     double side_time_constant_s = 2.0;
