@@ -64,6 +64,13 @@ StatusOr<EvalTable> EvalCalibration(const EvalOptions& options);
 // calibrations off). `sets`: seeds per motion (default 10).
 StatusOr<EvalTable> EvalSweep(const EvalOptions& options);
 
+// The live pipeline's time alignment: the fused MAE (all joints, and
+// wrists and ankles) of the CMU walk with the sensors' own capture phases
+// against the same seeds triggered together, aligned, with a look-ahead
+// and as captured; thesis4 and ring8 (--rig for one); `sets`: seeds
+// (default 8).
+StatusOr<EvalTable> EvalAlignment(const EvalOptions& options);
+
 // The scenario the session evaluations start from: the options' scenario
 // file (or thesis4 with nobody), their seed and rig.
 StatusOr<Scenario> BaseScenario(const EvalOptions& options);

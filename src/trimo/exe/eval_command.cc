@@ -78,6 +78,13 @@ void RegisterEvalCommand(CLI::App& app) {
        "calibration's worst sensor with the person walking in view; the "
        "worst MAE against the median",
        &EvalSweep},
+      {"alignment",
+       "The live pipeline's time alignment: fused MAE of the CMU walk "
+       "(--motion) with the sensors' own capture phases against the same "
+       "seeds (--sets, default 8) triggered together; aligned in real "
+       "time, with a 50 ms look-ahead and as captured; thesis4 and ring8 "
+       "(--rig for one), --seconds default 20",
+       &EvalAlignment},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);

@@ -13,6 +13,7 @@ trap 'rm -rf "$dir"' EXIT
 "$trimo" eval occlusion --seconds 3 --json > "$dir/occlusion.json"
 "$trimo" eval calibration --rig thesis4 --seconds 8 --json > "$dir/calibration.json" 2>/dev/null
 "$trimo" eval sync --seconds 5 --json > "$dir/sync.json" 2>/dev/null
+"$trimo" eval alignment --sets 4 --seconds 20 --json > "$dir/alignment.json" 2>/dev/null
 python3 - "$dir" <<'PY'
 import json, sys, os
 d = sys.argv[1]
@@ -54,6 +55,16 @@ for row in sync["rows"]:
 assert any(r["network"].startswith("loopback") for r in sync["rows"])
 joints = {r["joint"] for r in load("tracking.json")["rows"]}
 assert {"head", "shoulder", "elbow", "wrist", "hip", "knee", "ankle"} <= joints, joints
+a = load("alignment.json")
+for rig in ("thesis4", "ring8"):
+    rows = {r["mode"]: r for r in a["rows"] if r["rig"] == rig}
+    live = rows["own phases, aligned (live)"]
+    captured = rows["own phases, as captured"]
+    # Views up to 33 ms old cost a walker's fused joints centimetres;
+    # aligned, the live pipeline comes within 10 % of sensors triggered
+    # together (4 seeds; 8 give 1.5 and 3.5 %).
+    assert live["vs_reference"] < 1.10, live
+    assert captured["mae_m"] > live["mae_m"], (captured, live)
 PY
 # Bad options are refused with exit code 2.
 if "$trimo" eval tracking --rig nowhere.json > /dev/null 2> "$dir/err"; then
