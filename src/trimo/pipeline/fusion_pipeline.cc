@@ -126,7 +126,7 @@ void ViewAligner::ForgetBefore(int64_t t_ns) {
 }
 
 FusionPipeline::FusionPipeline(FusionPipelineOptions options)
-    : options_(std::move(options)),
+    : options_(options),
       tracker_(options_.tracker),
       aligner_({options_.align, options_.max_extrapolation_s,
                 options_.max_speed_mps}) {}
@@ -197,7 +197,10 @@ std::vector<BodyView> ViewAligner::ViewsAt(int64_t t_ns,
   const int64_t reach_ns = SecondsToNanos(options_.max_extrapolation_s);
   const int64_t gap_ns = SecondsToNanos(kMaxFrameGapS);
   const double t_s = NanosToSeconds(t_ns);
-  for (const auto& [sid, s] : sensors_) {
+  for (const auto& entry : sensors_) {
+    // Named, not bound: the lambda below captures them.
+    const uint32_t sid = entry.first;
+    const Sensor& s = entry.second;
     const auto after = std::upper_bound(
         s.frames.begin(), s.frames.end(), t_ns,
         [](int64_t t, const Stamped& f) { return t < f.t_ns; });
