@@ -10,6 +10,7 @@
 #include "trimo/exe/commands.h"
 #include "trimo/io/recording.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/sync/clock_sync.h"
 #include "trimo/util/console.h"
@@ -234,54 +235,60 @@ void RegisterCalibrateCommand(CLI::App& app) {
     std::cerr << fmt::format("trimo calibrate: listening on {}:{}\n",
                              o->server.bind_address, server.port())
               << std::flush;
-    std::optional<StatusOr<Calibration>> result;
-    std::map<uint32_t, Rigid3> truth;
-    boost::asio::steady_timer tick(io);
-    int64_t started = 0;
-    std::function<void()> step = [&]() {
-      const int64_t now = SteadyNowNanos();
-      if (!server.calibrating()) {
-        if (server.connected_sensors() >= o->clients && started == 0) {
-          started = now;
-          console.Step(fmt::format("waving the wand for {:.0f} s", o->seconds));
-          server.StartCalibration(o->seconds);
-        } else if (started == 0) {
-          console.Update(fmt::format("  {} of {} sensors connected",
-                                     server.connected_sensors(), o->clients));
-        }
-      } else if (now - started > SecondsToNanos(o->seconds)) {
-        console.EndUpdates();
-        console.Step("solving");
-        truth = server.SimulatedPoses();
-        result = server.FinishCalibration();
-        server.Stop();
-        boost::asio::post(io, [&]() { io.stop(); });
-        return;
-      } else {
-        std::string line =
-            fmt::format("  {:3.0f} s", NanosToSeconds(now - started));
-        for (const auto& [id, p] : server.CalibrationProgress())
-          line += fmt::format("  sensor {}: {} positions, {:.0f} % of its view",
-                              id, p.wand_positions, 100 * p.view_coverage);
-        console.Update(line);
-      }
-      tick.expires_after(std::chrono::seconds(1));
-      tick.async_wait([&](boost::system::error_code ec) {
-        if (!ec) step();
-      });
-    };
-    step();
+    CalibrationSessionOptions co;
+    co.sensors = o->clients;
+    co.wave_s = o->seconds;
+    co.fuse_after = false;
+    using Kind = CalibrationSession::Event::Kind;
+    CalibrationSession session(
+        io, server, co, [&](const CalibrationSession::Event& e) {
+          switch (e.kind) {
+            case Kind::kWaiting:
+              console.Update(fmt::format("  {} of {} sensors connected",
+                                         e.connected, o->clients));
+              break;
+            case Kind::kSettling:
+              break;
+            case Kind::kStarted:
+              console.Step(
+                  fmt::format("waving the wand for {:.0f} s", o->seconds));
+              break;
+            case Kind::kProgress:
+            case Kind::kExtended: {
+              std::string line = fmt::format("  {:3.0f} s", e.elapsed_s);
+              for (const auto& [id, p] : e.progress)
+                line += fmt::format(
+                    "  sensor {}: {} positions, {:.0f} % of its view", id,
+                    p.wand_positions, 100 * p.view_coverage);
+              console.Update(line);
+              break;
+            }
+            case Kind::kSolving:
+              console.EndUpdates();
+              console.Step("solving");
+              break;
+            case Kind::kSolved:
+            case Kind::kFailed:
+              console.EndUpdates();
+              server.Stop();
+              boost::asio::post(io, [&]() { io.stop(); });
+              break;
+          }
+        });
+    session.Start();
     boost::asio::signal_set signals(io, SIGINT, SIGTERM);
     signals.async_wait([&](boost::system::error_code ec, int) {
       if (ec) return;
+      session.Cancel();
       server.Stop();
       boost::asio::post(io, [&]() { io.stop(); });
     });
     io.run();
     console.EndUpdates();
+    const auto& result = session.result();
     if (!result) fail(UnavailableError("stopped before calibrating"));
     if (!result->ok()) fail(result->status());
-    Print(**result, truth, o->out, o->json);
+    Print(**result, session.simulated_poses(), o->out, o->json);
     std::exit(kExitOk);
   });
 }

@@ -22,6 +22,7 @@
 #include "trimo/io/export.h"
 #include "trimo/io/scenario.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/util/console.h"
 #include "trimo/util/data_dir.h"
@@ -211,6 +212,7 @@ int RunDemo(const DemoOptions& o) {
 
   boost::asio::steady_timer tick(io);
   boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+  std::function<void()> session_cancel = [] {};
   auto finish = [&](const std::string& why) {
     if (!why.empty()) failure = why;
     console.EndUpdates();
@@ -220,108 +222,101 @@ int RunDemo(const DemoOptions& o) {
     boost::system::error_code ignored;
     signals.cancel(ignored);
     tick.cancel();
+    session_cancel();
     boost::asio::post(io, [&]() { io.stop(); });
   };
   signals.async_wait([&](boost::system::error_code wait_ec, int) {
     if (!wait_ec) finish("interrupted");
   });
+  // Wand calibration: the clients' clocks settle for 2 s once all are
+  // connected; waved for the given time, kept going (up to three times as
+  // long) while a sensor still has too few wand positions, as a user is
+  // told to keep waving.
+  CalibrationSessionOptions co;
+  co.sensors = static_cast<int>(children.size());
+  co.settle_s = 2;
+  co.wave_s = o.calibration_seconds;
+  co.max_wave_s = 3 * o.calibration_seconds;
+  co.enough_positions = kEnoughWandPositions;
+  co.connect_timeout_s = 30;
+  co.progress_every_s = 5;
+  using Kind = CalibrationSession::Event::Kind;
   int last_report = -1;
-  int last_extended = -1;
-  std::function<void()> step = [&]() {
-    const int64_t now = SteadyNowNanos();
-    const double in_phase = NanosToSeconds(now - phase_start);
-    auto next = [&](Phase p) {
-      phase = p;
-      phase_start = now;
-      last_report = -1;
-    };
-    switch (phase) {
-      case Phase::kWaiting:
-        if (server.connected_sensors() == static_cast<int>(children.size())) {
-          say(fmt::format("{} sensors connected; syncing clocks",
-                          children.size()));
-          next(Phase::kSyncing);
-        } else if (in_phase > 30) {
-          finish(
-              fmt::format("only {} of {} clients connected within 30 s (see "
-                          "{}/client-*.log)",
-                          server.connected_sensors(), children.size(), o.out));
-          return;
+  std::function<void()> capture_step;
+  CalibrationSession session(
+      io, server, co, [&](const CalibrationSession::Event& e) {
+        std::string line;
+        for (const auto& [id, p] : e.progress)
+          line += fmt::format("  sensor {}: {} ({:.0f} %)", id,
+                              p.wand_positions, 100 * p.view_coverage);
+        switch (e.kind) {
+          case Kind::kWaiting:
+            phase = Phase::kWaiting;
+            break;
+          case Kind::kSettling:
+            phase = Phase::kSyncing;
+            say(fmt::format("{} sensors connected; syncing clocks",
+                            e.connected));
+            break;
+          case Kind::kStarted:
+            phase = Phase::kCalibrating;
+            say(fmt::format(
+                "calibrating: the wand is set on the floor marks, then waved "
+                "for {:.0f} s (up to {:.0f} s while a sensor has too few wand "
+                "positions)",
+                o.calibration_seconds, 3 * o.calibration_seconds));
+            break;
+          case Kind::kProgress:
+            console.Update(
+                fmt::format("  {:4.0f} s wand positions (view covered):{}",
+                            e.elapsed_s, line));
+            break;
+          case Kind::kExtended:
+            console.Update(
+                fmt::format("  {:4.0f} s wand positions (view covered):{}",
+                            e.elapsed_s, line));
+            say(fmt::format("  a sensor has only {} wand positions: waving on",
+                            e.fewest_positions));
+            break;
+          case Kind::kSolving:
+            console.EndUpdates();
+            break;
+          case Kind::kFailed:
+            finish(e.connected < co.sensors
+                       ? fmt::format("{} (see {}/client-*.log)",
+                                     e.result->status().message(), o.out)
+                       : "calibration failed: " + e.result->status().message());
+            break;
+          case Kind::kSolved:
+            calibration = *e.result;
+            say(fmt::format("calibrated: residual {:.1f} mm RMS ({})",
+                            (*e.result)->residual_rms_m * 1000,
+                            so.calibration_out));
+            phase = Phase::kCapturing;
+            phase_start = SteadyNowNanos();
+            capture_start = phase_start;
+            say(fmt::format("capturing for {:.0f} s", o.seconds));
+            capture_step();
+            break;
         }
-        break;
-      case Phase::kSyncing:
-        if (in_phase > 2) {
-          // Planned for the given time, kept going (up to three times as
-          // long) while a sensor still has too few wand positions: as a
-          // user is told to keep waving.
-          server.StartCalibration(3 * o.calibration_seconds);
-          say(fmt::format(
-              "calibrating: the wand is set on the floor marks, then waved "
-              "for {:.0f} s (up to {:.0f} s while a sensor has too few wand "
-              "positions)",
-              o.calibration_seconds, 3 * o.calibration_seconds));
-          next(Phase::kCalibrating);
-        }
-        break;
-      case Phase::kCalibrating: {
-        const int report = static_cast<int>(in_phase / 5);
-        const auto progress = server.CalibrationProgress();
-        if (report != last_report) {
-          last_report = report;
-          std::string line;
-          for (const auto& [id, p] : progress)
-            line += fmt::format("  sensor {}: {} ({:.0f} %)", id,
-                                p.wand_positions, 100 * p.view_coverage);
-          console.Update(fmt::format(
-              "  {:4.0f} s wand positions (view covered):{}", in_phase, line));
-        }
-        int fewest = std::numeric_limits<int>::max();
-        for (const auto& [id, p] : progress)
-          fewest = std::min(fewest, p.wand_positions);
-        const bool enough = fewest >= kEnoughWandPositions;
-        if (in_phase > o.calibration_seconds + 0.5 && !enough &&
-            in_phase < 3 * o.calibration_seconds && report != last_extended) {
-          last_extended = report;
-          say(fmt::format("  a sensor has only {} wand positions: waving on",
-                          fewest));
-        }
-        if ((in_phase > o.calibration_seconds + 0.5 && enough) ||
-            in_phase > 3 * o.calibration_seconds) {
-          console.EndUpdates();
-          calibration = server.FinishCalibration();
-          if (!calibration->ok()) {
-            finish("calibration failed: " + calibration->status().message());
-            return;
-          }
-          say(fmt::format("calibrated: residual {:.1f} mm RMS ({})",
-                          (*calibration)->residual_rms_m * 1000,
-                          so.calibration_out));
-          server.set_fuse(true);
-          capture_start = now;
-          say(fmt::format("capturing for {:.0f} s", o.seconds));
-          next(Phase::kCapturing);
-        }
-        break;
-      }
-      case Phase::kCapturing: {
-        const int report = static_cast<int>(in_phase / 5);
-        if (report != last_report) {
-          last_report = report;
-          console.Update(fmt::format("  {:4.0f} s {} fused frames", in_phase,
-                                     fused.size()));
-        }
-        if (in_phase > o.seconds) {
-          finish("");
-          return;
-        }
-        break;
-      }
-      case Phase::kDone:
-        return;
+      });
+  session_cancel = [&]() { session.Cancel(); };
+  capture_step = [&]() {
+    if (phase != Phase::kCapturing) return;
+    const double in_phase = NanosToSeconds(SteadyNowNanos() - phase_start);
+    const int report = static_cast<int>(in_phase / 5);
+    if (report != last_report) {
+      last_report = report;
+      console.Update(
+          fmt::format("  {:4.0f} s {} fused frames", in_phase, fused.size()));
+    }
+    if (in_phase > o.seconds) {
+      finish("");
+      return;
     }
     tick.expires_after(std::chrono::milliseconds(100));
     tick.async_wait([&](boost::system::error_code wait_ec) {
-      if (!wait_ec) step();
+      if (!wait_ec) capture_step();
     });
   };
   // Reports and truth poses while the clients are still connected.
@@ -330,7 +325,7 @@ int RunDemo(const DemoOptions& o) {
   server.OnFused([&](const wire::FusedFrame&) {
     if (true_poses.empty()) true_poses = server.SimulatedPoses();
   });
-  step();
+  session.Start();
   io.run();
   reports = server.Reports();
   Reap(children, 5);

@@ -9,6 +9,7 @@
 #include "trimo/calib/calibration_file.h"
 #include "trimo/client/sources.h"
 #include "trimo/exe/commands.h"
+#include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/util/time.h"
 #include "trimo/viz/osc_stream.h"
@@ -131,42 +132,35 @@ void RegisterServerCommand(CLI::App& app) {
                   NanosToSeconds(f.t_server_ns() - server.session_start_ns()));
       });
     }
-    // Wand calibration first, when asked.
-    boost::asio::steady_timer calibration_timer(io);
-    int64_t calibration_started = 0;
-    std::function<void()> calibration_step = [&]() {
-      if (o->calibrate_seconds <= 0) return;
-      const int64_t now = SteadyNowNanos();
-      if (calibration_started == 0) {
-        if (server.connected_sensors() >= o->calibrate_clients) {
-          calibration_started = now;
-          server.set_fuse(false);
-          server.StartCalibration(o->calibrate_seconds);
-        }
-      } else if (now - calibration_started >
-                 SecondsToNanos(o->calibrate_seconds)) {
-        auto c = server.FinishCalibration();
-        if (!c.ok()) {
-          spdlog::error("calibration failed: {}", c.status().message());
-        } else {
-          spdlog::info("calibrated: {:.1f} mm RMS, written to {}",
-                       c->residual_rms_m * 1000, o->server.calibration_out);
-        }
-        server.set_fuse(true);
-        return;
-      }
-      calibration_timer.expires_after(std::chrono::milliseconds(200));
-      calibration_timer.async_wait([&](boost::system::error_code ec) {
-        if (!ec) calibration_step();
-      });
-    };
-    calibration_step();
+    // Wand calibration first, when asked; fusion goes on with the
+    // previous poses if it fails.
+    CalibrationSessionOptions co;
+    co.sensors = o->calibrate_clients;
+    co.wave_s = std::max(o->calibrate_seconds, 1.0);
+    CalibrationSession calibration(
+        io, server, co, [&](const CalibrationSession::Event& e) {
+          using Kind = CalibrationSession::Event::Kind;
+          if (e.kind == Kind::kStarted) {
+            spdlog::info(
+                "calibrating: {} sensors look for the wand for {:.0f} s",
+                e.connected, o->calibrate_seconds);
+          } else if (e.kind == Kind::kFailed) {
+            spdlog::error("calibration failed: {}",
+                          e.result->status().message());
+            server.set_fuse(true);
+          } else if (e.kind == Kind::kSolved) {
+            spdlog::info("calibrated: {:.1f} mm RMS, written to {}",
+                         (*e.result)->residual_rms_m * 1000,
+                         o->server.calibration_out);
+          }
+        });
+    if (o->calibrate_seconds > 0) calibration.Start();
     boost::asio::signal_set signals(io, SIGINT, SIGTERM);
     boost::asio::steady_timer deadline(io);
     auto stop = [&]() {
       server.Stop();
       if (viewer) viewer->Stop();
-      calibration_timer.cancel();
+      calibration.Cancel();
       signals.cancel();
       deadline.cancel();
       // Let the goodbyes go out, then end.
