@@ -14,6 +14,28 @@
 namespace trimo {
 namespace {
 
+// Every sensor of `rig` measures the scene at t.
+std::vector<BodyFrame> MeasureAll(std::vector<SensorSimulator>* sims,
+                                  const Scene& scene, double t) {
+  std::vector<BodyFrame> frames;
+  frames.reserve(sims->size());
+  for (auto& sim : *sims) frames.push_back(sim.Measure(scene, t));
+  return frames;
+}
+
+// One view per body of every frame (frames[k] from rig.sensors[k]).
+std::vector<BodyView> ViewsOf(const Rig& rig,
+                              const std::vector<BodyFrame>& frames, double t) {
+  std::vector<BodyView> views;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    for (const Body& b : frames[k].bodies) {
+      views.push_back({rig.sensors[k].id, rig.sensors[k].world_from_sensor,
+                       rig.sensors[k].camera, &b, t});
+    }
+  }
+  return views;
+}
+
 TEST(SolveAssignment, FindsTheMinimumCostMatching) {
   Eigen::MatrixXd c(3, 3);
   c << 4, 1, 3, 2, 0, 5, 3, 2, 2;
@@ -91,16 +113,8 @@ TEST(PeopleTracker, KeepsTwoPeopleApartWithStableIdsAndAddsANewcomer) {
   double worst = 0;
   for (int tick = 0; tick < 120; ++tick) {
     const double t = tick / 30.0;
-    std::vector<BodyFrame> frames;
-    frames.reserve(sims.size());
-    for (auto& sim : sims) frames.push_back(sim.Measure(scene, t));
-    std::vector<BodyView> views;
-    for (size_t k = 0; k < frames.size(); ++k) {
-      for (const Body& b : frames[k].bodies) {
-        views.push_back({rig.sensors[k].id, rig.sensors[k].world_from_sensor,
-                         rig.sensors[k].camera, &b, t});
-      }
-    }
+    std::vector<BodyFrame> frames = MeasureAll(&sims, scene, t);
+    const std::vector<BodyView> views = ViewsOf(rig, frames, t);
     const auto people = tracker.Update(t, views);
     EXPECT_EQ(people.size(), t < 2.0 ? 2u : 3u) << t;
     for (const FusedPerson& p : people) {
@@ -141,20 +155,12 @@ TEST(PeopleTracker, ABodyWithItsPelvisNotTrackedKeepsItsId) {
   PeopleTracker tracker;
   std::set<uint64_t> ids;
   for (int tick = 0; tick < 10; ++tick) {
-    std::vector<BodyFrame> frames;
-    frames.reserve(sims.size());
-    for (auto& sim : sims) frames.push_back(sim.Measure(scene, tick / 30.0));
+    std::vector<BodyFrame> frames = MeasureAll(&sims, scene, tick / 30.0);
     // One sensor loses the pelvis (reported at its origin, as NotTracked
     // joints are).
     frames[0].bodies.at(0).joints[Index(JointType::kSpineBase)] = {
         Eigen::Vector3d::Zero(), TrackingState::kNotTracked};
-    std::vector<BodyView> views;
-    for (size_t k = 0; k < frames.size(); ++k) {
-      for (const Body& b : frames[k].bodies) {
-        views.push_back({rig.sensors[k].id, rig.sensors[k].world_from_sensor,
-                         rig.sensors[k].camera, &b, tick / 30.0});
-      }
-    }
+    const std::vector<BodyView> views = ViewsOf(rig, frames, tick / 30.0);
     for (const FusedPerson& p : tracker.Update(tick / 30.0, views))
       ids.insert(p.id);
   }
@@ -206,9 +212,7 @@ SideRun WalkPastFourSensors(bool start_mirrored, double seconds) {
   SideRun run;
   for (int tick = 0; tick < static_cast<int>(seconds * 30); ++tick) {
     const double t = tick / 30.0;
-    std::vector<BodyFrame> frames;
-    frames.reserve(sims.size());
-    for (auto& sim : sims) frames.push_back(sim.Measure(scene, t));
+    std::vector<BodyFrame> frames = MeasureAll(&sims, scene, t);
     if (tick == 0 && start_mirrored) {
       for (BodyFrame& f : frames) {
         for (Body& b : f.bodies) {
@@ -229,13 +233,7 @@ SideRun WalkPastFourSensors(bool start_mirrored, double seconds) {
         }
       }
     }
-    std::vector<BodyView> views;
-    for (size_t k = 0; k < frames.size(); ++k) {
-      for (const Body& b : frames[k].bodies) {
-        views.push_back({rig.sensors[k].id, rig.sensors[k].world_from_sensor,
-                         rig.sensors[k].camera, &b, t});
-      }
-    }
+    const std::vector<BodyView> views = ViewsOf(rig, frames, t);
     const auto people = tracker.Update(t, views);
     if (people.size() != 1) continue;
     const auto [as_is, mirrored] =
@@ -287,17 +285,10 @@ std::set<uint64_t> IdsAcrossAGap(double gap_s) {
   std::set<uint64_t> ids;
   for (int tick = 0; tick < 30 * (4 + static_cast<int>(gap_s)); ++tick) {
     const double t = tick / 30.0;
-    std::vector<BodyFrame> frames;
-    frames.reserve(sims.size());
-    for (auto& sim : sims) frames.push_back(sim.Measure(scene, t));
-    std::vector<BodyView> views;
+    std::vector<BodyFrame> frames = MeasureAll(&sims, scene, t);
     const bool hidden = t >= 2.0 && t < 2.0 + gap_s;
-    for (size_t k = 0; k < frames.size() && !hidden; ++k) {
-      for (const Body& b : frames[k].bodies) {
-        views.push_back({rig.sensors[k].id, rig.sensors[k].world_from_sensor,
-                         rig.sensors[k].camera, &b, t});
-      }
-    }
+    const std::vector<BodyView> views =
+        hidden ? std::vector<BodyView>{} : ViewsOf(rig, frames, t);
     for (const FusedPerson& person : tracker.Update(t, views))
       ids.insert(person.id);
   }
