@@ -27,7 +27,7 @@ class ClientRun {
   }
 
   StatusOr<ClientSummary> Run() {
-    source_.wake = [this]() { boost::asio::post(io_, [this]() { Pump(); }); };
+    source_.SetWake([this]() { boost::asio::post(io_, [this]() { Pump(); }); });
     signals_.async_wait([this](boost::system::error_code ec, int) {
       if (ec) return;
       summary_.ended_because = "signal";
@@ -42,7 +42,9 @@ class ClientRun {
     give_up_ns_ = SteadyNowNanos() + SecondsToNanos(o_.connect_timeout_s);
     Connect();
     io_.run();
-    source_.wake = nullptr;
+    // The reader of a source fed from another thread may outlive this
+    // client (blocked reading): it must not post to it any more.
+    source_.SetWake(nullptr);
     if (!result_.ok()) return result_;
     return summary_;
   }

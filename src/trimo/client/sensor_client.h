@@ -57,9 +57,9 @@ class FrameSource {
   }
   // Nothing more will come.
   virtual bool Done() const = 0;
-  // Set by RunClient: a source fed from another thread calls it when it
-  // has something new.
-  std::function<void()> wake;
+  // Set by RunClient while it runs (and cleared, empty, when it ends): a
+  // source fed from another thread calls it when it has something new.
+  virtual void SetWake(std::function<void()> wake) { (void)wake; }
 };
 
 // A sensor client: connects (retrying until the connect timeout), sends

@@ -320,21 +320,15 @@ StdinSource::StdinSource(uint32_t sensor_id)
                       frame.status().message());
         continue;
       }
-      std::function<void()> notify;
-      {
-        std::lock_guard<std::mutex> lock(shared->mutex);
-        shared->queue.push_back(std::move(*frame));
-        notify = shared->wake;
-      }
-      if (notify) notify();
-    }
-    std::function<void()> notify;
-    {
+      // Woken under the lock: once SetWake(nullptr) has returned, the
+      // client that set it is never called again.
       std::lock_guard<std::mutex> lock(shared->mutex);
-      shared->eof = true;
-      notify = shared->wake;
+      shared->queue.push_back(std::move(*frame));
+      if (shared->wake) shared->wake();
     }
-    if (notify) notify();
+    std::lock_guard<std::mutex> lock(shared->mutex);
+    shared->eof = true;
+    if (shared->wake) shared->wake();
   }).detach();
 }
 
@@ -345,7 +339,6 @@ void StdinSource::Describe(wire::Handshake* hello) const {
 
 std::optional<int64_t> StdinSource::NextDue() {
   std::lock_guard<std::mutex> lock(shared_->mutex);
-  shared_->wake = wake;
   if (shared_->queue.empty()) return std::nullopt;
   return 0;  // now
 }
@@ -361,6 +354,11 @@ void StdinSource::TakeDue(int64_t steady_now_ns,
     ToWire(f, m.mutable_body_frame());
     out->push_back(std::move(m));
   }
+}
+
+void StdinSource::SetWake(std::function<void()> wake) {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  shared_->wake = std::move(wake);
 }
 
 bool StdinSource::Done() const {

@@ -27,6 +27,7 @@ trimo_add_script_test(NAME trimo_network_4_clients_test SCRIPT network_smoke_tes
 trimo_add_script_test(NAME trimo_network_16_clients_test SCRIPT network_smoke_test.sh ARGS 16)
 trimo_add_script_test(NAME trimo_python_client_test SCRIPT python_client_test.sh
   ARGS ${PROJECT_SOURCE_DIR})
+trimo_add_script_test(NAME trimo_untimely_frame_test SCRIPT untimely_frame_test.sh)
 trimo_add_script_test(NAME trimo_reconnect_test SCRIPT reconnect_test.sh
   ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 120)
 trimo_add_script_test(NAME trimo_demo_test SCRIPT demo_test.sh TIMEOUT 300)

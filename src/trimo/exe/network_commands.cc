@@ -193,6 +193,7 @@ void RegisterServerCommand(CLI::App& app) {
                                 {"sync_bound_s", r.sync_bound_s},
                                 {"wand_observations", r.wand_observations},
                                 {"dropped_frames", r.dropped_frames},
+                                {"untimely_frames", r.untimely_frames},
                                 {"pose_source", r.pose_source},
                                 {"closed_because", r.closed_because}});
       }

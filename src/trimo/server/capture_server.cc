@@ -292,7 +292,8 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
         return;
       }
       ++c.report.body_frames;
-      const std::optional<int64_t> t_capture = FusionTime(c, *frame);
+      const std::optional<int64_t> t_capture =
+          FusionTime(c, *frame, c.last_heard_ns);
       Record(c, m, t_capture.value_or(0));
       OnBodyFrame(c, std::move(*frame), c.last_heard_ns, t_capture);
       return;
@@ -408,14 +409,33 @@ void CaptureServer::SetFusionPose(uint32_t sensor_id,
   RecordEntry(&e);
 }
 
-std::optional<int64_t> CaptureServer::FusionTime(const Client& c,
-                                                 const BodyFrame& frame) {
+std::optional<int64_t> CaptureServer::FusionTime(Client& c,
+                                                 const BodyFrame& frame,
+                                                 int64_t arrival_ns) {
   // No clock yet, or not yet a good one: recorded only.
   if (!options_.fuse || !c.sync.ready() ||
       c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s) ||
       !fusion_.HasSensor(c.report.sensor_id))
     return std::nullopt;
-  return c.sync.ClientToServer(frame.t_client_ns);
+  const int64_t t = c.sync.ClientToServer(frame.t_client_ns);
+  // A frame is captured before it arrives, and not long before: one
+  // stamped later than its arrival (beyond the clock's bound) or long
+  // before it has a wrong time stamp, and would move the fusion's clock
+  // for every sensor (one from the future would leave every other frame
+  // behind). Recorded, not fused, counted.
+  const int64_t ahead = t - arrival_ns;
+  if (ahead > SecondsToNanos(options_.max_frame_ahead_s) ||
+      -ahead > SecondsToNanos(options_.max_frame_age_s)) {
+    ++c.report.untimely_frames;
+    if (c.report.untimely_frames == 1 || c.report.untimely_frames % 100 == 0) {
+      spdlog::warn(
+          "sensor {}: a body frame stamped {:+.3f} s from its arrival is not "
+          "fused ({} so far)",
+          c.report.sensor_id, NanosToSeconds(ahead), c.report.untimely_frames);
+    }
+    return std::nullopt;
+  }
+  return t;
 }
 
 void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,

@@ -39,6 +39,10 @@ struct CaptureServerOptions {
   // A client's frames are used (fused, calibrated with) once its clock is
   // known this well (ClockSync::ErrorBoundNs); before, only recorded.
   double max_sync_bound_s = 0.002;
+  // A body frame whose capture time is more than this after its arrival,
+  // or more than max_frame_age_s before it, is not fused (untimely).
+  double max_frame_ahead_s = 0.05;
+  double max_frame_age_s = 10;
   // Sensor poses; sensors it does not list use their simulated truth (if
   // they are simulated) until a calibration places them.
   std::optional<Calibration> calibration;
@@ -60,7 +64,10 @@ struct ClientReport {
   uint64_t wand_observations = 0;
   uint64_t wand_found = 0;
   uint64_t dropped_frames = 0;  // by the fusion's time check
-  double clock_offset_s = 0;    // client minus server
+  // Body frames stamped after their own arrival or long before it (by
+  // the client's clock as known then): recorded, never fused.
+  uint64_t untimely_frames = 0;
+  double clock_offset_s = 0;  // client minus server
   double clock_drift = 0;
   double sync_bound_s = 0;  // ClockSync::ErrorBoundNs
   double frame_rate_hz = 0;
@@ -174,8 +181,10 @@ class CaptureServer {
               int64_t t_capture_ns = 0);
   void RecordEntry(wire::RecordEntry* e);  // stamped now
   // The frame's capture time in server time when it goes to fusion (its
-  // client's clock known well enough, fusion on), else nothing.
-  std::optional<int64_t> FusionTime(const Client& c, const BodyFrame& frame);
+  // client's clock known well enough, fusion on, the time plausible for
+  // a frame that arrived at `arrival_ns`), else nothing.
+  std::optional<int64_t> FusionTime(Client& c, const BodyFrame& frame,
+                                    int64_t arrival_ns);
   void OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
                    std::optional<int64_t> t_capture_ns);
   void Publish(const std::vector<FusedInstant>& instants, int64_t arrival_ns);
