@@ -59,7 +59,7 @@ class FrameSource {
   virtual bool Done() const = 0;
   // Set by RunClient while it runs (and cleared, empty, when it ends): a
   // source fed from another thread calls it when it has something new.
-  virtual void SetWake(std::function<void()> wake) { (void)wake; }
+  virtual void SetWake(const std::function<void()>& wake) { (void)wake; }
 };
 
 // A sensor client: connects (retrying until the connect timeout), sends

@@ -356,9 +356,9 @@ void StdinSource::TakeDue(int64_t steady_now_ns,
   }
 }
 
-void StdinSource::SetWake(std::function<void()> wake) {
+void StdinSource::SetWake(const std::function<void()>& wake) {
   std::lock_guard<std::mutex> lock(shared_->mutex);
-  shared_->wake = std::move(wake);
+  shared_->wake = wake;
 }
 
 bool StdinSource::Done() const {

@@ -122,7 +122,7 @@ class StdinSource : public FrameSource {
   void TakeDue(int64_t steady_now_ns,
                std::vector<wire::Envelope>* out) override;
   bool Done() const override;
-  void SetWake(std::function<void()> wake) override;
+  void SetWake(const std::function<void()>& wake) override;
 
   // Parses one line; errors name what is wrong.
   static StatusOr<BodyFrame> ParseLine(const std::string& line,
