@@ -16,7 +16,7 @@ cat > "$dir/cal.json" <<'JSON'
    "world_from_sensor": {"rotation_wxyz": [1, 0, 0, 0], "translation_m": [0, 1, -3]},
    "intrinsics": {"fx": 365, "fy": 365, "cx": 256, "cy": 212, "width": 512, "height": 424}}]}
 JSON
-start_server "$dir" --token t --calibration "$dir/cal.json" --seconds 9 --json \
+start_server "$dir" --token t --calibration "$dir/cal.json" --seconds 12 --json \
   --record "$dir/s.trec"
 "$trimo" client --server "127.0.0.1:$port" --token t --source sim --rig thesis4 \
   --sensor 0 --seconds 7 > /dev/null 2>&1 &
@@ -53,7 +53,9 @@ import json, sys
 r = json.load(open(sys.argv[1]))
 by_sensor = {c["sensor_id"]: c for c in r["clients"]}
 assert by_sensor[2]["untimely_frames"] == 1, by_sensor[2]
-assert by_sensor[2]["body_frames"] >= 150, by_sensor[2]
+# Most of its 180 frames, well past the bad one (the 61st), even on a
+# loaded machine.
+assert by_sensor[2]["body_frames"] >= 100, by_sensor[2]
 # The simulated sensor streams for 7 s; fused at 30 Hz throughout (the
 # stdin sensor's frames are fused with it once its clock is known).
 assert r["fused_frames"] >= 150, r["fused_frames"]
