@@ -14,6 +14,23 @@
 namespace trimo {
 namespace {
 
+// One person walking the circle (walk_arm_swing).
+Scene OneWalker() {
+  Scene scene;
+  PersonSpec walker;
+  walker.motion = MakeParametricMotion("walk_arm_swing");
+  scene.AddPerson(walker);
+  return scene;
+}
+
+// A simulated sensor for each of the rig's.
+std::vector<SensorSimulator> SimulatorsOf(const Rig& rig, uint64_t seed) {
+  std::vector<SensorSimulator> sims;
+  for (const VirtualSensor& s : rig.sensors)
+    sims.emplace_back(s, SimulationParams(), seed);
+  return sims;
+}
+
 // Every sensor of `rig` measures the scene at t.
 std::vector<BodyFrame> MeasureAll(std::vector<SensorSimulator>* sims,
                                   const Scene& scene, double t) {
@@ -200,14 +217,9 @@ struct SideRun {
   double last_confidence = 0;
 };
 SideRun WalkPastFourSensors(bool start_mirrored, double seconds) {
-  Scene scene;
-  PersonSpec walker;
-  walker.motion = MakeParametricMotion("walk_arm_swing");
-  scene.AddPerson(walker);
+  const Scene scene = OneWalker();
   const Rig rig = *MakeRigPreset("thesis4");
-  std::vector<SensorSimulator> sims;
-  for (const VirtualSensor& s : rig.sensors)
-    sims.emplace_back(s, SimulationParams(), 3);
+  std::vector<SensorSimulator> sims = SimulatorsOf(rig, 3);
   PeopleTracker tracker;
   SideRun run;
   for (int tick = 0; tick < static_cast<int>(seconds * 30); ++tick) {
@@ -273,14 +285,9 @@ namespace {
 // A walker seen by thesis4, out of every view from 2 s for `gap_s`; the
 // ids the tracker gave them.
 std::set<uint64_t> IdsAcrossAGap(double gap_s) {
-  Scene scene;
-  PersonSpec p;
-  p.motion = MakeParametricMotion("walk_arm_swing");
-  scene.AddPerson(p);
+  const Scene scene = OneWalker();
   const Rig rig = *MakeRigPreset("thesis4");
-  std::vector<SensorSimulator> sims;
-  for (const VirtualSensor& s : rig.sensors)
-    sims.emplace_back(s, SimulationParams(), 5);
+  std::vector<SensorSimulator> sims = SimulatorsOf(rig, 5);
   PeopleTracker tracker;
   std::set<uint64_t> ids;
   for (int tick = 0; tick < 30 * (4 + static_cast<int>(gap_s)); ++tick) {
