@@ -188,14 +188,13 @@ int RunDemo(const DemoOptions& o) {
     uint32_t side_switches = 0;
   };
   std::vector<Sample> fused;
-  enum class Phase { kWaiting, kSyncing, kCalibrating, kCapturing, kDone };
-  Phase phase = Phase::kWaiting;
-  int64_t phase_start = SteadyNowNanos();
+  // Calibration comes first (CalibrationSession); then the capture.
+  bool capturing = false;
   int64_t capture_start = 0;
   std::optional<StatusOr<Calibration>> calibration;
   std::string failure;
   server.OnFused([&](const wire::FusedFrame& f) {
-    if (phase != Phase::kCapturing || f.people().empty()) return;
+    if (!capturing || f.people().empty()) return;
     // The person seen by most sensors.
     const wire::FusedPersonMsg* best = &f.people(0);
     for (const auto& p : f.people())
@@ -216,7 +215,7 @@ int RunDemo(const DemoOptions& o) {
   auto finish = [&](const std::string& why) {
     if (!why.empty()) failure = why;
     console.EndUpdates();
-    phase = Phase::kDone;
+    capturing = false;
     server.Stop();
     if (viewer) viewer->Stop();
     boost::system::error_code ignored;
@@ -251,15 +250,12 @@ int RunDemo(const DemoOptions& o) {
                               p.wand_positions, 100 * p.view_coverage);
         switch (e.kind) {
           case Kind::kWaiting:
-            phase = Phase::kWaiting;
             break;
           case Kind::kSettling:
-            phase = Phase::kSyncing;
             say(fmt::format("{} sensors connected; syncing clocks",
                             e.connected));
             break;
           case Kind::kStarted:
-            phase = Phase::kCalibrating;
             say(fmt::format(
                 "calibrating: the wand is set on the floor marks, then waved "
                 "for {:.0f} s (up to {:.0f} s while a sensor has too few wand "
@@ -267,16 +263,14 @@ int RunDemo(const DemoOptions& o) {
                 o.calibration_seconds, 3 * o.calibration_seconds));
             break;
           case Kind::kProgress:
-            console.Update(
-                fmt::format("  {:4.0f} s wand positions (view covered):{}",
-                            e.elapsed_s, line));
-            break;
           case Kind::kExtended:
             console.Update(
                 fmt::format("  {:4.0f} s wand positions (view covered):{}",
                             e.elapsed_s, line));
-            say(fmt::format("  a sensor has only {} wand positions: waving on",
-                            e.fewest_positions));
+            if (e.kind == Kind::kExtended)
+              say(fmt::format(
+                  "  a sensor has only {} wand positions: waving on",
+                  e.fewest_positions));
             break;
           case Kind::kSolving:
             console.EndUpdates();
@@ -292,9 +286,8 @@ int RunDemo(const DemoOptions& o) {
             say(fmt::format("calibrated: residual {:.1f} mm RMS ({})",
                             (*e.result)->residual_rms_m * 1000,
                             so.calibration_out));
-            phase = Phase::kCapturing;
-            phase_start = SteadyNowNanos();
-            capture_start = phase_start;
+            capturing = true;
+            capture_start = SteadyNowNanos();
             say(fmt::format("capturing for {:.0f} s", o.seconds));
             capture_step();
             break;
@@ -302,8 +295,8 @@ int RunDemo(const DemoOptions& o) {
       });
   session_cancel = [&]() { session.Cancel(); };
   capture_step = [&]() {
-    if (phase != Phase::kCapturing) return;
-    const double in_phase = NanosToSeconds(SteadyNowNanos() - phase_start);
+    if (!capturing) return;
+    const double in_phase = NanosToSeconds(SteadyNowNanos() - capture_start);
     const int report = static_cast<int>(in_phase / 5);
     if (report != last_report) {
       last_report = report;

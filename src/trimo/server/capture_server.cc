@@ -444,8 +444,9 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
   if (!c.sync.ready() ||
       c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s))
     return;
+  // Mapped once: by FusionTime when the frame goes to fusion.
   const int64_t t_capture =
-      t_capture_ns.value_or(c.sync.ClientToServer(frame.t_client_ns));
+      t_capture_ns ? *t_capture_ns : c.sync.ClientToServer(frame.t_client_ns);
   if (c.first_frame_ns == 0) c.first_frame_ns = arrival_ns;
   if (arrival_ns > c.first_frame_ns) {
     c.report.frame_rate_hz = static_cast<double>(c.report.body_frames - 1) /
