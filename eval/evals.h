@@ -71,6 +71,14 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options);
 // (default 8).
 StatusOr<EvalTable> EvalAlignment(const EvalOptions& options);
 
+// Joint angles and gait: per motion (the CMU walks, the circular walk, arm
+// swing; --motion for one) and rig (thesis3, thesis4, ring8), the RMSE of
+// each angle from the inverse kinematics on trimo's fusion and on the
+// thesis's nls against the same on the true joints, the knees and elbows
+// also against the true segments' angle, and the gait parameters against
+// the true joints' gait.
+StatusOr<EvalTable> EvalKinematics(const EvalOptions& options);
+
 // The scenario the session evaluations start from: the options' scenario
 // file (or thesis4 with nobody), their seed and rig.
 StatusOr<Scenario> BaseScenario(const EvalOptions& options);

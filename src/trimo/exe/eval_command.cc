@@ -85,6 +85,15 @@ void RegisterEvalCommand(CLI::App& app) {
        "time, with a 50 ms look-ahead and as captured; thesis4 and ring8 "
        "(--rig for one), --seconds default 20",
        &EvalAlignment},
+      {"kinematics",
+       "Joint angles and gait: RMSE of hip, knee, ankle, shoulder and elbow "
+       "angles from the inverse kinematics on trimo's fusion and on the "
+       "thesis's nls against the same on the true joints (knees and elbows "
+       "also against the true segments), and cadence, step length and "
+       "stride time against the true joints' gait; the CMU walks, the "
+       "circular walk and arm swing (--motion for one) on thesis3, thesis4 "
+       "and ring8 (--rig for one), --seconds default 20",
+       &EvalKinematics},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);

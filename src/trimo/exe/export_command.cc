@@ -17,7 +17,9 @@ void RegisterExportCommand(CLI::App& app) {
       "Export a recording's fused skeletons: trc (OpenSim markers, one "
       "person, mm), csv and json (every person and joint with its views and "
       "sigma), bvh (one person's rotations for animation tools), c3d (one "
-      "person's joints as points for biomechanics tools, mm). "
+      "person's joints as points for biomechanics tools, mm), mot and "
+      "angles-csv (one person's joint angles from trimo's inverse "
+      "kinematics, OpenSim's coordinate names, degrees). "
       "docs/formats.md describes each.");
   struct Options {
     std::string in, out, format, method;
@@ -28,20 +30,21 @@ void RegisterExportCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   cmd->add_option("recording", o->in, "Recording with fused frames")
       ->required();
-  cmd->add_option("--format", o->format, "trc, csv, json, bvh or c3d")
+  cmd->add_option("--format", o->format,
+                  "trc, csv, json, bvh, c3d, mot or angles-csv")
       ->required()
-      ->check(CLI::IsMember({"trc", "csv", "json", "bvh", "c3d"}));
+      ->check(CLI::IsMember(
+          {"trc", "csv", "json", "bvh", "c3d", "mot", "angles-csv"}));
   cmd->add_option("--out", o->out, "File to write")->required();
   cmd->add_option("--method", o->method,
                   "Only fused frames of this method (default: any)");
   cmd->add_option("--rate", o->rate_hz,
-                  "trc, bvh, c3d: frames per second of the output (default "
-                  "30)")
+                  "trc, bvh, c3d, mot, angles-csv: frames per second of the "
+                  "output (default 30)")
       ->check(CLI::Range(1.0, 1000.0));
   cmd->add_option("--person", o->person,
-                  "trc, bvh, c3d: the person id to write (default: in each "
-                  "frame "
-                  "the person with most joints)");
+                  "trc, bvh, c3d, mot, angles-csv: the person id to write "
+                  "(default: in each frame the person with most joints)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->add_flag("--quiet", o->quiet,
                 "No progress on stderr (errors and the results still "
@@ -57,7 +60,20 @@ void RegisterExportCommand(CLI::App& app) {
     Status written = Status::Ok();
     size_t out_frames = frames->size();
     uint64_t person = 0;
-    if (o->format == "trc" || o->format == "bvh" || o->format == "c3d") {
+    if (o->format == "mot" || o->format == "angles-csv") {
+      auto track = ResampleTrack(*frames, o->rate_hz, o->person);
+      if (!track.ok()) fail(track.status());
+      person = track->person_id;
+      bar.Update(0.6);
+      std::vector<double> t_s;
+      std::vector<SkeletonSample> samples;
+      SkeletonSamplesOf(*track, &t_s, &samples);
+      auto angles = SolveTrack(t_s, samples, InverseKinematicsOptions{});
+      if (!angles.ok()) fail(angles.status());
+      out_frames = angles->q.size();
+      written = o->format == "mot" ? WriteMot(*angles, o->out)
+                                   : WriteAnglesCsv(*angles, o->out);
+    } else if (o->format == "trc" || o->format == "bvh" || o->format == "c3d") {
       auto track = ResampleTrack(*frames, o->rate_hz, o->person);
       if (!track.ok()) fail(track.status());
       out_frames = track->frames.size();

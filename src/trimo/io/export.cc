@@ -465,4 +465,68 @@ Status WriteBvh(const UniformTrack& track, const std::filesystem::path& path) {
   return file.Close();
 }
 
+void SkeletonSamplesOf(const UniformTrack& track, std::vector<double>* t_s,
+                       std::vector<SkeletonSample>* frames) {
+  t_s->clear();
+  frames->clear();
+  for (size_t i = 0; i < track.frames.size(); ++i) {
+    SkeletonSample s{};
+    for (int j = 0; j < kJointCount; ++j) {
+      if (!track.frames[i][j]) continue;
+      s[j].valid = true;
+      s[j].position = *track.frames[i][j];
+      s[j].sigma_m = i < track.sigma_m.size() ? track.sigma_m[i][j] : 0;
+    }
+    t_s->push_back(static_cast<double>(i) / track.rate_hz);
+    frames->push_back(s);
+  }
+}
+
+namespace {
+
+void WriteAngleRows(const CoordinateTrack& track, char separator,
+                    std::ostream& out) {
+  out << "time";
+  for (int c = 0; c < kCoordinateCount; ++c)
+    out << separator << CoordinateName(CoordinateAt(c));
+  out << "\n";
+  for (size_t i = 0; i < track.q.size(); ++i) {
+    out << fmt::format("{:.6f}", track.t_s[i]);
+    for (int c = 0; c < kCoordinateCount; ++c) {
+      out << separator
+          << fmt::format("{:.6f}",
+                         DisplayValue(CoordinateAt(c), track.q[i][c]));
+    }
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+Status WriteMot(const CoordinateTrack& track,
+                const std::filesystem::path& path) {
+  OutFile file(path);
+  if (!file.opened()) return CannotOpen(path);
+  std::ofstream& out = file.stream();
+  out << "Coordinates\n";
+  out << "version=1\n";
+  out << "nRows=" << track.q.size() << "\n";
+  out << "nColumns=" << kCoordinateCount + 1 << "\n";
+  out << "inDegrees=yes\n\n";
+  out << "Joint angles from trimo's inverse kinematics of fused Kinect v2 "
+         "joints. Units are S.I. units (seconds, metres); angles in "
+         "degrees.\n\n";
+  out << "endheader\n";
+  WriteAngleRows(track, '\t', out);
+  return file.Close();
+}
+
+Status WriteAnglesCsv(const CoordinateTrack& track,
+                      const std::filesystem::path& path) {
+  OutFile file(path);
+  if (!file.opened()) return CannotOpen(path);
+  WriteAngleRows(track, ',', file.stream());
+  return file.Close();
+}
+
 }  // namespace trimo

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "trimo/io/recording.h"
+#include "trimo/kinematics/inverse_kinematics.h"
 #include "trimo/skeleton/joints.h"
 #include "trimo/util/status.h"
 
@@ -70,5 +71,21 @@ Status WriteJson(const std::vector<ExportFrame>& frames,
 // that turns its bone from the T-pose onto the fused direction (frames
 // missing a joint keep its last rotation). Rotations ZXY, degrees; metres.
 Status WriteBvh(const UniformTrack& track, const std::filesystem::path& path);
+
+// The track as the kinematics takes it: per frame its time from the
+// track's start (as the TRC's Time column) and its joints.
+void SkeletonSamplesOf(const UniformTrack& track, std::vector<double>* t_s,
+                       std::vector<SkeletonSample>* frames);
+
+// OpenSim's motion file of joint angles: a name line, version=1,
+// nRows, nColumns (time included), inDegrees=yes, endheader; then the
+// column labels (time and the coordinate names of body_model.h, OpenSim's)
+// and one tab-separated row per solved frame, angles in degrees, the
+// pelvis's position in metres.
+Status WriteMot(const CoordinateTrack& track,
+                const std::filesystem::path& path);
+// The same columns as CSV: a header row of the labels, one row per frame.
+Status WriteAnglesCsv(const CoordinateTrack& track,
+                      const std::filesystem::path& path);
 
 }  // namespace trimo

@@ -1,6 +1,7 @@
 #include "trimo/kinematics/inverse_kinematics.h"
 
-#include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
+#include <ceres/tiny_solver_autodiff_function.h>
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -30,97 +31,128 @@ bool Residual(const fk::Vec3<T>& model, const Target& target, T* residual) {
   return true;
 }
 
-// A joint on the pelvis: SpineBase or a hip centre (side 0: SpineBase).
-struct PelvisCost {
-  const BodyDimensions* body;
-  const Target* target;
-  double side;
-  template <typename T>
-  bool operator()(const T* rot, const T* pos, T* residual) const {
-    const auto pelvis = fk::Pelvis(rot, pos);
-    const fk::Vec3<T> local =
-        side == 0 ? fk::Cast<T>(body->spine_base)
-                  : fk::Vec3<T>(T(0), T(0), T(body->hip_half_width * side));
-    return Residual(pelvis.Apply(local), *target, residual);
-  }
+// Per coordinate: the weight of its prior toward 0 (1/sigma; 0: none) and
+// of its pull toward the previous frame.
+struct PriorWeights {
+  Coordinates rest{};
+  Coordinates continuity{};
+  // The range of each coordinate (none for the pelvis: +-inf).
+  Coordinates low{}, high{};
 };
 
-// A joint on the torso (SpineMid, SpineShoulder, Neck), or the head.
-struct TorsoCost {
-  const BodyDimensions* body;
-  const Target* target;
-  Eigen::Vector3d local;
-  template <typename T>
-  bool operator()(const T* rot, const T* pos, const T* lumbar,
-                  T* residual) const {
-    const auto torso = fk::Torso(*body, fk::Pelvis(rot, pos), lumbar);
-    return Residual(torso.Apply(fk::Cast<T>(local)), *target, residual);
-  }
-};
-struct HeadCost {
-  const BodyDimensions* body;
-  const Target* target;
-  template <typename T>
-  bool operator()(const T* rot, const T* pos, const T* lumbar, const T* neck,
-                  T* residual) const {
-    const auto torso = fk::Torso(*body, fk::Pelvis(rot, pos), lumbar);
-    const auto head = fk::Head(*body, torso, neck);
-    return Residual(head.Apply(fk::Cast<T>(body->head)), *target, residual);
-  }
-};
+// Past its range a coordinate costs as a joint 1 cm off per 0.01 rad: a
+// wall the solver does not cross (and the solution is clamped after).
+constexpr double kRangeWeight = 100;
 
-// A joint of an arm: 0 the shoulder centre, 1 the elbow, 2 the wrist.
-struct ArmCost {
-  const BodyDimensions* body;
-  const Target* target;
-  double side;
-  int depth;
-  template <typename T>
-  bool operator()(const T* rot, const T* pos, const T* lumbar,
-                  const T* shoulder, const T* elbow, T* residual) const {
-    const auto torso = fk::Torso(*body, fk::Pelvis(rot, pos), lumbar);
-    const auto upper = fk::UpperArm(*body, torso, shoulder, side);
-    if (depth == 0) return Residual(upper.p, *target, residual);
-    const auto fore = fk::Forearm(*body, upper, elbow);
-    if (depth == 1) return Residual(fore.p, *target, residual);
-    return Residual(fk::Wrist(*body, fore), *target, residual);
-  }
-};
+template <typename T>
+T Excess(const T& value, double low, double high) {
+  if (value > T(high)) return (value - T(high)) * T(kRangeWeight);
+  if (value < T(low)) return (value - T(low)) * T(kRangeWeight);
+  return T(0);
+}
 
-// A joint of a leg: 1 the knee, 2 the ankle, 3 the foot.
-struct LegCost {
-  const BodyDimensions* body;
-  const Target* target;
-  double side;
-  int depth;
-  template <typename T>
-  bool operator()(const T* rot, const T* pos, const T* hip, const T* knee,
-                  const T* ankle, T* residual) const {
-    const auto thigh = fk::Thigh(*body, fk::Pelvis(rot, pos), hip, side);
-    const auto shank = fk::Shank(*body, thigh, knee);
-    if (depth == 1) return Residual(shank.p, *target, residual);
-    const auto foot = fk::Foot(*body, shank, ankle);
-    if (depth == 2) return Residual(foot.p, *target, residual);
-    return Residual(fk::FootJoint(*body, foot), *target, residual);
-  }
-};
+// The whole body in one cost function, so that each evaluation walks the
+// chain from the pelvis once: 3 residuals per modelled joint (in
+// ModelledJoints() order; 0 for a joint missing from the frame), then per
+// coordinate its prior, its continuity term and its range.
+constexpr int kJointResiduals = 3 * 19;
+constexpr int kBodyResiduals = kJointResiduals + 3 * kCoordinateCount;
 
-// The priors of one block of N coordinates: each pulled toward 0 with its
-// sigma (0: not pulled), and toward its previous value with the continuity
-// sigma while there is one.
-template <int N>
-struct PriorCost {
-  std::array<double, N> sigma;
-  const double* previous;  // N values
+struct WholeBodyCost {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = kBodyResiduals, NUM_PARAMETERS = kCoordinateCount };
+  const BodyDimensions* body;
+  const std::array<Target, kJointCount>* targets;
+  const PriorWeights* priors;
+  const Coordinates* previous;
   const bool* has_previous;
-  double continuity_sigma;
+
   template <typename T>
-  bool operator()(const T* q, T* residual) const {
-    for (int i = 0; i < N; ++i) {
-      residual[i] = sigma[i] > 0 ? q[i] / T(sigma[i]) : T(0);
-      residual[N + i] = *has_previous && continuity_sigma > 0
-                            ? (q[i] - T(previous[i])) / T(continuity_sigma)
-                            : T(0);
+  bool operator()(const T* q, T* r) const {
+    const BodyDimensions& b = *body;
+    const auto pelvis =
+        fk::Pelvis(q + Index(C::kPelvisTilt), q + Index(C::kPelvisTx));
+    const auto torso = fk::Torso(b, pelvis, q + Index(C::kLumbarExtension));
+    const auto head = fk::Head(b, torso, q + Index(C::kNeckFlexion));
+    int k = 0;
+    auto put = [&](J j, const fk::Vec3<T>& model) {
+      Residual(model, (*targets)[Index(j)], r + 3 * k);
+      ++k;
+    };
+    put(J::kSpineBase, torso.p);
+    put(J::kSpineMid, torso.Apply(fk::Cast<T>(b.spine_mid)));
+    put(J::kSpineShoulder, torso.Apply(fk::Cast<T>(b.spine_shoulder)));
+    put(J::kNeck, head.p);
+    put(J::kHead, head.Apply(fk::Cast<T>(b.head)));
+    struct Side {
+      double sign;
+      C shoulder, elbow, hip, knee, ankle;
+      J j_shoulder, j_elbow, j_wrist, j_hip, j_knee, j_ankle, j_foot;
+    };
+    for (const Side& s :
+         {Side{1, C::kArmFlexR, C::kElbowFlexR, C::kHipFlexionR, C::kKneeAngleR,
+               C::kAnkleAngleR, J::kShoulderRight, J::kElbowRight,
+               J::kWristRight, J::kHipRight, J::kKneeRight, J::kAnkleRight,
+               J::kFootRight},
+          Side{-1, C::kArmFlexL, C::kElbowFlexL, C::kHipFlexionL,
+               C::kKneeAngleL, C::kAnkleAngleL, J::kShoulderLeft, J::kElbowLeft,
+               J::kWristLeft, J::kHipLeft, J::kKneeLeft, J::kAnkleLeft,
+               J::kFootLeft}}) {
+      const auto upper = fk::UpperArm(b, torso, q + Index(s.shoulder), s.sign);
+      const auto fore = fk::Forearm(b, upper, q + Index(s.elbow));
+      put(s.j_shoulder, upper.p);
+      put(s.j_elbow, fore.p);
+      put(s.j_wrist, fk::Wrist(b, fore));
+      const auto thigh = fk::Thigh(b, pelvis, q + Index(s.hip), s.sign);
+      const auto shank = fk::Shank(b, thigh, q + Index(s.knee));
+      const auto foot = fk::Foot(b, shank, q + Index(s.ankle));
+      put(s.j_hip, thigh.p);
+      put(s.j_knee, shank.p);
+      put(s.j_ankle, foot.p);
+      put(s.j_foot, fk::FootJoint(b, foot));
+    }
+    T* prior = r + kJointResiduals;
+    for (int i = 0; i < kCoordinateCount; ++i) {
+      prior[i] = q[i] * T(priors->rest[i]);
+      prior[kCoordinateCount + i] =
+          *has_previous ? (q[i] - T((*previous)[i])) * T(priors->continuity[i])
+                        : T(0);
+      prior[2 * kCoordinateCount + i] =
+          Excess(q[i], priors->low[i], priors->high[i]);
+    }
+    return true;
+  }
+};
+
+// The trunk alone (the pelvis's six coordinates, then the lumbar three),
+// from its own joints: the first stage of a solve from nothing.
+struct TrunkCost {
+  using Scalar = double;
+  enum { NUM_RESIDUALS = 24, NUM_PARAMETERS = 9 };
+  const BodyDimensions* body;
+  const std::array<Target, kJointCount>* targets;
+  const PriorWeights* priors;
+
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    const BodyDimensions& b = *body;
+    const auto pelvis = fk::Pelvis(x, x + 3);
+    const auto torso = fk::Torso(b, pelvis, x + 6);
+    const fk::Vec3<T> hip(T(0), T(0), T(b.hip_half_width));
+    Residual(torso.p, (*targets)[Index(J::kSpineBase)], r);
+    Residual(pelvis.Apply(hip), (*targets)[Index(J::kHipRight)], r + 3);
+    Residual(pelvis.Apply(fk::Vec3<T>(T(0), T(0), T(-b.hip_half_width))),
+             (*targets)[Index(J::kHipLeft)], r + 6);
+    Residual(torso.Apply(fk::Cast<T>(b.spine_mid)),
+             (*targets)[Index(J::kSpineMid)], r + 9);
+    Residual(torso.Apply(fk::Cast<T>(b.spine_shoulder)),
+             (*targets)[Index(J::kSpineShoulder)], r + 12);
+    Residual(torso.Apply(fk::Cast<T>(b.neck)), (*targets)[Index(J::kNeck)],
+             r + 15);
+    for (int i = 0; i < 3; ++i) {
+      const int c = Index(C::kLumbarExtension) + i;
+      r[18 + i] = x[6 + i] * T(priors->rest[c]);
+      r[21 + i] = Excess(x[6 + i], priors->low[c], priors->high[c]);
     }
     return true;
   }
@@ -154,111 +186,58 @@ struct InverseKinematics::Problem {
   Coordinates previous{};
   bool has_previous = false;
   std::array<Target, kJointCount> targets{};
-  ceres::Problem problem;
-
-  double* Block(C first) { return q.data() + Index(first); }
-
-  template <int N>
-  void AddPrior(C first, std::array<double, N> sigma) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PriorCost<N>, 2 * N, N>(
-            new PriorCost<N>{sigma, previous.data() + Index(first),
-                             &has_previous, options.continuity_sigma_rad}),
-        nullptr, Block(first));
-  }
+  PriorWeights priors;
+  // The trunk stage's coordinates: the pelvis's six, the lumbar three.
+  std::array<double, 9> trunk{};
 
   Problem(const BodyDimensions& b, const InverseKinematicsOptions& o)
       : body(b), options(o) {
-    double* rot = Block(C::kPelvisTilt);
-    double* pos = Block(C::kPelvisTx);
-    double* lumbar = Block(C::kLumbarExtension);
-    auto target = [&](J j) { return &targets[Index(j)]; };
-    auto pelvis = [&](J j, double side) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<PelvisCost, 3, 3, 3>(
-              new PelvisCost{&body, target(j), side}),
-          nullptr, rot, pos);
-    };
-    pelvis(J::kSpineBase, 0);
-    pelvis(J::kHipRight, 1);
-    pelvis(J::kHipLeft, -1);
-    for (const auto& [j, local] :
-         {std::pair{J::kSpineMid, body.spine_mid},
-          std::pair{J::kSpineShoulder, body.spine_shoulder},
-          std::pair{J::kNeck, body.neck}}) {
-      problem.AddResidualBlock(
-          new ceres::AutoDiffCostFunction<TorsoCost, 3, 3, 3, 3>(
-              new TorsoCost{&body, target(j), local}),
-          nullptr, rot, pos, lumbar);
-    }
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<HeadCost, 3, 3, 3, 3, 2>(
-            new HeadCost{&body, target(J::kHead)}),
-        nullptr, rot, pos, lumbar, Block(C::kNeckFlexion));
-    struct Side {
-      double sign;
-      C shoulder, elbow, hip, knee, ankle;
-      std::array<J, 3> arm;
-      std::array<J, 3> leg;
-    };
-    for (const Side& s :
-         {Side{1,
-               C::kArmFlexR,
-               C::kElbowFlexR,
-               C::kHipFlexionR,
-               C::kKneeAngleR,
-               C::kAnkleAngleR,
-               {J::kShoulderRight, J::kElbowRight, J::kWristRight},
-               {J::kKneeRight, J::kAnkleRight, J::kFootRight}},
-          Side{-1,
-               C::kArmFlexL,
-               C::kElbowFlexL,
-               C::kHipFlexionL,
-               C::kKneeAngleL,
-               C::kAnkleAngleL,
-               {J::kShoulderLeft, J::kElbowLeft, J::kWristLeft},
-               {J::kKneeLeft, J::kAnkleLeft, J::kFootLeft}}}) {
-      for (int depth = 0; depth < 3; ++depth) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<ArmCost, 3, 3, 3, 3, 3, 1>(
-                new ArmCost{&body, target(s.arm[depth]), s.sign, depth}),
-            nullptr, rot, pos, lumbar, Block(s.shoulder), Block(s.elbow));
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<LegCost, 3, 3, 3, 3, 1, 1>(
-                new LegCost{&body, target(s.leg[depth]), s.sign, depth + 1}),
-            nullptr, rot, pos, Block(s.hip), Block(s.knee), Block(s.ankle));
-      }
-      const double p = options.prior_sigma_rad;
-      const double axial = options.axial_prior_sigma_rad;
-      AddPrior<3>(s.hip, {p, p, axial});
-      AddPrior<1>(s.knee, {p});
-      AddPrior<1>(s.ankle, {p});
-      AddPrior<3>(s.shoulder, {p, p, axial});
-      AddPrior<1>(s.elbow, {p});
-    }
-    AddPrior<3>(C::kPelvisTilt, {0, 0, 0});
-    AddPrior<3>(C::kLumbarExtension,
-                {options.lumbar_prior_sigma_rad, options.lumbar_prior_sigma_rad,
-                 options.lumbar_prior_sigma_rad});
-    AddPrior<2>(C::kNeckFlexion,
-                {options.prior_sigma_rad, options.prior_sigma_rad});
     for (int i = 0; i < kCoordinateCount; ++i) {
-      const auto range = RangeOf(CoordinateAt(i));
-      if (!range) continue;
-      // The block holding coordinate i, and i's place in it.
-      const std::array<C, 14> starts = {
-          C::kPelvisTilt,  C::kPelvisTx,    C::kHipFlexionR,
-          C::kKneeAngleR,  C::kAnkleAngleR, C::kHipFlexionL,
-          C::kKneeAngleL,  C::kAnkleAngleL, C::kLumbarExtension,
-          C::kNeckFlexion, C::kArmFlexR,    C::kElbowFlexR,
-          C::kArmFlexL,    C::kElbowFlexL};
-      int start = 0;
-      for (C c : starts) {
-        if (Index(c) <= i) start = std::max(start, Index(c));
-      }
-      problem.SetParameterLowerBound(q.data() + start, i - start, range->low);
-      problem.SetParameterUpperBound(q.data() + start, i - start, range->high);
+      const C c = CoordinateAt(i);
+      const bool pelvis = i <= Index(C::kPelvisTz);
+      const bool axial = c == C::kHipRotationR || c == C::kHipRotationL ||
+                         c == C::kArmRotR || c == C::kArmRotL;
+      const bool lumbar = c == C::kLumbarExtension || c == C::kLumbarBending ||
+                          c == C::kLumbarRotation;
+      priors.rest[i] = pelvis   ? 0
+                       : lumbar ? 1 / options.lumbar_prior_sigma_rad
+                       : axial  ? 1 / options.axial_prior_sigma_rad
+                                : 1 / options.prior_sigma_rad;
+      priors.continuity[i] =
+          IsTranslation(c) || options.continuity_sigma_rad <= 0
+              ? 0
+              : 1 / options.continuity_sigma_rad;
+      const auto range = RangeOf(c);
+      priors.low[i] =
+          range ? range->low : -std::numeric_limits<double>::infinity();
+      priors.high[i] =
+          range ? range->high : std::numeric_limits<double>::infinity();
     }
+  }
+
+  // Levenberg-Marquardt on Ceres's small dense solver (the general one
+  // spends most of a frame's millisecond preparing the problem), then
+  // every coordinate clamped into its range.
+  template <typename Cost, int N>
+  int Run(const Cost& cost, double* x, int iterations) {
+    ceres::TinySolverAutoDiffFunction<Cost, Cost::NUM_RESIDUALS, N> f(cost);
+    ceres::TinySolver<decltype(f)> solver;
+    solver.options.max_num_iterations = iterations;
+    solver.options.function_tolerance = 1e-7;
+    solver.options.parameter_tolerance = 1e-7;
+    Eigen::Matrix<double, N, 1> v = Eigen::Map<Eigen::Matrix<double, N, 1>>(x);
+    const auto& summary = solver.Solve(f, &v);
+    Eigen::Map<Eigen::Matrix<double, N, 1>> out(x);
+    out = v;
+    return summary.iterations;
+  }
+  int RunBody(int iterations) {
+    const int n = Run<WholeBodyCost, kCoordinateCount>(
+        WholeBodyCost{&body, &targets, &priors, &previous, &has_previous},
+        q.data(), iterations);
+    for (int i = 0; i < kCoordinateCount; ++i)
+      q[i] = std::clamp(q[i], priors.low[i], priors.high[i]);
+    return n;
   }
 
   // The pelvis from the hips and the trunk, every joint at rest: where a
@@ -381,35 +360,20 @@ struct InverseKinematics::Problem {
     }
   }
 
-  // The blocks of the limbs and the head, which the first stage of a solve
-  // from nothing holds still.
-  std::vector<double*> LimbBlocks() {
-    std::vector<double*> out;
-    for (C c :
-         {C::kHipFlexionR, C::kKneeAngleR, C::kAnkleAngleR, C::kHipFlexionL,
-          C::kKneeAngleL, C::kAnkleAngleL, C::kNeckFlexion, C::kArmFlexR,
-          C::kElbowFlexR, C::kArmFlexL, C::kElbowFlexL})
-      out.push_back(Block(c));
-    return out;
-  }
-
   // Without a previous frame: the pelvis from the hips, then the trunk
-  // with the limbs held, then the limbs from their joints, then all.
+  // from its own joints, then the limbs from theirs, then all.
   int SolveFromNothing(const SkeletonSample& s, int iterations) {
     Initialise(s);
-    // The trunk from its own joints only: the limbs' would pull it toward
-    // where their rest pose puts them.
-    const std::array<Target, kJointCount> all = targets;
-    for (J j : {J::kKneeLeft, J::kKneeRight, J::kAnkleLeft, J::kAnkleRight,
-                J::kFootLeft, J::kFootRight, J::kElbowLeft, J::kElbowRight,
-                J::kWristLeft, J::kWristRight, J::kHead})
-      targets[Index(j)].weight = 0;
-    for (double* b : LimbBlocks()) problem.SetParameterBlockConstant(b);
-    int n = Run(iterations);
-    for (double* b : LimbBlocks()) problem.SetParameterBlockVariable(b);
-    targets = all;
+    std::copy(q.begin(), q.begin() + 6, trunk.begin());
+    std::copy(q.begin() + Index(C::kLumbarExtension),
+              q.begin() + Index(C::kLumbarExtension) + 3, trunk.begin() + 6);
+    int n = Run<TrunkCost, 9>(TrunkCost{&body, &targets, &priors}, trunk.data(),
+                              iterations);
+    std::copy(trunk.begin(), trunk.begin() + 6, q.begin());
+    std::copy(trunk.begin() + 6, trunk.end(),
+              q.begin() + Index(C::kLumbarExtension));
     InitialiseLimbs(s);
-    return n + Run(2 * iterations);
+    return n + RunBody(2 * iterations);
   }
 
   double RmsResidual(int* used) const {
@@ -423,19 +387,6 @@ struct InverseKinematics::Problem {
     }
     *used = n;
     return n ? std::sqrt(sum / n) : 0;
-  }
-
-  int Run(int iterations) {
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = iterations;
-    so.num_threads = 1;
-    so.logging_type = ceres::SILENT;
-    so.function_tolerance = 1e-7;
-    so.parameter_tolerance = 1e-7;
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    return static_cast<int>(summary.iterations.size());
   }
 };
 
@@ -475,7 +426,7 @@ std::optional<PoseSolution> InverseKinematics::Solve(
   }
   PoseSolution out;
   if (p.has_previous) {
-    out.iterations = p.Run(o.max_iterations);
+    out.iterations = p.RunBody(o.max_iterations);
   } else {
     out.iterations = p.SolveFromNothing(frame, o.max_iterations);
   }

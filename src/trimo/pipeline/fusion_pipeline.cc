@@ -13,6 +13,10 @@
 namespace trimo {
 namespace {
 
+double JointSigma(const FusedJoint& joint) {
+  return std::sqrt(joint.covariance.trace() / 3);
+}
+
 // Frames further apart than this are not interpolated between, nor is a
 // velocity taken from them (a sensor that dropped frames).
 constexpr double kMaxFrameGapS = 0.1;
@@ -332,8 +336,7 @@ void ToWire(const FusedPerson& p, FusionMethod method,
     if (!fj.valid) continue;
     SetVec3(fj.position, jm->mutable_position());
     // The thesis's methods give no uncertainty.
-    if (method == FusionMethod::kTrimo)
-      jm->set_sigma_m(std::sqrt(fj.covariance.trace() / 3));
+    if (method == FusionMethod::kTrimo) jm->set_sigma_m(JointSigma(fj));
   }
 }
 
@@ -346,6 +349,18 @@ void ToWire(const FusedInstant& instant, FusionMethod method,
   out->set_method(std::string(FusionMethodName(method)));
   for (const FusedPerson& p : instant.people)
     ToWire(p, method, out->add_people());
+}
+
+SkeletonSample SkeletonSampleOf(const FusedBody& body) {
+  SkeletonSample out{};
+  for (int j = 0; j < kJointCount; ++j) {
+    const FusedJoint& fj = body.joints[j];
+    if (!fj.valid) continue;
+    out[j].valid = true;
+    out[j].position = fj.position;
+    out[j].sigma_m = JointSigma(fj);
+  }
+  return out;
 }
 
 }  // namespace trimo

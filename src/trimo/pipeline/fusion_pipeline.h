@@ -12,6 +12,7 @@
 #include "trimo/fusion/people_tracker.h"
 #include "trimo/geometry/camera.h"
 #include "trimo/geometry/rigid3.h"
+#include "trimo/kinematics/body_model.h"
 #include "trimo/protocol/trimo.pb.h"
 #include "trimo/skeleton/body_frame.h"
 #include "trimo/util/status.h"
@@ -182,5 +183,9 @@ void ToWire(const FusedInstant& instant, FusionMethod method,
             wire::FusedFrame* out);
 void ToWire(const FusedPerson& person, FusionMethod method,
             wire::FusedPersonMsg* out);
+
+// A fused skeleton as the kinematics takes it: each valid joint with its
+// error estimate, sqrt(trace(covariance) / 3) (as the wire's sigma_m).
+SkeletonSample SkeletonSampleOf(const FusedBody& body);
 
 }  // namespace trimo
