@@ -85,6 +85,15 @@ install(FILES ${TRIMO_THREE_DIR}/examples/jsm/controls/OrbitControls.js
 install(FILES ${TRIMO_THREE_DIR}/LICENSE
         DESTINATION ${CMAKE_INSTALL_DATADIR}/trimo/web/node_modules/three
         OPTIONAL)
+# uPlot, from npm too: `trimo report` inlines it into its pages.
+set(TRIMO_UPLOT_DIR ${PROJECT_SOURCE_DIR}/web/node_modules/uplot)
+install(FILES ${TRIMO_UPLOT_DIR}/dist/uPlot.iife.min.js
+              ${TRIMO_UPLOT_DIR}/dist/uPlot.min.css
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/trimo/web/node_modules/uplot/dist
+        OPTIONAL)
+install(FILES ${TRIMO_UPLOT_DIR}/LICENSE
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/trimo/web/node_modules/uplot
+        OPTIONAL)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package that trimo's build, tests and demo need,
-# and the viewer's npm packages (three.js; playwright-core for the browser
-# test) into web/node_modules. Idempotent: on a machine that has
-# everything it changes nothing.
+# and the web pages' npm packages (three.js for the viewer; uPlot for the
+# reports; playwright-core for the browser tests) into web/node_modules.
+# Idempotent: on a machine that has everything it changes nothing.
 set -euo pipefail
 
 packages=(
@@ -44,6 +44,7 @@ fi
 # The viewer's web packages, pinned by web/package-lock.json.
 web="$(dirname "$0")/../web"
 if [ ! -f "$web/node_modules/three/build/three.module.js" ] ||
+   [ ! -f "$web/node_modules/uplot/dist/uPlot.iife.min.js" ] ||
    [ ! -d "$web/node_modules/playwright-core" ]; then
   echo "install-deps: installing the viewer's npm packages in web/"
   (cd "$web" && npm ci --no-audit --no-fund)

@@ -1,6 +1,6 @@
 set(TRIMO_COMMAND_SRCS info_command.cc simulate_command.cc fuse_command.cc network_commands.cc
-  export_command.cc calibrate_command.cc demo_command.cc)
-set(TRIMO_COMMAND_DEPS CLI11::CLI11 trimo_client trimo_server trimo_viz trimo_io trimo_util
+  export_command.cc calibrate_command.cc demo_command.cc report_command.cc)
+set(TRIMO_COMMAND_DEPS CLI11::CLI11 trimo_client trimo_server trimo_viz trimo_io trimo_report trimo_util
   nlohmann_json::nlohmann_json fmt::fmt)
 if(TRIMO_BUILD_EVALS)
   list(APPEND TRIMO_COMMAND_SRCS eval_command.cc)
@@ -23,6 +23,7 @@ endif()
 trimo_add_script_test(NAME trimo_fuse_smoke_test SCRIPT fuse_smoke_test.sh
   ARGS ${TRIMO_DATA_DIR})
 trimo_add_script_test(NAME trimo_c3d_test SCRIPT c3d_test.sh ARGS ${PROJECT_SOURCE_DIR})
+trimo_add_script_test(NAME trimo_mot_test SCRIPT mot_test.sh ARGS ${PROJECT_SOURCE_DIR})
 trimo_add_script_test(NAME trimo_network_4_clients_test SCRIPT network_smoke_test.sh ARGS 4)
 trimo_add_script_test(NAME trimo_network_16_clients_test SCRIPT network_smoke_test.sh ARGS 16)
 trimo_add_script_test(NAME trimo_python_client_test SCRIPT python_client_test.sh
@@ -41,3 +42,5 @@ endif()
 trimo_add_script_test(NAME trimo_viewer_browser_test SCRIPT viewer_browser_test.sh
   ARGS ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-artifacts TIMEOUT 120)
 trimo_add_script_test(NAME trimo_osc_test SCRIPT osc_test.sh TIMEOUT 60)
+trimo_add_script_test(NAME trimo_report_browser_test SCRIPT report_browser_test.sh
+  ARGS ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-artifacts TIMEOUT 120)

@@ -22,6 +22,7 @@ void RegisterClientCommand(CLI::App& app);
 void RegisterExportCommand(CLI::App& app);
 void RegisterCalibrateCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
+void RegisterReportCommand(CLI::App& app);
 
 // Exit codes shared by all subcommands.
 inline constexpr int kExitOk = 0;

@@ -14,6 +14,7 @@ trap 'rm -rf "$dir"' EXIT
 "$trimo" eval calibration --rig thesis4 --seconds 8 --json > "$dir/calibration.json" 2>/dev/null
 "$trimo" eval sync --seconds 5 --json > "$dir/sync.json" 2>/dev/null
 "$trimo" eval alignment --sets 4 --seconds 20 --json > "$dir/alignment.json" 2>/dev/null
+"$trimo" eval kinematics --rig thesis4 --seconds 20 --json --quiet > "$dir/kinematics.json"
 python3 - "$dir" <<'PY'
 import json, sys, os
 d = sys.argv[1]
@@ -65,6 +66,21 @@ for rig in ("thesis4", "ring8"):
     # together (4 seeds; 8 give 1.5 and 3.5 %).
     assert live["vs_reference"] < 1.10, live
     assert captured["mae_m"] > live["mae_m"], (captured, live)
+import math
+k = {r["method"]: r for r in load("kinematics.json")["rows"]
+     if r["motion"] == "CMU walk 35_01"}
+deg = lambda r, key: math.degrees(r[key])
+t = k["trimo"]
+# The targets for 4 sensors on the CMU walk: hip and knee flexion within 5
+# degrees of the same inverse kinematics on the true joints, elbows within
+# 7; cadence within 2 %, step length within 3 cm, stride time within 20 ms.
+assert deg(t, "hip_flexion_rad") < 5 and deg(t, "knee_rad") < 5, t
+assert deg(t, "elbow_rad") < 7, t
+assert t["cadence_error"] < 0.02 and t["step_length_error_m"] < 0.03, t
+assert t["stride_time_error_s"] < 0.02, t
+# The knee against the true thigh and shank, without the model.
+assert deg(t, "knee_segments_rad") < 5, t
+assert deg(k["nls"], "knee_rad") > deg(t, "knee_rad"), k["nls"]
 PY
 # Bad options are refused with exit code 2.
 if "$trimo" eval tracking --rig nowhere.json > /dev/null 2> "$dir/err"; then

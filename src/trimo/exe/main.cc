@@ -39,6 +39,7 @@ int Run(int argc, char** argv) {
   trimo::RegisterClientCommand(app);
   trimo::RegisterCalibrateCommand(app);
   trimo::RegisterExportCommand(app);
+  trimo::RegisterReportCommand(app);
   trimo::RegisterDemoCommand(app);
 
   try {

@@ -1,7 +1,7 @@
 trimo_add_library(NAME trimo_io
   SRCS text_file.cc recording.cc kinect_mapping.cc bvh.cc asf_amc.cc
        ntu_skeleton.cc trc.cc file_info.cc scenario.cc simulation_writer.cc
-       export.cc c3d.cc
+       export.cc c3d.cc ground_truth.cc
   DEPS trimo_protocol trimo_sim trimo_kinematics trimo_skeleton trimo_util Eigen3::Eigen
   PRIVATE_DEPS Boost::boost fmt::fmt nlohmann_json::nlohmann_json)
 

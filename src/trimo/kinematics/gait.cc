@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -146,12 +147,16 @@ StatusOr<GaitAnalysis> AnalyseGait(std::span<const double> t_s,
   };
 
   Track pelvis = TrackOf(frames, J::kSpineBase);
+  // Where the pelvis faces: up x (right hip - left hip).
+  Track facing(n, Missing());
   {
     const Track left = TrackOf(frames, J::kHipLeft);
     const Track right = TrackOf(frames, J::kHipRight);
     for (size_t i = 0; i < n; ++i) {
-      if (left[i].allFinite() && right[i].allFinite())
+      if (left[i].allFinite() && right[i].allFinite()) {
         pelvis[i] = 0.5 * (left[i] + right[i]);
+        facing[i] = Eigen::Vector3d::UnitY().cross(right[i] - left[i]);
+      }
     }
   }
   const size_t max_gap = samples(0.2);
@@ -179,7 +184,10 @@ StatusOr<GaitAnalysis> AnalyseGait(std::span<const double> t_s,
     const Eigen::Vector3d v =
         Horizontal(pelvis[i + k] - pelvis[i - k]) / (t_s[i + k] - t_s[i - k]);
     if (!v.allFinite()) continue;
-    walking[i] = v.norm() >= options.min_speed_mps;
+    // Walking is moving the way one faces: stepping backward (or a
+    // recording played backward) has its events the other way round.
+    walking[i] = v.norm() >= options.min_speed_mps &&
+                 (!facing[i].allFinite() || v.dot(facing[i]) > 0);
     if (walking[i]) direction[i] = v.normalized();
   }
   const size_t half = samples(options.smoothing_s) / 2;

@@ -60,7 +60,8 @@ struct CycleCurve {
 };
 
 struct GaitOptions {
-  // Only while the pelvis moves at least this fast is a person walking.
+  // Only while the pelvis moves at least this fast, and the way the hips
+  // face, is a person walking.
   double min_speed_mps = 0.3;
   // The pelvis's velocity and the feet's excursions are smoothed over this
   // window (the fusion's frame-to-frame noise would make extremes).

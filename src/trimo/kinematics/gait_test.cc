@@ -43,7 +43,8 @@ struct Walk {
       if (noise_m > 0) p += noise_m * Eigen::Vector3d(n(rng), n(rng), n(rng));
       return p;
     };
-    const Eigen::Vector3d lateral =
+    // The walker's right: forward x up (x forward, y up, z right).
+    const Eigen::Vector3d right =
         direction.cross(Eigen::Vector3d::UnitY()).normalized();
     for (int i = 0; i < static_cast<int>(seconds * 30); ++i) {
       const double t = i / 30.0;
@@ -55,13 +56,13 @@ struct Walk {
       const Eigen::Vector3d pelvis =
           speed * t * direction + Eigen::Vector3d(0, 0.95, 0);
       set(J::kSpineBase, pelvis + Eigen::Vector3d(0, 0.05, 0));
-      set(J::kHipLeft, pelvis + 0.09 * lateral);
-      set(J::kHipRight, pelvis - 0.09 * lateral);
+      set(J::kHipLeft, pelvis - 0.09 * right);
+      set(J::kHipRight, pelvis + 0.09 * right);
       for (const auto& [ankle, foot, phase, side] :
-           {std::tuple{J::kAnkleLeft, J::kFootLeft, 0.0, 1.0},
-            std::tuple{J::kAnkleRight, J::kFootRight, 0.5, -1.0}}) {
+           {std::tuple{J::kAnkleLeft, J::kFootLeft, 0.0, -1.0},
+            std::tuple{J::kAnkleRight, J::kFootRight, 0.5, 1.0}}) {
         const Eigen::Vector3d a = FootAlong(t, phase) * direction +
-                                  0.09 * side * lateral +
+                                  0.09 * side * right +
                                   Eigen::Vector3d(0, 0.08, 0);
         set(ankle, a);
         set(foot, a + 0.12 * direction - Eigen::Vector3d(0, 0.05, 0));
@@ -155,6 +156,21 @@ TEST(GaitTest, CycleCurvesFollowTheCycle) {
   }
   // Six curves: hip, knee and ankle of both sides.
   EXPECT_EQ(gait->curves.size(), 6u);
+}
+
+// Stepping backward (a clip played in reverse) is not walking: its events
+// come the other way round.
+TEST(GaitTest, WalkingBackwardIsNotWalking) {
+  Walk walk;
+  walk.direction = -walk.direction;
+  std::vector<double> t;
+  std::vector<SkeletonSample> frames;
+  walk.Make(&t, &frames);
+  // The hips as the forward walker's: facing against the travel.
+  for (SkeletonSample& s : frames)
+    std::swap(s[Index(J::kHipLeft)], s[Index(J::kHipRight)]);
+  const auto gait = AnalyseGait(t, frames, nullptr, GaitOptions{});
+  EXPECT_FALSE(gait.ok());
 }
 
 TEST(GaitTest, StandingStillIsNotWalking) {

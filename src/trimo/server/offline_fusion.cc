@@ -7,6 +7,7 @@
 #include <optional>
 #include <set>
 
+#include "trimo/io/ground_truth.h"
 #include "trimo/io/recording.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/sync/clock_sync.h"
@@ -23,50 +24,6 @@ struct SensorState {
   bool has_pose = false;
   ClockSync sync;  // from recorded exchanges (server recordings)
   bool has_sync = false;
-};
-
-// Truth joints of every person at time t, linear between samples.
-class TruthTrack {
- public:
-  void Add(const wire::GroundTruthFrame& g) { frames_.push_back(g); }
-  bool empty() const { return frames_.empty(); }
-  std::vector<JointPositions> At(double t_s) const {
-    std::vector<JointPositions> out;
-    if (frames_.empty()) return out;
-    const int64_t t = SecondsToNanos(t_s);
-    auto it = std::lower_bound(frames_.begin(), frames_.end(), t,
-                               [](const wire::GroundTruthFrame& g, int64_t x) {
-                                 return g.t_true_ns() < x;
-                               });
-    if (it == frames_.end()) it = frames_.end() - 1;
-    const wire::GroundTruthFrame& b = *it;
-    const wire::GroundTruthFrame& a = it == frames_.begin() ? b : *(it - 1);
-    const double span = static_cast<double>(b.t_true_ns() - a.t_true_ns());
-    const double u =
-        span > 0 ? std::clamp(static_cast<double>(t - a.t_true_ns()) / span,
-                              0.0, 1.0)
-                 : 0.0;
-    for (const wire::PersonTruth& pb : b.people()) {
-      const wire::PersonTruth* pa = nullptr;
-      for (const wire::PersonTruth& q : a.people()) {
-        if (q.person_id() == pb.person_id()) pa = &q;
-      }
-      if (pb.joints_size() != kJointCount) continue;
-      JointPositions p;
-      for (int j = 0; j < kJointCount; ++j) {
-        const Eigen::Vector3d jb = ToEigen(pb.joints(j));
-        const Eigen::Vector3d ja = pa && pa->joints_size() == kJointCount
-                                       ? ToEigen(pa->joints(j))
-                                       : jb;
-        p[static_cast<size_t>(j)] = (1 - u) * ja + u * jb;
-      }
-      out.push_back(p);
-    }
-    return out;
-  }
-
- private:
-  std::vector<wire::GroundTruthFrame> frames_;
 };
 
 // The largest distance between the joints of two fused frames, or nothing
@@ -103,7 +60,7 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
   OfflineFusionSummary summary;
   summary.tail_problem = contents.tail_problem;
   std::map<uint32_t, SensorState> sensors;
-  TruthTrack truth;
+  GroundTruthTrack truth;
   std::optional<wire::FusionSettings> live_settings;
   // The live session's fused frames of this method, by instant.
   std::map<int64_t, const wire::FusedFrame*> live_frames;

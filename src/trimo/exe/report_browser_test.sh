@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# `trimo report` of a simulated walk in headless Chromium: the page opens
+# from disk and fetches nothing, its six plots (hip, knee and ankle over
+# the gait cycle; three angles over time) are drawn (web/test/
+# report_test.mjs; a screenshot in the build's test-artifacts folder), and
+# its gait matches the true joints' within the targets of docs/accuracy.md.
+# A person standing still gets a report without a gait, and says why.
+set -euo pipefail
+trimo="$1"
+source_dir="$2"
+artifacts="$3"
+if [ ! -x /usr/bin/chromium ] || [ ! -d "$source_dir/web/node_modules/playwright-core" ]; then
+  echo "chromium or playwright-core missing: run scripts/install-deps.sh" >&2
+  exit 1
+fi
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+"$trimo" simulate --motion "$source_dir/data/mocap/cmu/35_01.amc" --rig thesis4 \
+  --seconds 20 --out "$dir/walk.trec" --quiet > /dev/null
+"$trimo" fuse "$dir/walk.trec" --method trimo --out "$dir/fused.trec" --quiet > /dev/null
+"$trimo" report "$dir/fused.trec" --out "$dir/report.html" --json --quiet > "$dir/report.json"
+python3 - "$dir/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+g = r["gait"]
+# A walk of 20 s at about 110 steps a minute, half of it forward (the clip
+# plays back and forth, and walking backward is not walking): some 6-8
+# strides, steps of 0.5-0.8 m.
+assert g["strides"] >= 5, g
+assert 90 < g["cadence_steps_per_min"] < 130, g
+assert 0.4 < g["step_length_m"] < 0.9, g
+assert 0.5 < g["stance_share"] < 0.75, g
+assert r["fused_mae_m"] < 0.1, r
+PY
+mkdir -p "$artifacts"
+(cd "$source_dir/web" && timeout 60 node test/report_test.mjs "$dir/report.html" 6 \
+  "$artifacts/report.png")
+
+"$trimo" simulate --motion static --rig thesis4 --seconds 5 --out "$dir/still.trec" \
+  --quiet > /dev/null
+"$trimo" fuse "$dir/still.trec" --method trimo --out "$dir/still-fused.trec" --quiet > /dev/null
+"$trimo" report "$dir/still-fused.trec" --out "$dir/still.html" --quiet > "$dir/still.out"
+grep -q "no gait" "$dir/still.out" || { cat "$dir/still.out" >&2; exit 1; }
+grep -q "No gait: gait: 0 strides" "$dir/still.html" || {
+  echo "the standing report does not say why it has no gait" >&2; exit 1; }
