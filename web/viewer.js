@@ -91,23 +91,46 @@ function sensorMeshes(s) {
   return group;
 }
 
+// The plot: a joint's height ("j:INDEX") or a joint angle ("a:NAME", the
+// server's inverse kinematics, OpenSim's names).
+const ANGLES = ['hip_flexion_r', 'hip_adduction_r', 'hip_rotation_r',
+  'knee_angle_r', 'ankle_angle_r', 'hip_flexion_l', 'hip_adduction_l',
+  'hip_rotation_l', 'knee_angle_l', 'ankle_angle_l', 'lumbar_extension',
+  'lumbar_bending', 'lumbar_rotation', 'neck_flexion', 'neck_bending',
+  'arm_flex_r', 'arm_add_r', 'arm_rot_r', 'elbow_flex_r', 'arm_flex_l',
+  'arm_add_l', 'arm_rot_l', 'elbow_flex_l', 'pelvis_tilt', 'pelvis_list',
+  'pelvis_rotation'];
 const jointSelect = document.getElementById('joint');
-JOINTS.forEach((name, i) => {
-  const o = document.createElement('option');
-  o.value = i; o.textContent = name;
-  if (name === 'HandRight') o.selected = true;
-  jointSelect.appendChild(o);
-});
-const history = [];  // [t, y] of the chosen joint
+function optionGroup(label, items, value, selected) {
+  const g = document.createElement('optgroup');
+  g.label = label;
+  items.forEach((name, i) => {
+    const o = document.createElement('option');
+    o.value = value(name, i); o.textContent = name;
+    if (name === selected) o.selected = true;
+    g.appendChild(o);
+  });
+  jointSelect.appendChild(g);
+}
+optionGroup('joint height', JOINTS, (n, i) => 'j:' + i, 'HandRight');
+optionGroup('joint angle', ANGLES, (n) => 'a:' + n, null);
+const history = [];  // [t, value] of what is plotted
 jointSelect.onchange = () => { history.length = 0; };
+// What the plot shows of the first person now, or nothing.
+function plotted(person) {
+  const [kind, key] = jointSelect.value.split(':');
+  if (kind === 'j') return person.joints[Number(key)] ? person.joints[Number(key)][1] : null;
+  return person.angles && person.angles[key] !== undefined ? person.angles[key] : null;
+}
 
 window.trimoState = null;  // the latest message, for tests and the console
-// What is drawn, for tests: a person's joint spheres.
+// What is drawn, for tests: a person's joint spheres, the plot's points.
 window.trimoViewer = {
   jointPositions(id) {
     const p = people.get(id);
     return p ? p.spheres.map(s => [s.position.x, s.position.y, s.position.z]) : null;
   },
+  plotPoints() { return history.length; },
 };
 function apply(state) {
   window.trimoState = state;
@@ -194,9 +217,9 @@ function apply(state) {
       ? `calibrated, residual ${state.calibration_rms_mm.toFixed(1)} mm RMS`
       : 'not calibrated');
 
-  const j = Number(jointSelect.value);
-  if (state.people.length && state.people[0].joints[j]) {
-    history.push([state.t_s, state.people[0].joints[j][1]]);
+  const value = state.people.length ? plotted(state.people[0]) : null;
+  if (value !== null) {
+    history.push([state.t_s, value]);
     while (history.length && history[history.length - 1][0] - history[0][0] > 10)
       history.shift();
   }
@@ -207,11 +230,20 @@ function drawPlot() {
   const c = document.getElementById('plot'), g = c.getContext('2d');
   g.clearRect(0, 0, c.width, c.height);
   g.fillStyle = '#9ab';
-  g.fillText(`${JOINTS[jointSelect.value]} height, last 10 s`, 8, 14);
-  if (history.length < 2) return;
+  const [kind, key] = jointSelect.value.split(':');
+  const angle = kind === 'a';
+  g.fillText(angle ? `${key} (degrees), last 10 s`
+    : `${JOINTS[Number(key)]} height (m), last 10 s`, 8, 14);
+  if (history.length < 2) {
+    if (angle) g.fillText('no angles yet (2 s after a person appears)', 8, 30);
+    return;
+  }
   const t1 = history[history.length - 1][0], t0 = t1 - 10;
   const ys = history.map(h => h[1]);
-  const lo = Math.min(...ys) - 0.05, hi = Math.max(...ys) + 0.05;
+  const margin = angle ? 5 : 0.05;
+  const lo = Math.min(...ys) - margin, hi = Math.max(...ys) + margin;
+  g.fillText(`${hi.toFixed(angle ? 0 : 2)}`, c.width - 40, 14);
+  g.fillText(`${lo.toFixed(angle ? 0 : 2)}`, c.width - 40, c.height - 10);
   g.strokeStyle = '#7cf';
   g.beginPath();
   history.forEach(([t, y], i) => {

@@ -44,6 +44,16 @@ try {
   await page.check('#raw');
   await page.waitForFunction(() => (window.trimoState.raw || []).length > 0,
     null, { timeout: 5000 });
+  // The joint angles: the person's knee in the message (once the server
+  // has scaled their body), and on the plot when chosen.
+  await page.selectOption('#joint', 'a:knee_angle_r');
+  await page.waitForFunction(() => {
+    const p = window.trimoState.people[0];
+    return p && p.angles && Number.isFinite(p.angles.knee_angle_r) &&
+      window.trimoViewer.plotPoints() > 5;
+  }, null, { timeout: 15000 });
+  const knee = await page.evaluate(() => window.trimoState.people[0].angles.knee_angle_r);
+  if (!(knee > -15 && knee < 150)) throw new Error(`knee angle ${knee}`);
   // And the message itself is what the server serves.
   const server = await (await fetch(new URL('/state.json', url))).json();
   if (server.sensors.length !== Number(sensorsWanted)) {
@@ -51,7 +61,7 @@ try {
   }
   if (errors.length) throw new Error('page errors: ' + errors.join('; '));
   await page.screenshot({ path: screenshot });
-  console.log(`viewer test passed: ${check.sensors} sensors, ${check.compared} joints drawn where the server put them; ${screenshot}`);
+  console.log(`viewer test passed: ${check.sensors} sensors, ${check.compared} joints drawn where the server put them, knee ${knee.toFixed(1)} deg plotted; ${screenshot}`);
 } catch (e) {
   failed = e;
 } finally {

@@ -38,7 +38,7 @@ void RegisterServerCommand(CLI::App& app) {
     std::string osc;
     double calibrate_seconds = 0;
     int calibrate_clients = 1;
-    bool no_align = false;
+    bool no_align = false, no_angles = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--port", o->server.port,
@@ -86,7 +86,11 @@ void RegisterServerCommand(CLI::App& app) {
   cmd->add_option("--osc", o->osc,
                   "Stream fused skeletons as OSC to HOST:PORT (UDP, 30 Hz; "
                   "addresses in docs/protocol.md)");
+  cmd->add_flag("--no-angles", o->no_angles,
+                "Do not compute the fused people's joint angles (inverse "
+                "kinematics, about 0.6 ms of a core per person and frame)");
   cmd->callback([o]() {
+    o->server.angles = !o->no_angles;
     if (!o->calibration.empty())
       o->server.calibration = ReadCalibrationOrExit("server", o->calibration);
     o->server.pipeline.align = !o->no_align;

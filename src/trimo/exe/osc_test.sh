@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Fused skeletons out over OSC: a server with --osc and two simulated
 # clients; a UDP receiver decodes the bundles (the OSC 1.0 encoding, by
-# hand) and checks the addresses and a plausible pelvis.
+# hand) and checks the addresses, a plausible pelvis and, once the server
+# has scaled the walker's body (2 s), their knee angle.
 set -euo pipefail
 trimo="$1"
 # shellcheck source=test_server.sh
@@ -31,9 +32,9 @@ def message(b):
             raise ValueError("unexpected type " + t)
     return path, args
 
-frames, pelvis = 0, []
+frames, pelvis, knees = 0, [], []
 start = time.time()
-while time.time() - start < 12 and frames < 40:
+while time.time() - start < 12 and (frames < 40 or len(knees) < 10):
     try:
         data = sock.recv(65536)
     except socket.timeout:
@@ -50,12 +51,20 @@ while time.time() - start < 12 and frames < 40:
         elif path.startswith("/trimo/person/") and path.endswith("/SpineBase"):
             assert len(args) == 5, args
             pelvis.append(args[1])
+        elif path.startswith("/trimo/person/") and path.endswith("/angle/knee_angle_r"):
+            assert len(args) == 1, args
+            knees.append(args[0])
 assert frames >= 20, frames
+assert len(knees) >= 10, "no knee angles"
+# A walker's knee: between straight (a few degrees of hyperextension at
+# most) and 90 degrees.
+assert all(-15 < k < 100 for k in knees), (min(knees), max(knees))
 assert pelvis, "no SpineBase"
 # The simulated walker's pelvis stands about a metre above the floor.
 mean = sum(pelvis) / len(pelvis)
 assert 0.8 < mean < 1.2, mean
-print("osc: %d bundles, pelvis height %.2f m" % (frames, mean))
+print("osc: %d bundles, pelvis height %.2f m, knee %.0f-%.0f deg" % (
+    frames, mean, min(knees), max(knees)))
 PY
 receiver=$!
 start_server "$dir" --token osc --seconds 8 --osc "127.0.0.1:$osc_port"

@@ -1,5 +1,5 @@
 trimo_add_library(NAME trimo_kinematics
-  SRCS body_model.cc inverse_kinematics.cc gait.cc
+  SRCS body_model.cc inverse_kinematics.cc gait.cc live_kinematics.cc
   DEPS trimo_skeleton trimo_util Eigen3::Eigen
   PRIVATE_DEPS Ceres::ceres fmt::fmt)
 

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "trimo/kinematics/inverse_kinematics.h"
+#include "trimo/kinematics/live_kinematics.h"
 
 namespace trimo {
 namespace {
@@ -371,6 +372,44 @@ TEST(InverseKinematicsTest, OptionsAreChecked) {
   o = {};
   o.min_joints = 40;
   EXPECT_NE(o.Check().message().find("min_joints"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace trimo
+
+namespace trimo {
+namespace {
+
+// Live: no angles for a person's first 60 frames (the body being scaled),
+// then every frame's; a person gone for longer than forget_after_frames is
+// scaled again when they return.
+TEST(LiveKinematicsTest, ScalesEachPersonThenSolvesEveryFrame) {
+  const BodyDimensions b = AdultBody();
+  std::mt19937 rng(9);
+  const Coordinates pose = RandomPose(rng, 0.3);
+  LiveKinematics::Options o;
+  o.forget_after_frames = 5;
+  ASSERT_TRUE(o.Check().ok());
+  LiveKinematics live(o);
+  int solved = 0;
+  for (int i = 0; i < 100; ++i) {
+    const auto q = live.Update(7, SampleOf(b, pose, 0.02));
+    live.EndInstant();
+    if (i < 59) {
+      EXPECT_FALSE(q.has_value()) << i;
+    } else {
+      ASSERT_TRUE(q.has_value()) << i;
+      EXPECT_NEAR((*q)[Index(C::kKneeAngleR)], pose[Index(C::kKneeAngleR)],
+                  0.5 * kDeg);
+      ++solved;
+    }
+  }
+  EXPECT_EQ(solved, 41);
+  for (int i = 0; i < 6; ++i) live.EndInstant();
+  EXPECT_EQ(live.people(), 0u);
+  EXPECT_FALSE(live.Update(7, SampleOf(b, pose, 0.02)).has_value());
+  o.scale_frames = 3;
+  EXPECT_FALSE(o.Check().ok());
 }
 
 }  // namespace

@@ -18,10 +18,12 @@ CaptureServer::CaptureServer(boost::asio::io_context& io,
       options_(std::move(options)),
       acceptor_(io),
       heartbeat_timer_(io),
-      fusion_(options_.pipeline) {}
+      fusion_(options_.pipeline),
+      kinematics_(options_.kinematics) {}
 
 Status CaptureServer::Start() {
   TRIMO_RETURN_IF_ERROR(options_.pipeline.Check());
+  TRIMO_RETURN_IF_ERROR(options_.kinematics.Check());
   boost::system::error_code ec;
   const auto address = boost::asio::ip::make_address(options_.bind_address, ec);
   if (ec)
@@ -479,6 +481,18 @@ void CaptureServer::Publish(const std::vector<FusedInstant>& instants,
                             int64_t arrival_ns) {
   for (const FusedInstant& instant : instants) {
     ToWire(instant, options_.pipeline.method, &fused_);
+    if (options_.angles) {
+      for (size_t i = 0; i < instant.people.size(); ++i) {
+        const FusedPerson& person = instant.people[i];
+        const auto q =
+            kinematics_.Update(person.id, SkeletonSampleOf(person.body));
+        if (!q) continue;
+        wire::FusedPersonMsg* m = fused_.mutable_people(static_cast<int>(i));
+        for (int c = 0; c < kCoordinateCount; ++c)
+          m->add_coordinates(DisplayValue(CoordinateAt(c), (*q)[c]));
+      }
+      kinematics_.EndInstant();
+    }
     const int64_t done = SteadyNowNanos();
     latency_.arrival_to_fused_s.Add(NanosToSeconds(done - arrival_ns));
     latency_.capture_to_fused_s.Add(

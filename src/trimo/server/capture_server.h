@@ -10,6 +10,7 @@
 
 #include "trimo/calib/calibration.h"
 #include "trimo/io/recording.h"
+#include "trimo/kinematics/live_kinematics.h"
 #include "trimo/net/connection.h"
 #include "trimo/pipeline/fusion_pipeline.h"
 #include "trimo/sync/clock_sync.h"
@@ -36,6 +37,10 @@ struct CaptureServerOptions {
   bool fuse = true;          // fuse body frames as they arrive
   // The live fusion: its rate (or on arrival), look-ahead and alignment.
   FusionPipelineOptions pipeline;
+  // Every fused person's joint angles (inverse kinematics, once their body
+  // is scaled), in the fused frames the viewer, OSC and the recording get.
+  bool angles = true;
+  LiveKinematics::Options kinematics;
   // A client's frames are used (fused, calibrated with) once its clock is
   // known this well (ClockSync::ErrorBoundNs); before, only recorded.
   double max_sync_bound_s = 0.002;
@@ -207,6 +212,7 @@ class CaptureServer {
   std::map<uint64_t, ClientReport> closed_;
   uint64_t next_key_ = 1;
   FusionPipeline fusion_;
+  LiveKinematics kinematics_;
   std::vector<FusedInstant> instants_;  // reused for each frame's output
   std::vector<FusedHandler> on_fused_;
   LatencyStats latency_;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <lo/lo.h>
 
+#include "trimo/kinematics/body_model.h"
 #include "trimo/skeleton/joints.h"
 
 namespace trimo {
@@ -36,7 +37,9 @@ void OscStream::Send(const wire::FusedFrame& frame, double t_session_s) {
   lo_bundle bundle = lo_bundle_new(LO_TT_IMMEDIATE);
   std::vector<lo_message> messages;
   std::vector<std::string> paths;
-  paths.reserve(1 + static_cast<size_t>(frame.people_size()) * kJointCount);
+  // The bundle keeps pointers to the paths: no reallocation.
+  paths.reserve(1 + static_cast<size_t>(frame.people_size()) *
+                        (kJointCount + kCoordinateCount));
   lo_message head = lo_message_new();
   lo_message_add_int32(head, static_cast<int32_t>(sent_));
   lo_message_add_float(head, static_cast<float>(t_session_s));
@@ -58,6 +61,16 @@ void OscStream::Send(const wire::FusedFrame& frame, double t_session_s) {
                                   JointName(JointAt(j))));
       lo_bundle_add_message(bundle, paths.back().c_str(), m);
       messages.push_back(m);
+    }
+    if (p.coordinates_size() == kCoordinateCount) {
+      for (int c = 0; c < kCoordinateCount; ++c) {
+        lo_message m = lo_message_new();
+        lo_message_add_float(m, static_cast<float>(p.coordinates(c)));
+        paths.push_back(fmt::format("/trimo/person/{}/angle/{}", p.person_id(),
+                                    CoordinateName(CoordinateAt(c))));
+        lo_bundle_add_message(bundle, paths.back().c_str(), m);
+        messages.push_back(m);
+      }
     }
   }
   // A receiver that is not there is not an error: UDP, fire and forget.

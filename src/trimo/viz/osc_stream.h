@@ -13,8 +13,11 @@ namespace trimo {
 // bundle per fused frame, at most `rate_hz` a second:
 //   /trimo/frame             i:frame number  f:time (s)  i:people
 //   /trimo/person/ID/JOINT   f:x f:y f:z (m, world)  f:sigma (m)  i:views
+//   /trimo/person/ID/angle/COORDINATE   f:degrees (pelvis_t*: metres)
 // JOINT is the Kinect joint name (SpineBase ... ThumbRight); joints that
-// are not valid are not sent. docs/protocol.md describes it.
+// are not valid are not sent. COORDINATE is OpenSim's name (knee_angle_r;
+// kinematics/body_model.h), once the person's body is scaled.
+// docs/protocol.md describes it.
 class OscStream {
  public:
   // `target` is HOST:PORT.

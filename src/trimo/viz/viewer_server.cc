@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "trimo/kinematics/body_model.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/data_dir.h"
 #include "trimo/util/time.h"
@@ -284,6 +285,13 @@ std::string ViewerServer::StateJson() const {
       }
       jp["joints"].push_back({jm.position().x(), jm.position().y(),
                               jm.position().z(), jm.sigma_m(), jm.views()});
+    }
+    // Joint angles by name, once the person's body is scaled.
+    if (p.coordinates_size() == kCoordinateCount) {
+      json angles = json::object();
+      for (int c = 0; c < kCoordinateCount; ++c)
+        angles[std::string(CoordinateName(CoordinateAt(c)))] = p.coordinates(c);
+      jp["angles"] = std::move(angles);
     }
     j["people"].push_back(std::move(jp));
   }
