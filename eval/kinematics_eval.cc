@@ -27,18 +27,38 @@ namespace {
 using C = Coordinate;
 using J = JointType;
 
+// An angle of each side, and the joints that must have been fused for a
+// frame to show it (without them the inverse kinematics carries the
+// angle on from the last frame that did).
+struct SidedAngle {
+  C coordinate;
+  std::vector<J> joints;
+};
 struct AngleGroup {
   const char* key;
-  std::vector<C> coordinates;
+  std::vector<SidedAngle> angles;
 };
 const std::vector<AngleGroup>& AngleGroups() {
   static const std::vector<AngleGroup> groups = {
-      {"hip_flexion", {C::kHipFlexionL, C::kHipFlexionR}},
-      {"hip_adduction", {C::kHipAdductionL, C::kHipAdductionR}},
-      {"knee", {C::kKneeAngleL, C::kKneeAngleR}},
-      {"ankle", {C::kAnkleAngleL, C::kAnkleAngleR}},
-      {"shoulder_flexion", {C::kArmFlexL, C::kArmFlexR}},
-      {"elbow", {C::kElbowFlexL, C::kElbowFlexR}}};
+      {"hip_flexion",
+       {{C::kHipFlexionL, {J::kHipLeft, J::kKneeLeft}},
+        {C::kHipFlexionR, {J::kHipRight, J::kKneeRight}}}},
+      {"hip_adduction",
+       {{C::kHipAdductionL, {J::kHipLeft, J::kKneeLeft}},
+        {C::kHipAdductionR, {J::kHipRight, J::kKneeRight}}}},
+      {"knee",
+       {{C::kKneeAngleL, {J::kHipLeft, J::kKneeLeft, J::kAnkleLeft}},
+        {C::kKneeAngleR, {J::kHipRight, J::kKneeRight, J::kAnkleRight}}}},
+      {"ankle",
+       {{C::kAnkleAngleL, {J::kKneeLeft, J::kAnkleLeft, J::kFootLeft}},
+        {C::kAnkleAngleR, {J::kKneeRight, J::kAnkleRight, J::kFootRight}}}},
+      {"shoulder_flexion",
+       {{C::kArmFlexL, {J::kShoulderLeft, J::kElbowLeft}},
+        {C::kArmFlexR, {J::kShoulderRight, J::kElbowRight}}}},
+      {"elbow",
+       {{C::kElbowFlexL, {J::kShoulderLeft, J::kElbowLeft, J::kWristLeft}},
+        {C::kElbowFlexR,
+         {J::kShoulderRight, J::kElbowRight, J::kWristRight}}}}};
   return groups;
 }
 
@@ -120,6 +140,8 @@ nlohmann::json Score(const SimulatedSession& s, const Fused& fused,
   }
   row["solved"] = track->q.size() / std::max(1.0, seconds * 30);
   std::map<std::string, Rmse> rmse;
+  // Per group: the angles its frames showed, of all.
+  std::map<std::string, std::pair<int, int>> shown;
   std::map<double, size_t> truth_at;
   for (size_t i = 0; i < truth_track->t_s.size(); ++i)
     truth_at[truth_track->t_s[i]] = i;
@@ -133,29 +155,45 @@ nlohmann::json Score(const SimulatedSession& s, const Fused& fused,
     if (it == truth_at.end()) continue;
     const Coordinates& q = track->q[i];
     const Coordinates& reference = truth_track->q[it->second];
+    const size_t frame = frame_at.at(track->t_s[i]);
+    const SkeletonSample& measured = fused.frames[frame];
+    auto seen = [&](std::initializer_list<J> joints) {
+      return std::all_of(joints.begin(), joints.end(),
+                         [&](J j) { return measured[Index(j)].valid; });
+    };
     for (const AngleGroup& g : AngleGroups()) {
-      for (C c : g.coordinates)
-        rmse[g.key].Add(std::remainder(q[Index(c)] - reference[Index(c)],
-                                       2 * std::numbers::pi));
+      for (const SidedAngle& a : g.angles) {
+        ++shown[g.key].second;
+        if (!std::all_of(a.joints.begin(), a.joints.end(),
+                         [&](J j) { return measured[Index(j)].valid; }))
+          continue;
+        ++shown[g.key].first;
+        const int c = Index(a.coordinate);
+        rmse[g.key].Add(
+            std::remainder(q[c] - reference[c], 2 * std::numbers::pi));
+      }
     }
     // Model-free: the angle between the true segments.
-    const SkeletonSample& t = truth[frame_at.at(track->t_s[i])];
+    const SkeletonSample& t = truth[frame];
     auto hinge = [&](J a, J b, J c) {
       return HingeAngle(t[Index(a)].position, t[Index(b)].position,
                         t[Index(c)].position);
     };
-    rmse["knee_segments"].Add(q[Index(C::kKneeAngleL)] -
-                              hinge(J::kHipLeft, J::kKneeLeft, J::kAnkleLeft));
-    rmse["knee_segments"].Add(q[Index(C::kKneeAngleR)] - hinge(J::kHipRight,
-                                                               J::kKneeRight,
-                                                               J::kAnkleRight));
-    rmse["elbow_segments"].Add(
-        q[Index(C::kElbowFlexL)] -
-        hinge(J::kShoulderLeft, J::kElbowLeft, J::kWristLeft));
-    rmse["elbow_segments"].Add(
-        q[Index(C::kElbowFlexR)] -
-        hinge(J::kShoulderRight, J::kElbowRight, J::kWristRight));
+    for (const auto& [coordinate, a, b, c, key] :
+         {std::tuple{C::kKneeAngleL, J::kHipLeft, J::kKneeLeft, J::kAnkleLeft,
+                     "knee_segments"},
+          std::tuple{C::kKneeAngleR, J::kHipRight, J::kKneeRight,
+                     J::kAnkleRight, "knee_segments"},
+          std::tuple{C::kElbowFlexL, J::kShoulderLeft, J::kElbowLeft,
+                     J::kWristLeft, "elbow_segments"},
+          std::tuple{C::kElbowFlexR, J::kShoulderRight, J::kElbowRight,
+                     J::kWristRight, "elbow_segments"}}) {
+      if (seen({a, b, c})) rmse[key].Add(q[Index(coordinate)] - hinge(a, b, c));
+    }
   }
+  if (shown["knee"].second > 0)
+    row["knee_shown"] = static_cast<double>(shown["knee"].first) /
+                        static_cast<double>(shown["knee"].second);
   for (const auto& [key, r] : rmse) row[key + "_rad"] = r.Json();
   const auto truth_gait =
       AnalyseGait(fused.t_s, truth, &*truth_track, GaitOptions{});
@@ -263,13 +301,17 @@ StatusOr<EvalTable> EvalKinematics(const EvalOptions& options) {
                {"step_length_error_m", "step length err (cm)", 100, 2},
                {"stride_time_error_s", "stride time err (ms)", 1000, 1},
                {"solved", "frames solved (%)", 100, 0},
+               {"knee_shown", "knees shown (%)", 100, 0},
                {"truth_fit_m", "model fit to truth (cm)", 100, 2}};
   for (const auto& job : rows)
     for (const nlohmann::json& r : job) t.rows.push_back(r);
   t.notes.push_back(
       "The body model is scaled to each session from its own frames (the "
       "true joints' session to the true joints), then every fused instant "
-      "is solved from the previous one. 'vs segments' compares the knee and "
+      "is solved from the previous one. An angle counts in a frame whose "
+      "fused joints show it (the knee: hip, knee and ankle fused; 'knees "
+      "shown'); without them the inverse kinematics carries it on. 'vs "
+      "segments' compares the knee and "
       "elbow angles with the angle between the true thigh and shank (upper "
       "arm and forearm), independent of the model. Gait: heel strikes and "
       "toe-offs from the feet (gait.h), cadence and step length as the mean "

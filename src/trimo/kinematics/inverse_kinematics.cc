@@ -11,25 +11,16 @@
 #include "trimo/kinematics/forward_kinematics.h"
 
 namespace trimo {
-namespace {
-
-using J = JointType;
-using C = Coordinate;
+// The problem's state, which InverseKinematics::Problem holds (a named
+// namespace: a member's type may not have internal linkage).
+namespace ik_detail {
 
 // Where a modelled joint should go and how much it counts (1/sigma; 0 for
-// a joint missing from the frame). The cost functions read it, so one
-// Ceres problem serves every frame.
+// a joint missing from the frame). The cost functions read it.
 struct Target {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double weight = 0;
 };
-
-template <typename T>
-bool Residual(const fk::Vec3<T>& model, const Target& target, T* residual) {
-  for (int i = 0; i < 3; ++i)
-    residual[i] = (model[i] - T(target.position[i])) * T(target.weight);
-  return true;
-}
 
 // Per coordinate: the weight of its prior toward 0 (1/sigma; 0: none) and
 // of its pull toward the previous frame.
@@ -39,6 +30,23 @@ struct PriorWeights {
   // The range of each coordinate (none for the pelvis: +-inf).
   Coordinates low{}, high{};
 };
+
+}  // namespace ik_detail
+
+namespace {
+
+using ik_detail::PriorWeights;
+using ik_detail::Target;
+
+using J = JointType;
+using C = Coordinate;
+
+template <typename T>
+bool Residual(const fk::Vec3<T>& model, const Target& target, T* residual) {
+  for (int i = 0; i < 3; ++i)
+    residual[i] = (model[i] - T(target.position[i])) * T(target.weight);
+  return true;
+}
 
 // Past its range a coordinate costs as a joint 1 cm off per 0.01 rad: a
 // wall the solver does not cross (and the solution is clamped after).
