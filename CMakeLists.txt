@@ -15,6 +15,7 @@ option(TRIMO_WERROR "Treat compiler warnings as errors" OFF)
 option(TRIMO_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TRIMO_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(TRIMO_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+option(TRIMO_BUILD_UNIT_TESTS "With the tests: build the unit tests too (off: the end-to-end tests only)" ON)
 option(TRIMO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 # The evaluations (eval/, `trimo eval`) are offline accuracy tables over the
 # simulator; the sanitizer build leaves them out (scripts/build.sh

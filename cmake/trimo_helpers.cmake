@@ -59,9 +59,15 @@ function(trimo_add_executable)
   trimo_set_compile_options(${ARG_NAME})
 endfunction()
 
+# A unit test (GoogleTest). With TRIMO_BUILD_UNIT_TESTS off (the release
+# build of scripts/test.sh, whose unit tests the sanitizer build runs) only
+# those marked ALWAYS are built: the ones the sanitizer build leaves out.
 function(trimo_add_test)
-  cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "ALWAYS" "NAME" "SRCS;DEPS;LABELS" ${ARGN})
   if(NOT TRIMO_BUILD_TESTS)
+    return()
+  endif()
+  if(NOT TRIMO_BUILD_UNIT_TESTS AND NOT ARG_ALWAYS)
     return()
   endif()
   add_executable(${ARG_NAME} ${ARG_SRCS})

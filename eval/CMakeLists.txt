@@ -6,6 +6,8 @@ trimo_add_library(NAME trimo_eval
   DEPS trimo_client trimo_server trimo_pipeline trimo_kinematics trimo_calib trimo_fusion trimo_sync trimo_io trimo_sim trimo_util nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt)
 target_include_directories(trimo_eval PUBLIC ${PROJECT_SOURCE_DIR})
+# Each evaluation keeps its helpers to itself under the same short names.
+set_target_properties(trimo_eval PROPERTIES UNITY_BUILD OFF)
 
 trimo_add_test(NAME trimo_eval_realism_test SRCS realism_eval_test.cc
-  DEPS trimo_eval)
+  DEPS trimo_eval ALWAYS)

@@ -3,6 +3,10 @@
 #   scripts/build.sh            Release build in build/
 #   scripts/build.sh --sanitize AddressSanitizer + UBSan build in build-asan/
 #   scripts/build.sh --fuzz     libFuzzer targets (clang) in build-fuzz/
+# The release build takes two settings from the environment (what
+# scripts/test.sh sets for CI): TRIMO_UNIT_TESTS=OFF leaves the unit tests
+# out (the sanitizer build runs them), TRIMO_UNITY=ON compiles each
+# library's files as one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,7 +26,9 @@ case "$mode" in
   release)
     # Release: without debug information the build takes half the time
     # (docs/measurements.md); the standard build type users build.
-    cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DTRIMO_WERROR=ON
+    cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DTRIMO_WERROR=ON \
+      -DTRIMO_BUILD_UNIT_TESTS="${TRIMO_UNIT_TESTS:-ON}" \
+      -DCMAKE_UNITY_BUILD="${TRIMO_UNITY:-OFF}"
     cmake --build build -j "$jobs"
     ;;
   sanitize)
@@ -32,8 +38,7 @@ case "$mode" in
     # tables over the simulator, whose code the unit tests cover): what
     # reads files and the network, fuses and calibrates is all here. A
     # unity build (each library's files compiled as one): two thirds of the
-    # time on 2 cores (docs/measurements.md); the release build keeps one
-    # object per file, as clang-tidy and editors read its compile commands.
+    # time on 2 cores (docs/measurements.md).
     cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
       -DTRIMO_SANITIZE=ON -DTRIMO_BUILD_BENCHMARKS=OFF -DTRIMO_BUILD_EVALS=OFF \

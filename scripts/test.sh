@@ -1,16 +1,19 @@
 #!/usr/bin/env bash
 # Installs what trimo needs, builds it, and runs every test:
-#   1. the unit and end-to-end tests (ctest) on the release build,
+#   1. the end-to-end tests and the evaluations' (ctest) on the release
+#      build (a unity build; its unit tests run in step 4, under the
+#      sanitizers: each test runs once where it tells most),
 #   2. clang-tidy on the C++ files changed in the last 8 commits
 #      (scripts/tidy.sh; TRIMO_TIDY_COMMITS to change),
 #   3. the decoder's libFuzzer target for a bounded time (TRIMO_FUZZ_SECONDS,
 #      default 60), and beside it the Debian package: built, installed with
 #      apt-get, its trimo run from an empty folder, removed
 #      (scripts/package-test.sh),
-#   4. the tests again under AddressSanitizer + UndefinedBehaviorSanitizer
-#      (all but the evaluations' and the benchmarks', which that build
-#      leaves out).
-#   scripts/test.sh --quick  runs only step 1.
+#   4. the unit tests and the end-to-end tests again under
+#      AddressSanitizer + UndefinedBehaviorSanitizer (all but the
+#      evaluations', which that build leaves out).
+#   scripts/test.sh --quick  runs only step 1, with the unit tests in it
+#                            (one object per file: quick to rebuild).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,7 +21,7 @@ quick=0
 case "${1:-}" in
   "") ;;
   --quick) quick=1 ;;
-  -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
   *) echo "test.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
 esac
 
@@ -36,7 +39,11 @@ bash scripts/install-deps.sh
 stage_done "installing what trimo needs"
 
 echo "== release build and tests"
-bash scripts/build.sh
+if [ "$quick" -eq 1 ]; then
+  TRIMO_UNIT_TESTS=ON TRIMO_UNITY=OFF bash scripts/build.sh
+else
+  TRIMO_UNIT_TESTS=OFF TRIMO_UNITY=ON bash scripts/build.sh
+fi
 ctest --test-dir build -j "$jobs" --output-on-failure
 stage_done "release build and tests"
 [ "$quick" -eq 1 ] && exit 0

@@ -5,17 +5,18 @@
 #                                   TRIMO_TIDY_COMMITS commits (default 8)
 #   scripts/tidy.sh --all           every .cc file
 #   scripts/tidy.sh FILE...         those files
-# Needs build/compile_commands.json (scripts/build.sh writes it).
+# Configures build-tidy/ for its compile commands (one per file, every
+# test included, whatever the builds leave out) and generates the protobuf
+# header the files include; compiles nothing else.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 case "${1:-}" in
-  -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
 esac
-if [ ! -f build/compile_commands.json ]; then
-  echo "tidy.sh: build/compile_commands.json is missing: run scripts/build.sh first" >&2
-  exit 2
-fi
+cmake -S . -B build-tidy -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DTRIMO_BUILD_UNIT_TESTS=ON -DCMAKE_UNITY_BUILD=OFF > /dev/null
+cmake --build build-tidy --target src/trimo/protocol/trimo.pb.h > /dev/null
 if [ "${1:-}" = "--all" ]; then
   mapfile -t files < <(git ls-files 'src/*.cc' 'eval/*.cc' 'benchmark/*.cc')
 elif [ $# -gt 0 ]; then
@@ -35,7 +36,7 @@ echo "tidy: ${#files[@]} files"
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 printf '%s\n' "${files[@]}" |
-  xargs -P "${TRIMO_JOBS:-2}" -n 1 clang-tidy -p build --quiet > "$out" 2>/dev/null || true
+  xargs -P "${TRIMO_JOBS:-2}" -n 1 clang-tidy -p build-tidy --quiet > "$out" 2>/dev/null || true
 # Only what is reported in trimo's own files counts.
 if grep -E "^$PWD/(src|eval|benchmark)/.*(warning|error):" "$out" | sort -u; then
   echo "tidy: clang-tidy found the problems above" >&2
