@@ -32,7 +32,7 @@ std::vector<SkeletonSample> NoisyWalk(int frames) {
   return out;
 }
 
-void BM_SolveWarmStarted(benchmark::State& state) {
+void SolveWarmStarted(benchmark::State& state) {
   const std::vector<SkeletonSample> frames = NoisyWalk(300);
   const auto body = ScaleBody(frames);
   InverseKinematics ik(*body, InverseKinematicsOptions{});
@@ -48,9 +48,9 @@ void BM_SolveWarmStarted(benchmark::State& state) {
   }
   state.counters["iterations"] = static_cast<double>(iterations) / solves;
 }
-BENCHMARK(BM_SolveWarmStarted)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SolveWarmStarted)->Unit(benchmark::kMicrosecond);
 
-void BM_SolveFromNothing(benchmark::State& state) {
+void SolveFromNothing(benchmark::State& state) {
   const std::vector<SkeletonSample> frames = NoisyWalk(300);
   const auto body = ScaleBody(frames);
   InverseKinematics ik(*body, InverseKinematicsOptions{});
@@ -61,7 +61,7 @@ void BM_SolveFromNothing(benchmark::State& state) {
     i = (i + 7) % frames.size();
   }
 }
-BENCHMARK(BM_SolveFromNothing)->Unit(benchmark::kMicrosecond);
+BENCHMARK(SolveFromNothing)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace trimo

@@ -226,6 +226,7 @@ StatusOr<BodyDimensions> ScaleBody(std::span<const SkeletonSample> frames) {
   double pitch = 0.3;
   if (!feet.empty()) {
     std::vector<double> heights;
+    heights.reserve(feet.size());
     for (const FootSample& f : feet) heights.push_back(f.height);
     const double low = Quantile(heights, 0.25);
     std::vector<double> pitches;

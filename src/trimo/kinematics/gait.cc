@@ -90,12 +90,11 @@ std::vector<double> Extremes(std::span<const double> t,
     bool extreme = true;
     for (size_t k = i - window; k <= i + window && extreme; ++k) {
       if (k == i) continue;
-      if (!std::isfinite(x[k])) {
+      // A gap, a more extreme sample, or an equal one before (a plateau
+      // counts once, at its start) and i is not the extreme.
+      if (!std::isfinite(x[k]) || sign * x[k] > sign * x[i] ||
+          (k < i && sign * x[k] == sign * x[i]))
         extreme = false;
-      } else if (sign * x[k] > sign * x[i] ||
-                 (k < i && sign * x[k] == sign * x[i])) {
-        extreme = false;
-      }
     }
     if (!extreme) continue;
     const double a = x[i - 1], b = x[i], c = x[i + 1];

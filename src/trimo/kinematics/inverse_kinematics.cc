@@ -68,7 +68,11 @@ constexpr int kBodyResiduals = kJointResiduals + 3 * kCoordinateCount;
 
 struct WholeBodyCost {
   using Scalar = double;
-  enum { NUM_RESIDUALS = kBodyResiduals, NUM_PARAMETERS = kCoordinateCount };
+  // The names ceres::TinySolverAutoDiffFunction looks for.
+  enum {
+    NUM_RESIDUALS = kBodyResiduals,    // NOLINT(readability-identifier-naming)
+    NUM_PARAMETERS = kCoordinateCount  // NOLINT(readability-identifier-naming)
+  };
   const BodyDimensions* body;
   const std::array<Target, kJointCount>* targets;
   const PriorWeights* priors;
@@ -136,7 +140,10 @@ struct WholeBodyCost {
 // from its own joints: the first stage of a solve from nothing.
 struct TrunkCost {
   using Scalar = double;
-  enum { NUM_RESIDUALS = 24, NUM_PARAMETERS = 9 };
+  enum {
+    NUM_RESIDUALS = 24,  // NOLINT(readability-identifier-naming)
+    NUM_PARAMETERS = 9   // NOLINT(readability-identifier-naming)
+  };
   const BodyDimensions* body;
   const std::array<Target, kJointCount>* targets;
   const PriorWeights* priors;
