@@ -14,6 +14,7 @@
 #include "trimo/io/export.h"
 #include "trimo/io/ground_truth.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/sync/clock_sync.h"
 #include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 
@@ -104,10 +105,18 @@ StatusOr<SessionReport> AnalyseSession(const RecordingContents& recording,
 
   std::map<uint32_t, SensorReport> sensors;
   std::map<uint32_t, std::vector<double>> latencies;
+  std::map<uint32_t, ClockSync> clocks;
+  int64_t last_t_ns = 0;
   GroundTruthTrack truth;
   std::set<std::string> methods;
   for (const wire::RecordEntry& e : recording.entries) {
-    if (e.has_sensor_truth()) {
+    last_t_ns = std::max(last_t_ns, e.t_server_ns());
+    if (e.has_message() && e.message().has_time_sync_reply()) {
+      const wire::TimeSyncReply& t = e.message().time_sync_reply();
+      clocks[e.sensor_id()].Add({t.t1_server_ns(), t.t2_client_ns(),
+                                 t.t3_client_ns(), e.t_server_ns()});
+      ++sensors[e.sensor_id()].sync_exchanges;
+    } else if (e.has_sensor_truth()) {
       SensorReport& s = sensors[e.sensor_truth().sensor_id()];
       s.true_pose = FromWire(e.sensor_truth().world_from_sensor());
     } else if (e.has_sensor_pose()) {
@@ -141,6 +150,11 @@ StatusOr<SessionReport> AnalyseSession(const RecordingContents& recording,
       s.position_error_m =
           (s.pose->translation - s.true_pose->translation).norm();
       s.angle_error_rad = AngleBetween(*s.pose, *s.true_pose);
+    }
+    if (auto it = clocks.find(id); it != clocks.end() && it->second.ready()) {
+      s.clock_offset_s = it->second.OffsetAt(last_t_ns) * 1e-9;
+      s.clock_drift = it->second.drift();
+      s.sync_bound_s = static_cast<double>(it->second.ErrorBoundNs()) * 1e-9;
     }
     if (auto it = latencies.find(id); it != latencies.end()) {
       s.latency_p50_s = Quantile(it->second, 0.5);
@@ -292,8 +306,9 @@ Status WriteSessionReportHtml(const SessionReport& r,
 
   h << "<h2>Sensors</h2>\n<table><tr><th>sensor</th><th>body frames</th>"
        "<th>rate (Hz)</th><th>position (m)</th><th>pose error (mm)</th>"
-       "<th>pose error (deg)</th><th>capture to arrival, median / p95 "
-       "(ms)</th></tr>\n";
+       "<th>pose error (deg)</th><th>clock offset (s)</th><th>drift "
+       "(ppm)</th><th>sync bound (ms)</th><th>capture to arrival, median / "
+       "p95 (ms)</th></tr>\n";
   for (const SensorReport& s : r.sensors) {
     const std::optional<Rigid3>& shown = s.pose ? s.pose : s.true_pose;
     h << "<tr><td>" << s.id << "</td><td>"
@@ -311,6 +326,12 @@ Status WriteSessionReportHtml(const SessionReport& r,
                                                         std::numbers::pi)
                             : "-")
       << "</td><td>"
+      << (s.sync_exchanges ? fmt::format("{:.6f}", s.clock_offset_s) : "-")
+      << "</td><td>"
+      << (s.sync_exchanges ? fmt::format("{:.1f}", s.clock_drift * 1e6) : "-")
+      << "</td><td>"
+      << (s.sync_exchanges ? fmt::format("{:.3f}", s.sync_bound_s * 1000) : "-")
+      << "</td><td>"
       << (s.latency_p50_s
               ? fmt::format("{:.1f} / {:.1f}", *s.latency_p50_s * 1000,
                             *s.latency_p95_s * 1000)
@@ -318,9 +339,12 @@ Status WriteSessionReportHtml(const SessionReport& r,
       << "</td></tr>\n";
   }
   h << "</table>\n<p class=\"note\">Pose error: the pose the fusion used "
-       "against the simulator's true pose (simulated sensors only). Capture "
-       "to arrival: each body frame's capture instant in server time, by the "
-       "clock sync, to its arrival (live sessions only).</p>\n";
+       "against the simulator's true pose (simulated sensors only). Clock: "
+       "the client's clock minus the server's at the end of the session, "
+       "its drift and how far the offset can be off, from the recorded "
+       "time-sync exchanges. Capture to arrival: each body frame's capture "
+       "instant in server time, by the clock sync, to its arrival. (Both "
+       "live sessions only.)</p>\n";
 
   h << "<h2>Gait</h2>\n";
   if (r.gait) {

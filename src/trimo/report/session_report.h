@@ -29,6 +29,13 @@ struct SensorReport {
   // clock sync) to its arrival at the server, median and 95th percentile.
   std::optional<double> latency_p50_s;
   std::optional<double> latency_p95_s;
+  // A live session: the client's clock as the recorded time-sync
+  // exchanges give it at the end (client minus server, the drift, how far
+  // the offset can be off) and how many exchanges there were.
+  int sync_exchanges = 0;
+  double clock_offset_s = 0;
+  double clock_drift = 0;
+  double sync_bound_s = 0;
 };
 
 struct SessionReport {
