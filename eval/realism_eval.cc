@@ -14,6 +14,7 @@
 #include "trimo/io/scenario.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/skeleton/tracker_statistics.h"
+#include "trimo/util/file_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -170,10 +171,7 @@ StatusOr<EvalTable> EvalRealism(const EvalOptions& options) {
     for (size_t i = 0; i < options.files.size(); ++i) {
       const std::filesystem::path path = options.files[i];
       const std::string name = path.filename().string();
-      if (std::filesystem::is_directory(path)) {
-        return InvalidArgumentError(path.string() +
-                                    ": is a folder, expected a file");
-      }
+      TRIMO_RETURN_IF_ERROR(CheckRegularFile(path));
       if (LooksLikeRecording(path)) {
         TRIMO_ASSIGN_OR_RETURN(auto streams, RecordingStreams(path));
         if (streams.empty()) {

@@ -34,3 +34,23 @@ if "$trimo" info --no-such-option >/dev/null 2>&1; then
   echo "trimo accepted an unknown option" >&2
   exit 1
 fi
+# A folder where a file is expected: exit 2 and a message that says so,
+# from every command that reads one.
+folder=$(mktemp -d)
+trap 'rm -rf "$folder"' EXIT
+for args in "info $folder" "export $folder --format csv --out $folder/x.csv" \
+            "fuse $folder --method trimo --out $folder/y.trec" \
+            "calibrate $folder --method wand --out $folder/c.json" \
+            "report $folder --out $folder/r.html" \
+            "eval realism $folder"; do
+  set +e
+  # shellcheck disable=SC2086
+  err=$("$trimo" $args 2>&1 >/dev/null)
+  code=$?
+  set -e
+  if [ "$code" -ne 2 ] || ! grep -q "is a folder, not a file" <<< "$err"; then
+    echo "trimo $args: exit $code, said: $err" >&2
+    exit 1
+  fi
+  echo "ok: trimo ${args%% *} refuses a folder"
+done

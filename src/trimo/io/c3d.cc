@@ -11,6 +11,7 @@
 #include <map>
 
 #include "trimo/io/kinect_mapping.h"
+#include "trimo/util/file_check.h"
 
 namespace trimo {
 namespace {
@@ -455,10 +456,7 @@ StatusOr<C3dPoints> ParseC3d(const std::string& b, const std::string& name) {
 }
 
 StatusOr<C3dPoints> ReadC3d(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    return InvalidArgumentError(path.string() +
-                                ": is a folder, expected a C3D file");
+  TRIMO_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream file(path, std::ios::binary);
   if (!file) return NotFoundError(path.string() + ": cannot open");
   const std::string bytes((std::istreambuf_iterator<char>(file)),

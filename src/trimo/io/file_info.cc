@@ -11,6 +11,7 @@
 #include "trimo/io/ntu_skeleton.h"
 #include "trimo/io/recording.h"
 #include "trimo/io/trc.h"
+#include "trimo/util/file_check.h"
 
 namespace trimo {
 namespace {
@@ -67,10 +68,7 @@ void FillMotion(const MotionClip& clip, FileInfo* info) {
 }  // namespace
 
 StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return NotFoundError(path.string() + ": no such file");
-  }
+  TRIMO_RETURN_IF_ERROR(CheckRegularFile(path));
   StatusOr<FileInfo> result = InternalError("unreachable");
   const std::string ext = Extension(path);
   if (LooksLikeRecording(path)) {

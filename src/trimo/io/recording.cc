@@ -9,6 +9,7 @@
 #include <iterator>
 
 #include "trimo/protocol/framing.h"
+#include "trimo/util/file_check.h"
 #include "trimo/util/time.h"
 #include "trimo/util/version.h"
 
@@ -125,6 +126,7 @@ bool LooksLikeRecording(const std::filesystem::path& path) {
 }
 
 StatusOr<RecordingContents> ReadRecording(const std::filesystem::path& path) {
+  TRIMO_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     return NotFoundError("cannot open recording " + path.string());

@@ -6,13 +6,12 @@
 #include <fstream>
 #include <iterator>
 
+#include "trimo/util/file_check.h"
+
 namespace trimo {
 
 StatusOr<TextFile> TextFile::Read(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    return NotFoundError(fmt::format("{}: no such file", path.string()));
-  }
+  TRIMO_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(fmt::format("{}: cannot open", path.string()));
   const std::string text((std::istreambuf_iterator<char>(in)),
