@@ -32,7 +32,8 @@ inline constexpr int kExitBadInput = 2;
 // Prints "trimo COMMAND: message" on stderr and exits: 2 for bad options
 // or input (invalid, missing, not usable as given), 1 otherwise.
 [[noreturn]] inline void ExitWithError(const char* command, const Status& s) {
-  std::cerr << "trimo " << command << ": " << s.message() << "\n";
+  std::cerr << "trimo " << command << ": " << PrintableText(s.message())
+            << "\n";
   const StatusCode c = s.code();
   std::exit(c == StatusCode::kInvalidArgument || c == StatusCode::kNotFound ||
                     c == StatusCode::kFailedPrecondition

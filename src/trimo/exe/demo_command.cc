@@ -102,8 +102,8 @@ int RunDemo(const DemoOptions& o) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) {
-    std::cerr << "trimo demo: cannot create " << out << ": " << ec.message()
-              << "\n";
+    std::cerr << "trimo demo: cannot create " << out << ": "
+              << PrintableText(ec.message()) << "\n";
     return kExitFailed;
   }
   const std::string motion = o.motion.empty()
@@ -138,14 +138,14 @@ int RunDemo(const DemoOptions& o) {
   so.pipeline.align = o.align;
   CaptureServer server(io, so);
   if (Status s = server.Start(); !s.ok()) {
-    std::cerr << "trimo demo: " << s.message() << "\n";
+    std::cerr << "trimo demo: " << PrintableText(s.message()) << "\n";
     return kExitFailed;
   }
   std::unique_ptr<ViewerServer> viewer;
   if (o.viewer) {
     viewer = std::make_unique<ViewerServer>(io, server);
     if (Status s = viewer->Start("127.0.0.1", o.viewer_port); !s.ok()) {
-      std::cerr << "trimo demo: viewer: " << s.message()
+      std::cerr << "trimo demo: viewer: " << PrintableText(s.message())
                 << " (use --viewer-port or --no-viewer)\n";
       return kExitFailed;
     }

@@ -141,8 +141,8 @@ void RegisterEvalCommand(CLI::App& app) {
       auto table = e.run(*opts);
       bar.Done();
       if (!table.ok()) {
-        std::cerr << "trimo eval " << e.name << ": " << table.status().message()
-                  << "\n";
+        std::cerr << "trimo eval " << e.name << ": "
+                  << PrintableText(table.status().message()) << "\n";
         std::exit(table.status().code() == StatusCode::kInvalidArgument ||
                           table.status().code() == StatusCode::kNotFound
                       ? kExitBadInput

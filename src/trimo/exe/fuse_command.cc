@@ -70,7 +70,8 @@ void RegisterFuseCommand(CLI::App& app) {
     auto s = FuseRecordingOffline(o->in, o->out, o->fusion);
     bar.Done();
     if (!s.ok()) {
-      std::cerr << "trimo fuse: " << s.status().message() << "\n";
+      std::cerr << "trimo fuse: " << PrintableText(s.status().message())
+                << "\n";
       const StatusCode c = s.status().code();
       std::exit(c == StatusCode::kInvalidArgument ||
                         c == StatusCode::kNotFound ||

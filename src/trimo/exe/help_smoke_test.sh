@@ -54,3 +54,18 @@ for args in "info $folder" "export $folder --format csv --out $folder/x.csv" \
   fi
   echo "ok: trimo ${args%% *} refuses a folder"
 done
+# Bytes of a bad file in an error message reach the terminal escaped.
+printf '1\n\033[31mred\n' > "$folder/bad.skeleton"
+err=$("$trimo" info "$folder/bad.skeleton" 2>&1 >/dev/null) && {
+  echo "trimo info read a bad file" >&2; exit 1; }
+if grep -q $'\033' <<< "$err" || ! grep -qF '\x1b[31mred' <<< "$err"; then
+  echo "the error message was not escaped: $err" >&2
+  exit 1
+fi
+echo "ok: control characters of a bad file are escaped"
+# A .trec that is not a recording says so.
+echo "not a recording" > "$folder/x.trec"
+err=$("$trimo" info "$folder/x.trec" 2>&1 >/dev/null) || true
+grep -q "is not a trimo recording" <<< "$err" || {
+  echo "trimo info x.trec said: $err" >&2; exit 1; }
+echo "ok: a .trec without the magic is not a trimo recording"

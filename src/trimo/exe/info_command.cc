@@ -96,7 +96,8 @@ void RegisterInfoCommand(CLI::App& app) {
     for (const std::string& f : opts->files) {
       auto info = DescribeFile(f);
       if (!info.ok()) {
-        std::cerr << "trimo info: " << info.status().message() << "\n";
+        std::cerr << "trimo info: " << PrintableText(info.status().message())
+                  << "\n";
         exit_code = kExitBadInput;
         continue;
       }

@@ -100,7 +100,7 @@ void RegisterServerCommand(CLI::App& app) {
     CaptureServer server(io, o->server);
     const Status s = server.Start();
     if (!s.ok()) {
-      std::cerr << "trimo server: " << s.message() << "\n";
+      std::cerr << "trimo server: " << PrintableText(s.message()) << "\n";
       std::exit(s.code() == StatusCode::kUnavailable ? kExitFailed
                                                      : kExitBadInput);
     }
@@ -113,7 +113,8 @@ void RegisterServerCommand(CLI::App& app) {
       const Status vs = viewer->Start(o->server.bind_address,
                                       static_cast<uint16_t>(o->viewer_port));
       if (!vs.ok()) {
-        std::cerr << "trimo server: viewer: " << vs.message() << "\n";
+        std::cerr << "trimo server: viewer: " << PrintableText(vs.message())
+                  << "\n";
         std::exit(kExitFailed);
       }
       std::cerr << fmt::format("trimo server: viewer on http://{}:{}/\n",
@@ -127,7 +128,8 @@ void RegisterServerCommand(CLI::App& app) {
     if (!o->osc.empty()) {
       auto made = OscStream::Create(o->osc);
       if (!made.ok()) {
-        std::cerr << "trimo server: " << made.status().message() << "\n";
+        std::cerr << "trimo server: " << PrintableText(made.status().message())
+                  << "\n";
         std::exit(kExitBadInput);
       }
       osc = std::move(*made);
@@ -303,7 +305,7 @@ void RegisterClientCommand(CLI::App& app) {
       std::exit(kExitBadInput);
     }
     auto fail = [](const Status& s) {
-      std::cerr << "trimo client: " << s.message() << "\n";
+      std::cerr << "trimo client: " << PrintableText(s.message()) << "\n";
       std::exit(s.code() == StatusCode::kPermissionDenied ||
                         s.code() == StatusCode::kInvalidArgument ||
                         s.code() == StatusCode::kNotFound

@@ -66,7 +66,8 @@ void RegisterSimulateCommand(CLI::App& app) {
     if (!o->scenario.empty()) {
       auto s = ReadScenario(o->scenario);
       if (!s.ok()) {
-        std::cerr << "trimo simulate: " << s.status().message() << "\n";
+        std::cerr << "trimo simulate: " << PrintableText(s.status().message())
+                  << "\n";
         std::exit(kExitBadInput);
       }
       scenario = *s;
@@ -100,7 +101,8 @@ void RegisterSimulateCommand(CLI::App& app) {
                                    [&](double f) { bar.Update(f); });
     bar.Done();
     if (!summary.ok()) {
-      std::cerr << "trimo simulate: " << summary.status().message() << "\n";
+      std::cerr << "trimo simulate: "
+                << PrintableText(summary.status().message()) << "\n";
       std::exit(summary.status().code() == StatusCode::kInvalidArgument ||
                         summary.status().code() == StatusCode::kNotFound ||
                         summary.status().code() == StatusCode::kAlreadyExists

@@ -84,6 +84,9 @@ StatusOr<std::vector<ExportFrame>> FusedFramesOf(
   return out;
 }
 
+// The longest session a uniform track is made for.
+constexpr double kMaxTrackSpanS = 24 * 3600;
+
 StatusOr<UniformTrack> ResampleTrack(const std::vector<ExportFrame>& frames,
                                      double rate_hz, uint64_t person_id) {
   if (!(rate_hz > 0 && rate_hz <= 1000))
@@ -110,6 +113,24 @@ StatusOr<UniformTrack> ResampleTrack(const std::vector<ExportFrame>& frames,
     return FailedPreconditionError(
         person_id ? fmt::format("no fused frames of person {}", person_id)
                   : std::string("no fused frames with a person in them"));
+  // A uniform grid spans the first frame to the last: a time stamp far
+  // from the others (a client's clock gone wrong) would make it huge. A
+  // day at most, and the gap that made it longer named.
+  const double span = mine.back().first - mine.front().first;
+  if (span > kMaxTrackSpanS) {
+    size_t widest = 1;
+    for (size_t i = 1; i < mine.size(); ++i) {
+      if (mine[i].first - mine[i - 1].first >
+          mine[widest].first - mine[widest - 1].first)
+        widest = i;
+    }
+    return InvalidArgumentError(fmt::format(
+        "the fused frames span {:.0f} s, more than a uniform track of a "
+        "day can hold: the widest gap is {:.1f} s, between frames at {:.3f} "
+        "s and {:.3f} s (a time stamp far from the others?)",
+        span, mine[widest].first - mine[widest - 1].first,
+        mine[widest - 1].first, mine[widest].first));
+  }
   UniformTrack track;
   track.rate_hz = rate_hz;
   track.person_id = person_id ? person_id : mine.front().second->id;

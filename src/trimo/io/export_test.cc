@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "trimo/io/bvh.h"
 #include "trimo/io/scenario.h"
@@ -163,6 +165,54 @@ TEST(ExportErrorsTest, ARecordingWithoutFusedFramesSaysWhatToDo) {
   auto f = FusedFramesOf(empty);
   ASSERT_FALSE(f.ok());
   EXPECT_NE(f.status().message().find("trimo fuse"), std::string::npos);
+}
+
+// One frame stamped far in the future (a client's clock gone wrong) makes
+// no grid of millions of frames: a clear error with the gap, at once.
+TEST_F(ExportTest, AFrameFarFromTheOthersIsNamedNotResampled) {
+  frames_.back().t_s += 1e6;
+  auto track = ResampleTrack(frames_, 30);
+  ASSERT_FALSE(track.ok());
+  EXPECT_EQ(track.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(track.status().message().find("widest gap is 1000000.0 s"),
+            std::string::npos)
+      << track.status().message();
+  // A long session is not refused: 2 h of frames.
+  frames_.back().t_s = 10 + 7200;
+  EXPECT_TRUE(ResampleTrack(frames_, 30).ok());
+}
+
+// The motion file: the coordinates' display values under OpenSim's names.
+TEST_F(ExportTest, MotFileHoldsTheTrackInDegrees) {
+  CoordinateTrack track;
+  for (int i = 0; i < 3; ++i) {
+    Coordinates q{};
+    q[Index(Coordinate::kKneeAngleR)] = 0.5 * i;  // rad
+    q[Index(Coordinate::kPelvisTy)] = 0.9;        // m
+    track.t_s.push_back(i / 30.0);
+    track.q.push_back(q);
+  }
+  const auto path = dir_ / "a.mot";
+  ASSERT_TRUE(WriteMot(track, path).ok());
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_GE(lines.size(), 5u);
+  EXPECT_EQ(lines[2], "nRows=3");
+  EXPECT_EQ(lines[3], "nColumns=30");
+  EXPECT_EQ(lines[4], "inDegrees=yes");
+  const auto end = std::find(lines.begin(), lines.end(), "endheader");
+  ASSERT_NE(end, lines.end());
+  // Labels, then rows: the knee at 0.5 rad in the second row is 28.6479 deg.
+  const std::string& labels = *(end + 1);
+  EXPECT_EQ(labels.rfind("time\tpelvis_tilt\tpelvis_list", 0), 0u);
+  std::istringstream row(*(end + 3));
+  std::vector<double> values;
+  for (double v; row >> v;) values.push_back(v);
+  ASSERT_EQ(values.size(), 30u);
+  EXPECT_NEAR(values[1 + Index(Coordinate::kKneeAngleR)], 28.647890, 1e-5);
+  EXPECT_NEAR(values[1 + Index(Coordinate::kPelvisTy)], 0.9, 1e-9);
 }
 
 }  // namespace

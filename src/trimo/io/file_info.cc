@@ -73,6 +73,9 @@ StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path) {
   const std::string ext = Extension(path);
   if (LooksLikeRecording(path)) {
     result = DescribeRecording(path);
+  } else if (ext == ".trec") {
+    return InvalidArgumentError(
+        path.string() + " is not a trimo recording (no TRIMOREC magic)");
   } else if (ext == ".bvh") {
     TRIMO_ASSIGN_OR_RETURN(BvhFile bvh, ReadBvh(path));
     TRIMO_ASSIGN_OR_RETURN(MotionClip clip,

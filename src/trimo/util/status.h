@@ -50,6 +50,11 @@ class [[nodiscard]] Status {
   std::string message_;
 };
 
+// `text` safe to print on a terminal: control characters (escape
+// sequences from a damaged file among them) written as \xHH; tabs and
+// newlines kept.
+std::string PrintableText(const std::string& text);
+
 // Name of a code in upper snake case ("DATA_LOSS").
 const char* StatusCodeName(StatusCode code);
 

@@ -53,3 +53,17 @@ TEST(StatusMacros, PropagateErrors) {
 
 }  // namespace
 }  // namespace trimo
+
+namespace trimo {
+namespace {
+
+TEST(PrintableText, EscapesControlCharactersKeepsTheRest) {
+  EXPECT_EQ(PrintableText("a\x1b[31mb"), "a\\x1b[31mb");
+  EXPECT_EQ(PrintableText("tab\tnew\nline"), "tab\tnew\nline");
+  EXPECT_EQ(PrintableText(std::string("nul\0bell\a del\x7f", 14)),
+            "nul\\x00bell\\x07 del\\x7f");
+  EXPECT_EQ(PrintableText("Grüße"), "Grüße");
+}
+
+}  // namespace
+}  // namespace trimo
