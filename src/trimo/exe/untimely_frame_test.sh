@@ -3,7 +3,10 @@
 # frame at +1000 s from a stdin client) is recorded, not fused, and
 # counted for its client; the other sensor's frames go on being fused.
 # Before, the one frame moved the fusion's clock 1000 s on and every
-# later frame of every sensor was dropped as too old.
+# later frame of every sensor was dropped as too old. Two frames stamped
+# before the one sent ahead of them are dropped by the fusion, and the
+# server's report counts them for the stdin client, which leaves before
+# the end (it reported 0 for every client that had left).
 set -euo pipefail
 trimo="$1"
 # shellcheck source=test_server.sh
@@ -32,6 +35,9 @@ for i in range(180):
     frame = {"bodies": [{"tracking_id": 1, "joints": joints}]}
     if i == 60:
         frame["t_s"] = uptime + 1000
+    if i in (100, 101):
+        # Sent 4.3 s or more after the start: stamped before frame 99.
+        frame["t_s"] = uptime + 4.0
     print(json.dumps(frame))
 PY
 python3 - "$dir/frames.jsonl" <<'PY' | "$trimo" client --server "127.0.0.1:$port" --token t \
@@ -60,5 +66,7 @@ assert by_sensor[2]["body_frames"] >= 100, by_sensor[2]
 # stdin sensor's frames are fused with it once its clock is known).
 assert r["fused_frames"] >= 150, r["fused_frames"]
 assert by_sensor[1]["dropped_frames"] <= 5, by_sensor[1]
+assert by_sensor[2]["closed_because"], by_sensor[2]
+assert by_sensor[2]["dropped_frames"] >= 2, by_sensor[2]
 PY
 echo "untimely frame test passed"

@@ -80,6 +80,13 @@ void CaptureServer::Stop() {
   if (recording_) (void)recording_->Close();
 }
 
+uint64_t CaptureServer::DroppedSince(uint32_t sensor_id,
+                                     uint64_t before) const {
+  const auto d = fusion_.dropped().find(sensor_id);
+  const uint64_t now = d == fusion_.dropped().end() ? 0 : d->second;
+  return now >= before ? now - before : 0;
+}
+
 std::map<uint64_t, ClientReport> CaptureServer::Reports() const {
   std::map<uint64_t, ClientReport> all = closed_;
   for (const auto& [key, c] : clients_) {
@@ -89,8 +96,7 @@ std::map<uint64_t, ClientReport> CaptureServer::Reports() const {
         static_cast<int64_t>(c->sync.OffsetAt(SteadyNowNanos())));
     r.clock_drift = c->sync.drift();
     r.sync_bound_s = NanosToSeconds(c->sync.ErrorBoundNs());
-    auto d = fusion_.dropped().find(r.sensor_id);
-    r.dropped_frames = d == fusion_.dropped().end() ? 0 : d->second;
+    r.dropped_frames = DroppedSince(r.sensor_id, c->dropped_before);
     all[key] = r;
   }
   return all;
@@ -121,6 +127,9 @@ void CaptureServer::Accept() {
               it->second->sync.OffsetAt(SteadyNowNanos())));
           r.clock_drift = it->second->sync.drift();
           r.sync_bound_s = NanosToSeconds(it->second->sync.ErrorBoundNs());
+          if (it->second->handshaken)
+            r.dropped_frames =
+                DroppedSince(r.sensor_id, it->second->dropped_before);
           spdlog::info("client {} ({}) disconnected: {}", key, r.peer,
                        r.closed_because);
           it->second->timer->cancel();
@@ -183,6 +192,7 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
     }
   }
   c.handshaken = true;
+  c.dropped_before = DroppedSince(h.sensor_id(), 0);
   c.handshake_ns = SteadyNowNanos();
   c.sync_burst_from_ns = c.handshake_ns;
   c.report.sensor_id = h.sensor_id();

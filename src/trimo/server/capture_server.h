@@ -165,6 +165,9 @@ class CaptureServer {
     std::shared_ptr<Connection> connection;
     ClientReport report;
     bool handshaken = false;
+    // The pipeline's count of this sensor's dropped frames when this
+    // connection began (a sensor that reconnects keeps its id).
+    uint64_t dropped_before = 0;
     wire::SensorDescription sensor;
     ClockSync sync;
     uint64_t next_sequence = 1;
@@ -199,6 +202,8 @@ class CaptureServer {
   void SetFusionPose(uint32_t sensor_id, const std::optional<Rigid3>& pose,
                      const PinholeCamera& camera);
   void SendToAll(const wire::Envelope& m);
+  // The fusion's dropped frames of `sensor_id` since `before`.
+  uint64_t DroppedSince(uint32_t sensor_id, uint64_t before) const;
 
   boost::asio::io_context& io_;
   CaptureServerOptions options_;
