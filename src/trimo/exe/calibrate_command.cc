@@ -40,8 +40,9 @@ struct RecordedSensor {
 // simulator's clocks).
 StatusOr<
     std::pair<std::vector<PointSample>, std::map<uint32_t, RecordedSensor>>>
-SamplesOf(const std::string& path, const std::string& method) {
+SamplesOf(const std::string& path, const std::string& method, bool strict) {
   TRIMO_ASSIGN_OR_RETURN(const RecordingContents rec, ReadRecording(path));
+  CheckRecordingDamage("calibrate", path, rec, strict);
   std::map<uint32_t, RecordedSensor> sensors;
   for (const wire::RecordEntry& e : rec.entries) {
     if (e.has_sensor_truth()) {
@@ -169,6 +170,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
     double seconds = 25;
     bool json = false;
     bool quiet = false;
+    bool strict = false;
   };
   auto o = std::make_shared<Options>();
   o->server.port = 0;
@@ -191,13 +193,16 @@ void RegisterCalibrateCommand(CLI::App& app) {
                   "Live: how long the wand is waved (default 25)")
       ->check(CLI::Range(3.0, 3600.0));
   cmd->add_flag("--json", o->json, "Print the result as JSON on stdout");
+  cmd->add_flag("--strict", o->strict,
+                "With a recording: refuse a damaged one (exit 2) instead of "
+                "using what comes before the damage with a warning");
   cmd->add_flag("--quiet", o->quiet,
                 "Live: no progress on stdout and only warnings in the log; "
                 "the result is still printed");
   cmd->callback([o]() {
     auto fail = [](const Status& s) { ExitWithError("calibrate", s); };
     if (!o->recording.empty()) {
-      auto got = SamplesOf(o->recording, o->method);
+      auto got = SamplesOf(o->recording, o->method, o->strict);
       if (!got.ok()) fail(got.status());
       std::map<uint32_t, PinholeCamera> cameras;
       std::map<uint32_t, Rigid3> truth;

@@ -1,10 +1,13 @@
 #pragma once
 
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
 
 #include "trimo/calib/calibration_file.h"
+#include "trimo/io/recording.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -39,6 +42,26 @@ inline constexpr int kExitBadInput = 2;
                     c == StatusCode::kFailedPrecondition
                 ? kExitBadInput
                 : kExitFailed);
+}
+
+// A damaged recording (its end cut or corrupt, as after a crash) is used
+// up to the damage with a warning on stderr that says where; with
+// `strict`, it is refused: "trimo COMMAND: ..." and exit 2.
+inline void CheckRecordingDamage(const char* command, const std::string& path,
+                                 const RecordingContents& recording,
+                                 bool strict) {
+  if (recording.tail_problem.empty()) return;
+  const std::string what = fmt::format(
+      "{} is damaged after its {} intact records ({} bytes not read: {})", path,
+      recording.entries.size() + 1, recording.tail_bytes,
+      PrintableText(recording.tail_problem));
+  if (strict) {
+    std::cerr << "trimo " << command << ": " << what
+              << "; refused (--strict)\n";
+    std::exit(kExitBadInput);
+  }
+  std::cerr << "trimo " << command << ": warning: " << what
+            << "; using what comes before\n";
 }
 
 // The calibration file at `path`; if it cannot be read, "trimo COMMAND:

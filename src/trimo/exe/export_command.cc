@@ -25,7 +25,7 @@ void RegisterExportCommand(CLI::App& app) {
     std::string in, out, format, method;
     double rate_hz = 30;
     uint64_t person = 0;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, strict = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("recording", o->in, "Recording with fused frames")
@@ -46,6 +46,9 @@ void RegisterExportCommand(CLI::App& app) {
                   "trc, bvh, c3d, mot, angles-csv: the person id to write "
                   "(default: in each frame the person with most joints)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
+  cmd->add_flag("--strict", o->strict,
+                "Refuse a damaged recording (exit 2) instead of using what "
+                "comes before the damage with a warning");
   cmd->add_flag("--quiet", o->quiet,
                 "No progress on stderr (errors and the results still "
                 "printed)");
@@ -54,6 +57,7 @@ void RegisterExportCommand(CLI::App& app) {
     Progress bar("trimo export", o->quiet);
     auto rec = ReadRecording(o->in);
     if (!rec.ok()) fail(rec.status());
+    CheckRecordingDamage("export", o->in, *rec, o->strict);
     bar.Update(0.5);
     auto frames = FusedFramesOf(*rec, o->method);
     if (!frames.ok()) fail(frames.status());

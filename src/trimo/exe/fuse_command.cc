@@ -28,7 +28,7 @@ void RegisterFuseCommand(CLI::App& app) {
     OfflineFusionOptions fusion;
     std::string calibration;
     double rate_hz = -1, smooth_s = -1;
-    bool no_align = false, json = false, quiet = false;
+    bool no_align = false, json = false, quiet = false, strict = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("recording", o->in, "Recording to fuse")->required();
@@ -56,6 +56,9 @@ void RegisterFuseCommand(CLI::App& app) {
   cmd->add_flag("--overwrite", o->fusion.overwrite,
                 "Replace the output if it exists");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
+  cmd->add_flag("--strict", o->strict,
+                "Refuse a damaged recording (exit 2) instead of fusing what "
+                "comes before the damage (which the summary reports)");
   cmd->add_flag("--quiet", o->quiet,
                 "No progress on stderr (errors and the results still "
                 "printed)");
@@ -65,6 +68,10 @@ void RegisterFuseCommand(CLI::App& app) {
     if (o->rate_hz >= 0) o->fusion.rate_hz = o->rate_hz;
     if (o->smooth_s >= 0) o->fusion.lag_s = o->smooth_s;
     if (o->no_align) o->fusion.align = false;
+    if (o->strict) {
+      auto rec = ReadRecording(o->in);
+      if (rec.ok()) CheckRecordingDamage("fuse", o->in, *rec, true);
+    }
     Progress bar("trimo fuse", o->quiet);
     o->fusion.progress = [&](double f) { bar.Update(f); };
     auto s = FuseRecordingOffline(o->in, o->out, o->fusion);

@@ -120,3 +120,32 @@ assert rmse < 6, rmse
 print(f"mot: {len(rows)} rows x {len(labels)} columns; knee against the TRC's "
       f"segments {rmse:.2f} deg RMS")
 PY
+
+# A damaged recording (a checksum failure at 90 %, among its fused
+# frames, which follow the ground truth): used up to the
+# damage with a warning that says where; refused with --strict.
+python3 - "$dir/fused.trec" "$dir/damaged.trec" <<'PY'
+import sys
+data = bytearray(open(sys.argv[1], "rb").read())
+at = 9 * len(data) // 10
+data[at] ^= 0xFF
+data[at + 1] ^= 0xFF
+open(sys.argv[2], "wb").write(data)
+PY
+"$trimo" export "$dir/damaged.trec" --format mot --out "$dir/part.mot" --quiet \
+  > /dev/null 2> "$dir/warn"
+grep -q "warning: .*damaged after its [0-9]* intact records" "$dir/warn" ||
+  { cat "$dir/warn" >&2; exit 1; }
+[ -s "$dir/part.mot" ] || { echo "nothing exported before the damage" >&2; exit 1; }
+for cmd in "export $dir/damaged.trec --format mot --out $dir/strict.mot" \
+           "report $dir/damaged.trec --out $dir/strict.html" \
+           "calibrate $dir/damaged.trec --method wand --out $dir/strict.json"; do
+  set +e
+  # shellcheck disable=SC2086
+  "$trimo" $cmd --strict --quiet > /dev/null 2> "$dir/err"
+  code=$?
+  set -e
+  [ "$code" -eq 2 ] && grep -q "refused (--strict)" "$dir/err" ||
+    { echo "trimo $cmd --strict: exit $code: $(cat "$dir/err")" >&2; exit 1; }
+done
+echo "damaged recording: warned, and refused with --strict"

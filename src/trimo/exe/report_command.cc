@@ -24,7 +24,7 @@ void RegisterReportCommand(CLI::App& app) {
   struct Options {
     std::string in, out, method;
     uint64_t person = 0;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, strict = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("recording", o->in, "Recording with fused frames")
@@ -37,6 +37,9 @@ void RegisterReportCommand(CLI::App& app) {
                   "person with most joints)");
   cmd->add_flag("--json", o->json,
                 "Print the gait parameters and counts as JSON on stdout");
+  cmd->add_flag("--strict", o->strict,
+                "Refuse a damaged recording (exit 2) instead of using what "
+                "comes before the damage with a warning");
   cmd->add_flag("--quiet", o->quiet,
                 "No progress on stderr (errors and the results still "
                 "printed)");
@@ -45,6 +48,7 @@ void RegisterReportCommand(CLI::App& app) {
     Progress bar("trimo report", o->quiet);
     auto rec = ReadRecording(o->in);
     if (!rec.ok()) fail(rec.status());
+    CheckRecordingDamage("report", o->in, *rec, o->strict);
     bar.Update(0.2);
     SessionReportOptions options;
     options.method = o->method;
