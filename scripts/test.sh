@@ -3,7 +3,7 @@
 #   1. the end-to-end tests and the evaluations' (ctest) on the release
 #      build (a unity build; its unit tests run in step 4, under the
 #      sanitizers: each test runs once where it tells most),
-#   2. clang-tidy on the C++ files changed in the last 8 commits
+#   2. clang-tidy on the C++ files changed in the last 4 commits
 #      (scripts/tidy.sh; TRIMO_TIDY_COMMITS to change),
 #   3. the decoder's libFuzzer target for a bounded time (TRIMO_FUZZ_SECONDS,
 #      default 60), and beside it the Debian package: built, installed with

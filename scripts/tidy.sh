@@ -2,7 +2,9 @@
 # Runs clang-tidy (the project's .clang-tidy) on trimo's C++ files and
 # fails if it warns about any of them.
 #   scripts/tidy.sh                 the .cc files changed in the last
-#                                   TRIMO_TIDY_COMMITS commits (default 8)
+#                                   TRIMO_TIDY_COMMITS commits (default 4, as
+#                                   CI runs it: 10-20 s a file; give the
+#                                   length of a longer series before pushing it)
 #   scripts/tidy.sh --all           every .cc file
 #   scripts/tidy.sh FILE...         those files
 # Configures build-tidy/ for its compile commands (one per file, every
@@ -12,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 case "${1:-}" in
-  -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
 esac
 cmake -S . -B build-tidy -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DTRIMO_BUILD_UNIT_TESTS=ON -DCMAKE_UNITY_BUILD=OFF > /dev/null
@@ -22,7 +24,7 @@ if [ "${1:-}" = "--all" ]; then
 elif [ $# -gt 0 ]; then
   files=("$@")
 else
-  commits="${TRIMO_TIDY_COMMITS:-8}"
+  commits="${TRIMO_TIDY_COMMITS:-4}"
   total=$(git rev-list --count HEAD)
   [ "$commits" -ge "$total" ] && commits=$((total - 1))
   mapfile -t files < <(git diff --name-only --diff-filter=d "HEAD~$commits" -- \
