@@ -38,11 +38,15 @@ fi
 # from every command that reads one.
 folder=$(mktemp -d)
 trap 'rm -rf "$folder"' EXIT
-for args in "info $folder" "export $folder --format csv --out $folder/x.csv" \
-            "fuse $folder --method trimo --out $folder/y.trec" \
-            "calibrate $folder --method wand --out $folder/c.json" \
-            "report $folder --out $folder/r.html" \
-            "eval realism $folder"; do
+readers=("info $folder" "export $folder --format csv --out $folder/x.csv"
+         "fuse $folder --method trimo --out $folder/y.trec"
+         "calibrate $folder --method wand --out $folder/c.json"
+         "report $folder --out $folder/r.html")
+# The sanitizer build has no evaluations.
+if "$trimo" eval --help 2>/dev/null | grep -q realism; then
+  readers+=("eval realism $folder")
+fi
+for args in "${readers[@]}"; do
   set +e
   # shellcheck disable=SC2086
   err=$("$trimo" $args 2>&1 >/dev/null)
