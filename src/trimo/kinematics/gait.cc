@@ -57,18 +57,10 @@ std::vector<double> Smooth(const std::vector<double>& x, size_t half) {
   return out;
 }
 
-double Lerp(const std::vector<double>& t, const std::vector<double>& x,
-            double at) {
-  const auto it = std::lower_bound(t.begin(), t.end(), at);
-  if (it == t.begin()) return x.front();
-  if (it == t.end()) return x.back();
-  const auto k = static_cast<size_t>(it - t.begin());
-  const double f = (at - t[k - 1]) / (t[k] - t[k - 1]);
-  return (1 - f) * x[k - 1] + f * x[k];
-}
-
-Eigen::Vector3d LerpPoint(std::span<const double> t, const Track& x,
-                          double at) {
+// x (a number or a point per time of `t`, increasing) at time `at`,
+// linear between samples, held beyond the ends.
+template <typename Value>
+Value Lerp(std::span<const double> t, const std::vector<Value>& x, double at) {
   const auto it = std::lower_bound(t.begin(), t.end(), at);
   if (it == t.begin()) return x.front();
   if (it == t.end()) return x.back();
@@ -243,12 +235,12 @@ StatusOr<GaitAnalysis> AnalyseGait(std::span<const double> t_s,
           break;
         }
       }
-      const Eigen::Vector3d a = LerpPoint(t_s, foot.ankle, stride.start_s);
-      const Eigen::Vector3d b = LerpPoint(t_s, foot.ankle, stride.end_s);
+      const Eigen::Vector3d a = Lerp(t_s, foot.ankle, stride.start_s);
+      const Eigen::Vector3d b = Lerp(t_s, foot.ankle, stride.end_s);
       stride.length_m = Horizontal(b - a).norm();
       const Eigen::Vector3d d = direction_at(stride.start_s);
       stride.step_length_m =
-          Horizontal(a - LerpPoint(t_s, other.ankle, stride.start_s)).dot(d);
+          Horizontal(a - Lerp(t_s, other.ankle, stride.start_s)).dot(d);
       if (!std::isfinite(stride.length_m) ||
           !std::isfinite(stride.step_length_m))
         continue;
