@@ -59,6 +59,11 @@ PY
 for f in session.trec session.trc calibration.json; do
   [ -s "out/demo/$f" ] || { echo "the installed demo wrote no out/demo/$f" >&2; exit 1; }
 done
+# The report inlines the installed uPlot.
+env -u TRIMO_DATA_DIR -u TRIMO_WEB_DIR trimo report out/demo/session.trec \
+  --out report.html --quiet > /dev/null
+grep -q "uPlot" report.html || { echo "the installed report has no uPlot" >&2; exit 1; }
+echo "installed report: $(wc -c < report.html) bytes"
 "${sudo_cmd[@]}" env DEBIAN_FRONTEND=noninteractive apt-get remove -y -q trimo > /dev/null
 if [ -e /usr/bin/trimo ]; then echo "trimo still installed after removal" >&2; exit 1; fi
 echo "package test passed"
