@@ -5,6 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "trimo/util/atomic_file.h"
+
 namespace trimo {
 namespace {
 
@@ -50,23 +52,7 @@ Status WriteCalibrationFile(const Calibration& c,
                             {"matched", s.matched},
                             {"outliers", s.outliers}});
   }
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out)
-      return UnavailableError(fmt::format("cannot write {}", tmp.string()));
-    out << j.dump(2) << "\n";
-    if (!out.good())
-      return UnavailableError(fmt::format("cannot write {}", tmp.string()));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    return UnavailableError(fmt::format("cannot rename {} to {}: {}",
-                                        tmp.string(), path.string(),
-                                        ec.message()));
-  return Status::Ok();
+  return WriteFileAtomically(path, j.dump(2) + "\n");
 }
 
 StatusOr<Calibration> ReadCalibrationFile(const std::filesystem::path& path) {

@@ -15,6 +15,7 @@
 #include "trimo/io/ground_truth.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/sync/clock_sync.h"
+#include "trimo/util/atomic_file.h"
 #include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 
@@ -436,21 +437,7 @@ Status WriteSessionReportHtml(const SessionReport& r,
 )JS";
   h << "</body></html>\n";
 
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) return UnavailableError("cannot write " + tmp.string());
-    out << h.str();
-    out.close();
-    if (!out) return UnavailableError("cannot write " + tmp.string());
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    return UnavailableError(fmt::format("cannot rename {} to {}: {}",
-                                        tmp.string(), path.string(),
-                                        ec.message()));
-  return Status::Ok();
+  return WriteFileAtomically(path, h.str());
 }
 
 }  // namespace trimo
