@@ -41,4 +41,14 @@ std::vector<JointPositions> GroundTruthTrack::At(double t_s) const {
   return out;
 }
 
+const JointPositions* NearestByPelvis(const std::vector<JointPositions>& people,
+                                      const Eigen::Vector3d& pelvis) {
+  const JointPositions* best = nullptr;
+  for (const JointPositions& p : people) {
+    if (!best || (p[0] - pelvis).norm() < ((*best)[0] - pelvis).norm())
+      best = &p;
+  }
+  return best;
+}
+
 }  // namespace trimo

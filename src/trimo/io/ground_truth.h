@@ -22,4 +22,9 @@ class GroundTruthTrack {
   std::vector<wire::GroundTruthFrame> frames_;
 };
 
+// Of `people` (true joints at one instant), the one whose pelvis
+// (SpineBase) is nearest `pelvis`; null if there is none.
+const JointPositions* NearestByPelvis(const std::vector<JointPositions>& people,
+                                      const Eigen::Vector3d& pelvis);
+
 }  // namespace trimo

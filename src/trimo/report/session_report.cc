@@ -182,13 +182,10 @@ StatusOr<SessionReport> AnalyseSession(const RecordingContents& recording,
         truth.empty() ? std::vector<JointPositions>{} : truth.At(f.t_s);
     for (const ExportPerson& p : f.people) {
       ids.insert(p.id);
-      if (people.empty() || !p.joints[0].valid) continue;
-      const JointPositions* best = &people[0];
-      for (const JointPositions& t : people) {
-        if ((t[0] - p.joints[0].position).norm() <
-            ((*best)[0] - p.joints[0].position).norm())
-          best = &t;
-      }
+      if (!p.joints[0].valid) continue;
+      const JointPositions* best =
+          NearestByPelvis(people, p.joints[0].position);
+      if (!best) continue;
       for (int j = 0; j < kJointCount; ++j) {
         if (!p.joints[j].valid) continue;
         error_sum += (p.joints[j].position - (*best)[j]).norm();
@@ -221,13 +218,9 @@ StatusOr<SessionReport> AnalyseSession(const RecordingContents& recording,
     for (size_t i = 0; i < samples.size(); ++i) {
       const JointSample& pelvis = samples[i][0];
       const std::vector<JointPositions> people = truth.At(track.t0_s + t_s[i]);
-      if (people.empty() || !pelvis.valid) continue;
-      const JointPositions* best = &people[0];
-      for (const JointPositions& t : people) {
-        if ((t[0] - pelvis.position).norm() <
-            ((*best)[0] - pelvis.position).norm())
-          best = &t;
-      }
+      if (!pelvis.valid) continue;
+      const JointPositions* best = NearestByPelvis(people, pelvis.position);
+      if (!best) continue;
       SkeletonSample s{};
       for (int j = 0; j < kJointCount; ++j) {
         s[j].valid = true;

@@ -201,14 +201,11 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       for (const FusedPerson& p : instant.people) {
         ids.insert(p.id);
         const FusedJoint& pelvis = p.body.joints[0];
-        if (true_people.empty() || !pelvis.valid) continue;
+        if (!pelvis.valid) continue;
         // Against the nearest true person (by pelvis).
-        const JointPositions* best = &true_people[0];
-        for (const auto& tp : true_people) {
-          if ((tp[0] - pelvis.position).norm() <
-              ((*best)[0] - pelvis.position).norm())
-            best = &tp;
-        }
+        const JointPositions* best =
+            NearestByPelvis(true_people, pelvis.position);
+        if (!best) continue;
         for (size_t j = 0; j < static_cast<size_t>(kJointCount); ++j) {
           const FusedJoint& fj = p.body.joints[j];
           if (!fj.valid) continue;
