@@ -63,16 +63,20 @@ PY
 "$trimo" fuse "$dir/out/session.trec" --calibration "$dir/out/calibration.json" \
   --out "$dir/refused-cal.trec" --json > "$dir/refused-cal.json" 2>/dev/null
 python3 - "$dir/summary.json" "$dir/refused.json" "$dir/refused-cal.json" <<'PY'
-import json, sys
+import json, os, sys
 live = json.load(open(sys.argv[1]))
 for path in sys.argv[2:]:
     r = json.load(open(path))
     # The simulated clients sent the truth of each capture instant: the
     # recording is scored as the demo scored it live (the truth there
     # exact at each instant, here interpolated between capture instants
-    # 8 ms apart: well under a millimetre on a walk).
+    # 8 ms apart: well under a millimetre on a walk). Under the sanitizers
+    # the clients render their depth frames slowly and capture instants
+    # can be 100 ms apart: a hand swinging at 1 Hz is then interpolated
+    # up to about 1.5 cm off its path, a few mm over all joints.
+    tolerance = 0.01 if os.environ.get("TRIMO_SANITIZED") else 0.002
     assert r["has_ground_truth"] is True, r
-    assert abs(r["mae_m"] - live["mean_mae_m"]) < 0.002, (r["mae_m"], live["mean_mae_m"])
+    assert abs(r["mae_m"] - live["mean_mae_m"]) < tolerance, (r["mae_m"], live["mean_mae_m"])
     assert r["live_session"] is True, r
     assert r["live_frames"] > 100, r
     assert r["fused_frames"] == r["live_frames"], r
