@@ -76,12 +76,13 @@ for path in sys.argv[2:]:
     # up to about 1.5 cm off its path, a few mm over all joints.
     tolerance = 0.01 if os.environ.get("TRIMO_SANITIZED") else 0.002
     assert r["has_ground_truth"] is True, r
-    assert abs(r["mae_m"] - live["mean_mae_m"]) < tolerance, (r["mae_m"], live["mean_mae_m"])
     assert r["live_session"] is True, r
     assert r["live_frames"] > 100, r
     assert r["fused_frames"] == r["live_frames"], r
     assert r["live_frames_matched"] == r["live_frames"], r
     assert r["live_max_difference_m"] <= 1e-9, r
+    assert abs(r["mae_m"] - live["mean_mae_m"]) < tolerance, (
+        r["mae_m"], live["mean_mae_m"], live["fused_frames"], r)
 PY
 # The clients ended with the demo.
 if pgrep -f "trimo client --server 127.0.0.1:.* --token trimo-demo" > /dev/null; then
