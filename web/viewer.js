@@ -258,7 +258,8 @@ function drawPlot() {
 const status = document.getElementById('status');
 let wait = 250;
 function connect() {
-  const ws = new WebSocket(`ws://${location.host}/ws`);
+  // The page's own query (its token, if the viewer wants one) goes on.
+  const ws = new WebSocket(`ws://${location.host}/ws${location.search}`);
   ws.onopen = () => {
     wait = 250;
     status.textContent = 'live';

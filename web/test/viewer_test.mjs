@@ -6,6 +6,9 @@
 import { chromium } from 'playwright-core';
 
 const [url, sensorsWanted, screenshot] = process.argv.slice(2);
+// /state.json with the page's own query (its token).
+const stateUrl = new URL('/state.json', url);
+stateUrl.search = new URL(url).search;
 const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
   headless: true,
@@ -55,7 +58,7 @@ try {
   const knee = await page.evaluate(() => window.trimoState.people[0].angles.knee_angle_r);
   if (!(knee > -15 && knee < 150)) throw new Error(`knee angle ${knee}`);
   // And the message itself is what the server serves.
-  const server = await (await fetch(new URL('/state.json', url))).json();
+  const server = await (await fetch(stateUrl)).json();
   if (server.sensors.length !== Number(sensorsWanted)) {
     throw new Error(`server has ${server.sensors.length} sensors`);
   }

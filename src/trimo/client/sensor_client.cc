@@ -111,6 +111,7 @@ class ClientRun {
         return;
       }
       accepted_ = true;
+      said_already_connected_ = false;
       backoff_s_ = 0.2;
       if (summary_.connections > 1)
         spdlog::info("sensor {}: reconnected", source_.sensor_id());
@@ -139,6 +140,15 @@ class ClientRun {
         Finish(Status::Ok());
         return;
       }
+      if (m.error().code() == wire::Error::ALREADY_CONNECTED) {
+        // Most likely this client's own previous connection, dead without
+        // the server knowing yet: it is replaced once it has been silent
+        // for a moment. Tried again until the connect timeout.
+        already_connected_ = true;
+        connection_->Close(UnavailableError(
+            "server error (ALREADY_CONNECTED): " + m.error().message()));
+        return;
+      }
       refused_ = PermissionDeniedError(fmt::format(
           "server error ({}): {}", wire::Error::Code_Name(m.error().code()),
           m.error().message()));
@@ -151,6 +161,23 @@ class ClientRun {
     if (finished_) return;
     if (!refused_.ok()) {
       Finish(refused_);
+      return;
+    }
+    const int64_t now = SteadyNowNanos();
+    if (already_connected_) {
+      already_connected_ = false;
+      if (now > give_up_ns_) {
+        Finish(why);
+        return;
+      }
+      if (!said_already_connected_)
+        spdlog::info("sensor {}: {}; trying again", source_.sensor_id(),
+                     why.message());
+      said_already_connected_ = true;
+      retry_timer_.expires_after(std::chrono::milliseconds(250));
+      retry_timer_.async_wait([this](boost::system::error_code ec) {
+        if (!ec) Connect();
+      });
       return;
     }
     if (source_.Done()) {
@@ -166,10 +193,20 @@ class ClientRun {
       Finish(why.ok() ? UnavailableError("connection closed") : why);
       return;
     }
+    if (accepted_) {
+      // Each outage gets the connect timeout again.
+      give_up_ns_ = now + SecondsToNanos(o_.connect_timeout_s);
+    } else if (now > give_up_ns_) {
+      // Connected, but never accepted: a server that takes the connection
+      // (the kernel does, for a process that no longer accepts) and never
+      // answers the handshake is given up on like one that refuses.
+      Finish(UnavailableError(
+          fmt::format("no handshake with {}:{} within {:.0f} s ({})", o_.host,
+                      o_.port, o_.connect_timeout_s, why.message())));
+      return;
+    }
     spdlog::warn("sensor {}: connection lost ({}); reconnecting",
                  source_.sensor_id(), why.message());
-    // Each outage gets the connect timeout again.
-    give_up_ns_ = SteadyNowNanos() + SecondsToNanos(o_.connect_timeout_s);
     RetryLater();
   }
 
@@ -244,6 +281,8 @@ class ClientRun {
   Status result_ = Status::Ok();
   Status refused_ = Status::Ok();
   bool accepted_ = false;
+  bool already_connected_ = false;       // the last refusal: try again
+  bool said_already_connected_ = false;  // logged once per outage
   bool finished_ = false;
   int64_t give_up_ns_ = 0;
   int64_t last_heard_ns_ = 0;

@@ -67,8 +67,12 @@ class FrameSource {
 // source's clock, sends a heartbeat every second and streams the source's
 // messages when they are due. A lost connection (or a server silent past
 // the timeout) is retried with backoff (0.2 s doubling to 5 s) and the
-// stream resumes; a refused handshake or an error from the server ends it
-// with that error. Ends when the source is done, on the server's SHUTDOWN
+// stream resumes, for up to the connect timeout after it was lost (a
+// server that takes connections but never answers the handshake counts
+// as lost). A sensor id the server says is already connected is tried
+// again every 0.25 s for as long (the other connection is most likely
+// this client's own, dead, which the server replaces once it is silent);
+// any other refusal or error from the server ends it with that error. Ends when the source is done, on the server's SHUTDOWN
 // command or shutdown, or on SIGINT/SIGTERM (cleanly).
 StatusOr<ClientSummary> RunClient(const ClientOptions& options,
                                   FrameSource& source);

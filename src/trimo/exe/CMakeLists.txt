@@ -29,6 +29,11 @@ trimo_add_script_test(NAME trimo_network_16_clients_test SCRIPT network_smoke_te
 trimo_add_script_test(NAME trimo_python_client_test SCRIPT python_client_test.sh
   ARGS ${PROJECT_SOURCE_DIR})
 trimo_add_script_test(NAME trimo_untimely_frame_test SCRIPT untimely_frame_test.sh)
+trimo_add_script_test(NAME trimo_hostile_peers_test SCRIPT hostile_peers_test.sh
+  ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 180)
+trimo_add_script_test(NAME trimo_sensor_limits_test SCRIPT sensor_limits_test.sh
+  ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 120)
+trimo_add_script_test(NAME trimo_viewer_security_test SCRIPT viewer_security_test.sh)
 trimo_add_script_test(NAME trimo_reconnect_test SCRIPT reconnect_test.sh
   ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 120)
 trimo_add_script_test(NAME trimo_demo_test SCRIPT demo_test.sh TIMEOUT 300)

@@ -9,6 +9,7 @@
 #include "trimo/calib/calibration_file.h"
 #include "trimo/exe/commands.h"
 #include "trimo/io/recording.h"
+#include "trimo/net/token.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
@@ -161,7 +162,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
       "Find every sensor's pose (docs/calibration.md). Offline: `trimo "
       "calibrate REC --method wand|two-position|skeleton --out FILE` from a "
       "recording's wand observations or body frames. Live: `trimo calibrate "
-      "--port P --token T --clients N --seconds S --out FILE` waits for N "
+      "--port P --token-file F --clients N --seconds S --out FILE` waits for N "
       "clients, has them look for the wand for S seconds and solves.");
   struct Options {
     std::string recording, method = "wand", out = "calibration.json";
@@ -171,6 +172,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
     bool json = false;
     bool quiet = false;
     bool strict = false;
+    std::optional<std::string> token, token_file;
   };
   auto o = std::make_shared<Options>();
   o->server.port = 0;
@@ -185,7 +187,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
   cmd->add_option("--port", o->server.port, "Live: TCP port to listen on");
   cmd->add_option("--bind", o->server.bind_address,
                   "Live: address to listen on (default 0.0.0.0)");
-  cmd->add_option("--token", o->server.token, "Live: the clients' token");
+  AddTokenOptions(cmd, &o->token, &o->token_file, "Live: the clients' token");
   cmd->add_option("--clients", o->clients,
                   "Live: sensors to wait for (default 1)")
       ->check(CLI::Range(1, 64));
@@ -221,9 +223,13 @@ void RegisterCalibrateCommand(CLI::App& app) {
       Print(*c, truth, o->out, o->json);
       std::exit(kExitOk);
     }
-    if (o->server.token.empty())
+    auto token = ResolveToken(o->token, o->token_file);
+    if (!token.ok())
       fail(InvalidArgumentError(
-          "give a recording, or --token (and --port) to calibrate live"));
+          "give a recording, or to calibrate live a token (--token-file, "
+          "TRIMO_TOKEN or --token) and --port: " +
+          token.status().message()));
+    o->server.token = *token;
     if (o->method != "wand")
       fail(InvalidArgumentError("live calibration uses --method wand"));
     // Progress on stdout, redrawn in place on a terminal (a line a second

@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
+#include <string>
 
 #include "trimo/calib/calibration_file.h"
 #include "trimo/io/recording.h"
@@ -42,6 +44,20 @@ inline constexpr int kExitBadInput = 2;
                     c == StatusCode::kFailedPrecondition
                 ? kExitBadInput
                 : kExitFailed);
+}
+
+// --token and --token-file (resolved with TRIMO_TOKEN by ResolveToken).
+inline void AddTokenOptions(CLI::App* cmd, std::optional<std::string>* token,
+                            std::optional<std::string>* token_file,
+                            const std::string& what) {
+  cmd->add_option("--token-file", *token_file,
+                  what +
+                      ": the first line of this file (or the TRIMO_TOKEN "
+                      "environment variable, or --token)");
+  cmd->add_option("--token", *token,
+                  what +
+                      " (on the command line, every user of this machine "
+                      "can read it: prefer --token-file or TRIMO_TOKEN)");
 }
 
 // A damaged recording (its end cut or corrupt, as after a crash) is used

@@ -17,6 +17,8 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
+#include <string_view>
 
 #include "trimo/exe/commands.h"
 #include "trimo/io/export.h"
@@ -60,7 +62,10 @@ double Percentile(std::vector<double> v, double p) {
   return v[i];
 }
 
-pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
+// Runs this executable with `args`, its output to `log`, and the session
+// token in its environment (TRIMO_TOKEN), where other users cannot read it.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& log,
+            const std::string& token) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
@@ -71,9 +76,16 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log) {
   for (const std::string& a : args)
     argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
+  std::vector<std::string> env_strings = {"TRIMO_TOKEN=" + token};
+  for (char** e = environ; *e; ++e)
+    if (std::string_view(*e).rfind("TRIMO_TOKEN=", 0) != 0)
+      env_strings.emplace_back(*e);
+  std::vector<char*> env;
+  for (std::string& e : env_strings) env.push_back(e.data());
+  env.push_back(nullptr);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr,
-                             argv.data(), environ);
+                             argv.data(), env.data());
   posix_spawn_file_actions_destroy(&actions);
   return rc == 0 ? pid : -1;
 }
@@ -130,7 +142,10 @@ int RunDemo(const DemoOptions& o) {
   CaptureServerOptions so;
   so.bind_address = "127.0.0.1";
   so.port = 0;
-  so.token = "trimo-demo";
+  // A token of this session only, which its clients get from their
+  // environment.
+  std::random_device random;
+  so.token = fmt::format("trimo-demo-{:08x}{:08x}", random(), random());
   so.record_path = (out / "session.trec").string();
   so.overwrite = true;
   so.calibration_out = (out / "calibration.json").string();
@@ -161,7 +176,6 @@ int RunDemo(const DemoOptions& o) {
     std::vector<std::string> args = {
         "trimo",     "client",
         "--server",  fmt::format("127.0.0.1:{}", server.port()),
-        "--token",   so.token,
         "--source",  "sim",
         "--rig",     o.rig,
         "--sensor",  std::to_string(i),
@@ -169,8 +183,8 @@ int RunDemo(const DemoOptions& o) {
         "--seed",    std::to_string(o.seed),
         "--seconds", fmt::format("{:.0f}", client_seconds)};
     if (o.triggered) args.push_back("--triggered");
-    const pid_t pid =
-        Spawn(args, (out / fmt::format("client-{}.log", i + 1)).string());
+    const pid_t pid = Spawn(
+        args, (out / fmt::format("client-{}.log", i + 1)).string(), so.token);
     if (pid < 0) {
       std::cerr << "trimo demo: cannot start client " << i + 1 << "\n";
       Reap(children, 0);

@@ -85,6 +85,6 @@ for path in sys.argv[2:]:
         r["mae_m"], live["mean_mae_m"], live["fused_frames"], r)
 PY
 # The clients ended with the demo.
-if pgrep -f "trimo client --server 127.0.0.1:.* --token trimo-demo" > /dev/null; then
+if pgrep -f "trimo client --server 127.0.0.1:[0-9]* --source sim --rig [^ ]* --sensor [0-9]* --motion" > /dev/null; then
   echo "client processes left behind" >&2; exit 1
 fi

@@ -9,6 +9,7 @@
 #include "trimo/calib/calibration_file.h"
 #include "trimo/client/sources.h"
 #include "trimo/exe/commands.h"
+#include "trimo/net/token.h"
 #include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/util/time.h"
@@ -39,15 +40,17 @@ void RegisterServerCommand(CLI::App& app) {
     double calibrate_seconds = 0;
     int calibrate_clients = 1;
     bool no_align = false, no_angles = false;
+    std::optional<std::string> token, token_file;
+    std::string viewer_bind = "127.0.0.1";
+    std::string viewer_token;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--port", o->server.port,
                   "TCP port (0: any free one; default 7300)");
   cmd->add_option("--bind", o->server.bind_address,
-                  "Address to listen on (default 0.0.0.0)");
-  cmd->add_option("--token", o->server.token,
-                  "Shared token clients must present")
-      ->required();
+                  "Address to listen on for clients (default 0.0.0.0)");
+  AddTokenOptions(cmd, &o->token, &o->token_file,
+                  "The shared token clients must present");
   cmd->add_option("--record", o->server.record_path,
                   "Recording to write (default: none)");
   cmd->add_flag("--overwrite", o->server.overwrite,
@@ -74,6 +77,13 @@ void RegisterServerCommand(CLI::App& app) {
                   "Serve the live viewer on this port (0: any free one; "
                   "default: no viewer); prints 'viewer on http://...'")
       ->check(CLI::Range(0, 65535));
+  cmd->add_option("--viewer-bind", o->viewer_bind,
+                  "Address the viewer listens on (default 127.0.0.1: this "
+                  "machine only; 0.0.0.0 for every network, best with "
+                  "--viewer-token)");
+  cmd->add_option("--viewer-token", o->viewer_token,
+                  "The viewer asks for this token: open "
+                  "http://HOST:PORT/?token=TOKEN (default: none)");
   cmd->add_option("--rate", o->server.pipeline.rate_hz,
                   "Fused frames per second, at instants k/RATE of server "
                   "time (0: one at each arriving frame's capture instant; "
@@ -86,10 +96,18 @@ void RegisterServerCommand(CLI::App& app) {
   cmd->add_option("--osc", o->osc,
                   "Stream fused skeletons as OSC to HOST:PORT (UDP, 30 Hz; "
                   "addresses in docs/protocol.md)");
+  cmd->add_option("--max-frame-rate", o->server.max_body_rate_hz,
+                  "Body frames a second one sensor may send, with 10 s "
+                  "of them as a burst; those beyond are dropped and counted "
+                  "(default 120)")
+      ->check(CLI::Range(1.0, 10000.0));
   cmd->add_flag("--no-angles", o->no_angles,
                 "Do not compute the fused people's joint angles (inverse "
                 "kinematics, about 0.6 ms of a core per person and frame)");
   cmd->callback([o]() {
+    auto token = ResolveToken(o->token, o->token_file);
+    if (!token.ok()) ExitWithError("server", token.status());
+    o->server.token = *token;
     o->server.angles = !o->no_angles;
     if (!o->calibration.empty())
       o->server.calibration = ReadCalibrationOrExit("server", o->calibration);
@@ -109,19 +127,27 @@ void RegisterServerCommand(CLI::App& app) {
               << std::flush;
     std::unique_ptr<ViewerServer> viewer;
     if (o->viewer_port >= 0) {
-      viewer = std::make_unique<ViewerServer>(io, server);
-      const Status vs = viewer->Start(o->server.bind_address,
-                                      static_cast<uint16_t>(o->viewer_port));
+      ViewerOptions vo;
+      vo.token = o->viewer_token;
+      viewer = std::make_unique<ViewerServer>(io, server, vo);
+      const Status vs =
+          viewer->Start(o->viewer_bind, static_cast<uint16_t>(o->viewer_port));
       if (!vs.ok()) {
         std::cerr << "trimo server: viewer: " << PrintableText(vs.message())
                   << "\n";
         std::exit(kExitFailed);
       }
-      std::cerr << fmt::format("trimo server: viewer on http://{}:{}/\n",
-                               o->server.bind_address == "0.0.0.0"
-                                   ? "127.0.0.1"
-                                   : o->server.bind_address,
-                               viewer->port())
+      // The address to open: this machine's for a viewer on every
+      // network (the log does not know the others').
+      std::cerr << fmt::format("trimo server: viewer on http://{}:{}/{}{}\n",
+                               o->viewer_bind == "0.0.0.0" ? "127.0.0.1"
+                                                           : o->viewer_bind,
+                               viewer->port(),
+                               o->viewer_token.empty() ? "" : "?token=",
+                               o->viewer_token,
+                               o->viewer_bind == "0.0.0.0"
+                                   ? " (listening on every network)"
+                                   : "")
                 << std::flush;
     }
     std::unique_ptr<OscStream> osc;
@@ -200,9 +226,21 @@ void RegisterServerCommand(CLI::App& app) {
                                 {"wand_observations", r.wand_observations},
                                 {"dropped_frames", r.dropped_frames},
                                 {"untimely_frames", r.untimely_frames},
+                                {"backwards_frames", r.backwards_frames},
+                                {"rate_limited_frames", r.rate_limited_frames},
                                 {"pose_source", r.pose_source},
                                 {"closed_because", r.closed_because}});
       }
+      j["refused"] = nlohmann::json::array();
+      for (const ClientReport& r : server.refused_peers())
+        j["refused"].push_back(
+            {{"peer", r.peer}, {"closed_because", r.closed_because}});
+      const PeerCounters& pc = server.peer_counters();
+      j["peers"] = {{"connections", pc.connections},
+                    {"wrong_tokens", pc.wrong_tokens},
+                    {"pending_evicted", pc.pending_evicted},
+                    {"replaced", pc.replaced},
+                    {"accept_errors", pc.accept_errors}};
       j["fused_frames"] = server.fused_frames();
       auto p99 = [](const LogHistogram& h) { return h.Quantile(0.99); };
       j["latency_p99_s"] = {
@@ -244,11 +282,12 @@ void RegisterClientCommand(CLI::App& app) {
     uint32_t sensor_id = 1;
     double speed = 1;
     bool json = false;
+    std::optional<std::string> token, token_file;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--server", o->server,
                   "HOST:PORT of the server (default 127.0.0.1:7300)");
-  cmd->add_option("--token", o->client.token, "The server's token")->required();
+  AddTokenOptions(cmd, &o->token, &o->token_file, "The server's token");
   cmd->add_option("--source", o->source,
                   "Where frames come from: sim, replay, ntu or stdin "
                   "(default sim)")
@@ -289,6 +328,9 @@ void RegisterClientCommand(CLI::App& app) {
       "Protocol version to announce (for testing the server's refusal)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
   cmd->callback([o]() {
+    auto token = ResolveToken(o->token, o->token_file);
+    if (!token.ok()) ExitWithError("client", token.status());
+    o->client.token = *token;
     const auto colon = o->server.rfind(':');
     if (colon == std::string::npos) {
       std::cerr << "trimo client: --server must be HOST:PORT, got '"

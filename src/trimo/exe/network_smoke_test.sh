@@ -106,7 +106,9 @@ for i in range(n):
     c = json.load(open(os.path.join(d, "client%d.json" % i)))
     assert c["frames_sent"] >= 50, c
 server = json.load(open(os.path.join(d, "server.json")))
-reasons = [c["closed_because"] for c in server["clients"]]
+# Refused peers are listed apart from the sensors.
+reasons = [c["closed_because"] for c in server["refused"]]
+assert all(c["sensor_id"] >= 1 for c in server["clients"]), server["clients"]
 assert any("wrong token" in r for r in reasons), reasons
 assert any("protocol version 0 refused" in r for r in reasons), reasons
 assert any("not a valid" in r for r in reasons), reasons

@@ -3,8 +3,10 @@
 # frame at +1000 s from a stdin client) is recorded, not fused, and
 # counted for its client; the other sensor's frames go on being fused.
 # Before, the one frame moved the fusion's clock 1000 s on and every
-# later frame of every sensor was dropped as too old. Two frames stamped
-# before the one sent ahead of them are dropped by the fusion, and the
+# later frame of every sensor was dropped as too old. After a 1 s pause,
+# seven frames stamped 0.6 s before they are sent are dropped by the
+# fusion (too late), one stamped before the one before it is counted as
+# going backwards (and not fused), and the
 # server's report counts them for the stdin client, which leaves before
 # the end (it reported 0 for every client that had left).
 set -euo pipefail
@@ -35,16 +37,28 @@ for i in range(180):
     frame = {"bodies": [{"tracking_id": 1, "joints": joints}]}
     if i == 60:
         frame["t_s"] = uptime + 1000
-    if i in (100, 101):
-        # Sent 4.3 s or more after the start: stamped before frame 99.
-        frame["t_s"] = uptime + 4.0
+    if 95 <= i <= 101:
+        frame["late"] = True  # stamped 0.6 s before it is sent (below)
+    if i == 102:
+        frame["back"] = True  # stamped before frame 101
     print(json.dumps(frame))
 PY
 python3 - "$dir/frames.jsonl" <<'PY' | "$trimo" client --server "127.0.0.1:$port" --token t \
   --source stdin --sensor-id 2 > /dev/null 2> "$dir/stdin.err" &
-import sys, time
+import json, sys, time
 time.sleep(1.0)
-for line in open(sys.argv[1]):
+stamped = 0
+for i, line in enumerate(open(sys.argv[1])):
+    if i == 95:
+        time.sleep(1.0)  # so that the late frames come after frame 94
+    if '"late"' in line or '"back"' in line:
+        frame = json.loads(line)
+        # The client's steady clock is CLOCK_MONOTONIC.
+        stamped = (time.monotonic() - 0.6) if "late" in frame else stamped - 0.01
+        frame.pop("late", None)
+        frame.pop("back", None)
+        frame["t_s"] = stamped
+        line = json.dumps(frame) + "\n"
     sys.stdout.write(line)
     sys.stdout.flush()
     time.sleep(1 / 30)
@@ -67,6 +81,7 @@ assert by_sensor[2]["body_frames"] >= 100, by_sensor[2]
 assert r["fused_frames"] >= 150, r["fused_frames"]
 assert by_sensor[1]["dropped_frames"] <= 5, by_sensor[1]
 assert by_sensor[2]["closed_because"], by_sensor[2]
-assert by_sensor[2]["dropped_frames"] >= 2, by_sensor[2]
+assert by_sensor[2]["backwards_frames"] == 1, by_sensor[2]
+assert 7 <= by_sensor[2]["dropped_frames"] <= 10, by_sensor[2]
 PY
 echo "untimely frame test passed"

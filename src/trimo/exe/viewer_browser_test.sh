@@ -13,12 +13,13 @@ if [ ! -x /usr/bin/chromium ] || [ ! -d "$source_dir/web/node_modules/playwright
 fi
 # shellcheck source=test_server.sh
 source "$(dirname "$0")/test_server.sh"
-start_server "$dir" --token view --seconds 40 --viewer-port 0
+# The viewer wants a token: the page passes its own to the WebSocket.
+start_server "$dir" --token view --seconds 40 --viewer-port 0 --viewer-token vt
 for _ in $(seq 1 100); do
   grep -q "viewer on" "$dir/server.err" && break
   sleep 0.05
 done
-url=$(grep -o 'viewer on http://[0-9.:]*/' "$dir/server.err" | cut -d' ' -f3)
+url=$(grep -o 'viewer on http://[0-9.:]*/?token=vt' "$dir/server.err" | cut -d' ' -f3)
 [ -n "$url" ] || { echo "no viewer: $(cat "$dir/server.err")" >&2; exit 1; }
 for i in 0 1 2 3; do
   "$trimo" client --server "127.0.0.1:$port" --token view --sensor "$i" \

@@ -43,6 +43,11 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // Sends an Error message, then closes once it has been written.
   void Fail(wire::Error::Code code, const std::string& message);
   void Close(const Status& why);
+  // The largest message read from here on (default
+  // kDefaultMaxMessageBytes); a larger one fails the connection.
+  void set_max_message_bytes(size_t bytes) {
+    decoder_.set_max_message_bytes(bytes);
+  }
   bool open() const { return open_; }
   std::string peer() const { return peer_; }
 

@@ -57,6 +57,12 @@ class FrameDecoder {
   // false if more bytes are needed, an error if the stream is bad.
   StatusOr<bool> Next(wire::Envelope* out);
 
+  // Changes the largest message accepted from here on (a peer may send
+  // more once it is known).
+  void set_max_message_bytes(size_t max_message_bytes) {
+    max_message_bytes_ = max_message_bytes;
+  }
+
   // Bytes received but not yet returned as messages.
   size_t buffered_bytes() const { return buffer_.size() - read_offset_; }
   // Messages returned so far.

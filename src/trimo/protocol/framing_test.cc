@@ -91,6 +91,29 @@ TEST(FrameDecoder, OversizedLengthIsRefusedBeforeItsBytesArrive) {
   EXPECT_FALSE(decoder.Next(&m).ok());
 }
 
+TEST(FrameDecoder, LimitRaisedOnceThePeerIsKnown) {
+  // A server reads a handshake under a small limit, then the sensor's
+  // frames under the usual one.
+  std::string first, second;
+  ASSERT_TRUE(EncodeFrame(MakeBodyFrameMessage(1), &first).ok());
+  FrameDecoder decoder(first.size() - kFrameHeaderBytes);
+  decoder.Feed(first);
+  wire::Envelope m;
+  ASSERT_TRUE(decoder.Next(&m).ok());
+  decoder.set_max_message_bytes(100);
+  decoder.Feed(first);
+  auto refused = decoder.Next(&m);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kResourceExhausted);
+
+  FrameDecoder raised(100);
+  raised.set_max_message_bytes(kDefaultMaxMessageBytes);
+  raised.Feed(first);
+  auto next = raised.Next(&m);
+  ASSERT_TRUE(next.ok());
+  EXPECT_TRUE(*next);
+}
+
 TEST(FrameDecoder, GarbageIsMalformed) {
   FrameDecoder decoder;
   // Length 3, then bytes that are an invalid protobuf (field 0, wire type 7).

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "trimo/calib/calibration_file.h"
+#include "trimo/net/token.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/time.h"
 
@@ -18,6 +19,7 @@ CaptureServer::CaptureServer(boost::asio::io_context& io,
       options_(std::move(options)),
       acceptor_(io),
       heartbeat_timer_(io),
+      accept_retry_timer_(io),
       fusion_(options_.pipeline),
       kinematics_(options_.kinematics) {}
 
@@ -65,6 +67,10 @@ void CaptureServer::Stop() {
   boost::system::error_code ec;
   acceptor_.close(ec);
   heartbeat_timer_.cancel();
+  accept_retry_timer_.cancel();
+  // What the summarised log has not said yet.
+  peer_log_at_ns_ = 0;
+  LogPeerProblems(SteadyNowNanos());
   // Instants still waiting for a look-ahead are fused and recorded.
   instants_.clear();
   fusion_.Flush(&instants_);
@@ -90,6 +96,7 @@ uint64_t CaptureServer::DroppedSince(uint32_t sensor_id,
 std::map<uint64_t, ClientReport> CaptureServer::Reports() const {
   std::map<uint64_t, ClientReport> all = closed_;
   for (const auto& [key, c] : clients_) {
+    if (!c->handshaken) continue;
     ClientReport r = c->report;
     r.connected = true;
     r.clock_offset_s = NanosToSeconds(
@@ -102,18 +109,57 @@ std::map<uint64_t, ClientReport> CaptureServer::Reports() const {
   return all;
 }
 
+bool CaptureServer::EvictOldestPending(const std::string& why) {
+  // Keys grow with time: the first one not handshaken is the oldest.
+  for (auto& [key, c] : clients_) {
+    if (c->handshaken || !c->connection->open()) continue;
+    ++peers_.pending_evicted;
+    c->connection->Fail(wire::Error::TIMEOUT, why);
+    return true;
+  }
+  return false;
+}
+
 void CaptureServer::Accept() {
   acceptor_.async_accept([this](boost::system::error_code ec,
                                 boost::asio::ip::tcp::socket socket) {
-    if (ec) return;  // closed
+    if (ec == boost::asio::error::operation_aborted || !acceptor_.is_open())
+      return;  // closed
+    if (ec) {
+      // Out of file descriptors (EMFILE, ENFILE) or memory: the waiting
+      // connection stays in the kernel's queue. A peer that never showed
+      // the token gives its descriptor up, and accepting goes on after a
+      // pause (backing off to 1 s) instead of spinning or stopping.
+      ++peers_.accept_errors;
+      last_accept_error_ = ec.message();
+      EvictOldestPending("the server is out of connections");
+      accept_retry_timer_.expires_after(std::chrono::milliseconds(
+          static_cast<int64_t>(accept_backoff_s_ * 1000)));
+      accept_backoff_s_ = std::min(accept_backoff_s_ * 2, 1.0);
+      accept_retry_timer_.async_wait([this](boost::system::error_code wait_ec) {
+        if (!wait_ec) Accept();
+      });
+      LogPeerProblems(SteadyNowNanos());
+      return;
+    }
+    accept_backoff_s_ = 0.05;
+    ++peers_.connections;
+    int pending = 0;
+    for (const auto& [k, other] : clients_)
+      pending += !other->handshaken && other->connection->open() ? 1 : 0;
+    if (pending >= options_.max_pending_connections)
+      EvictOldestPending(fmt::format(
+          "closed to make room: more than {} connections without a handshake",
+          options_.max_pending_connections));
     const uint64_t key = next_key_++;
     auto client = std::make_unique<Client>();
     client->key = key;
     client->connection = std::make_shared<Connection>(std::move(socket));
+    client->connection->set_max_message_bytes(options_.max_handshake_bytes);
     client->report.peer = client->connection->peer();
     client->timer = std::make_unique<boost::asio::steady_timer>(io_);
     client->last_heard_ns = SteadyNowNanos();
-    spdlog::info("client {} connected from {}", key, client->report.peer);
+    spdlog::debug("client {} connected from {}", key, client->report.peer);
     Client& c = *client;
     clients_[key] = std::move(client);
     c.connection->Start(
@@ -127,13 +173,21 @@ void CaptureServer::Accept() {
               it->second->sync.OffsetAt(SteadyNowNanos())));
           r.clock_drift = it->second->sync.drift();
           r.sync_bound_s = NanosToSeconds(it->second->sync.ErrorBoundNs());
-          if (it->second->handshaken)
+          it->second->timer->cancel();
+          // Only sensors are reported: a peer that never showed the token
+          // is counted (PeerCounters), not kept.
+          if (it->second->handshaken) {
             r.dropped_frames =
                 DroppedSince(r.sensor_id, it->second->dropped_before);
-          spdlog::info("client {} ({}) disconnected: {}", key, r.peer,
-                       r.closed_because);
-          it->second->timer->cancel();
-          closed_[key] = r;
+            spdlog::info("client {} ({}) disconnected: {}", key, r.peer,
+                         r.closed_because);
+            closed_[key] = r;
+          } else {
+            spdlog::debug("client {} ({}) closed before its handshake: {}", key,
+                          r.peer, r.closed_because);
+            refused_.push_back(r);
+            if (refused_.size() > kRefusedKept) refused_.pop_front();
+          }
           // Destroy after this callback returns.
           boost::asio::post(io_, [this, key]() { clients_.erase(key); });
         });
@@ -177,21 +231,64 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
                     h.protocol_version(), kProtocolVersion));
     return;
   }
-  if (h.token() != options_.token) {
-    c.connection->Fail(wire::Error::BAD_TOKEN,
-                       "wrong token: this server wants another one");
+  if (!TokensMatch(options_.token, h.token())) {
+    // Answered late, logged in summary (LogPeerProblems): guessing is
+    // slow and cannot flood the log.
+    ++peers_.wrong_tokens;
+    last_wrong_token_peer_ = c.report.peer;
+    c.refused = true;
+    LogPeerProblems(SteadyNowNanos());
+    c.timer->expires_after(
+        std::chrono::nanoseconds(SecondsToNanos(options_.wrong_token_delay_s)));
+    c.timer->async_wait([this, key = c.key](boost::system::error_code ec) {
+      if (ec) return;
+      auto it = clients_.find(key);
+      if (it != clients_.end())
+        it->second->connection->Fail(
+            wire::Error::BAD_TOKEN,
+            "wrong token: this server wants another one");
+    });
     return;
   }
+  const int64_t now = SteadyNowNanos();
+  int sensors = 0;
   for (const auto& [key, other] : clients_) {
-    if (other.get() != &c && other->handshaken &&
-        other->report.sensor_id == h.sensor_id()) {
-      c.connection->Fail(wire::Error::INVALID_DATA,
-                         fmt::format("sensor id {} is already connected ({})",
-                                     h.sensor_id(), other->report.peer));
+    if (other.get() == &c || !other->handshaken) continue;
+    ++sensors;
+    if (other->report.sensor_id != h.sensor_id()) continue;
+    const double silent_s = NanosToSeconds(now - other->last_heard_ns);
+    if (silent_s < options_.stale_after_s) {
+      c.connection->Fail(
+          wire::Error::ALREADY_CONNECTED,
+          fmt::format("sensor id {} is already connected ({}, heard {:.2f} s "
+                      "ago)",
+                      h.sensor_id(), other->report.peer, silent_s));
       return;
     }
+    // The old connection's client is gone (or its network): the new one,
+    // which has the token, takes its place.
+    ++peers_.replaced;
+    spdlog::warn(
+        "sensor {}: a new connection from {} replaces the one from {}, "
+        "silent for {:.1f} s",
+        h.sensor_id(), c.report.peer, other->report.peer, silent_s);
+    other->connection->Fail(
+        wire::Error::REPLACED,
+        fmt::format("replaced by a new connection of sensor {} from {}",
+                    h.sensor_id(), c.report.peer));
+    --sensors;
+  }
+  if (sensors >= options_.max_sensors) {
+    c.connection->Fail(wire::Error::INVALID_DATA,
+                       fmt::format("the server takes at most {} sensors",
+                                   options_.max_sensors));
+    return;
   }
   c.handshaken = true;
+  c.connection->set_max_message_bytes(kDefaultMaxMessageBytes);
+  c.body_allowance = options_.max_body_rate_hz * options_.rate_burst_s;
+  c.depth_allowance = options_.max_depth_rate_hz * options_.rate_burst_s;
+  c.allowance_at_ns = now;
   c.dropped_before = DroppedSince(h.sensor_id(), 0);
   c.handshake_ns = SteadyNowNanos();
   c.sync_burst_from_ns = c.handshake_ns;
@@ -210,8 +307,8 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   *hello.mutable_handshake() = h;
   hello.mutable_handshake()->clear_token();  // not stored
   Record(c, hello);
-  spdlog::info("client {} is sensor {} ({})", c.key, h.sensor_id(),
-               h.client_name());
+  spdlog::info("client {} from {} is sensor {} ({})", c.key, c.report.peer,
+               h.sensor_id(), PrintableText(h.client_name()));
   c.timer->cancel();
   ScheduleSync(c.key);
 }
@@ -256,6 +353,7 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
   auto it = clients_.find(key);
   if (it == clients_.end()) return;
   Client& c = *it->second;
+  if (c.refused) return;  // its refusal is on its way
   c.last_heard_ns = SteadyNowNanos();
   if (!c.handshaken) {
     if (!m.has_handshake()) {
@@ -303,9 +401,30 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
                         frame->sensor_id.value, c.report.sensor_id));
         return;
       }
+      if (!TakeAllowance(c, false, c.last_heard_ns)) return;
       ++c.report.body_frames;
-      const std::optional<int64_t> t_capture =
-          FusionTime(c, *frame, c.last_heard_ns);
+      const uint64_t untimely_before = c.report.untimely_frames;
+      std::optional<int64_t> t_capture = FusionTime(c, *frame, c.last_heard_ns);
+      // Time going backwards on one client (its own clock, synced or not):
+      // recorded as sent, but not fused (out of order for every other
+      // view). A frame stamped far ahead (untimely) does not move the mark,
+      // or every later one would go "backwards".
+      if (c.report.untimely_frames == untimely_before) {
+        if (frame->t_client_ns < c.last_t_client_ns) {
+          t_capture.reset();
+          ++c.report.backwards_frames;
+          if (c.report.backwards_frames == 1 ||
+              c.report.backwards_frames % 100 == 0)
+            spdlog::warn(
+                "sensor {}: a body frame stamped {:.3f} s before the one "
+                "before it is not fused ({} so far)",
+                c.report.sensor_id,
+                NanosToSeconds(c.last_t_client_ns - frame->t_client_ns),
+                c.report.backwards_frames);
+        } else {
+          c.last_t_client_ns = frame->t_client_ns;
+        }
+      }
       Record(c, m, t_capture.value_or(0));
       OnBodyFrame(c, std::move(*frame), c.last_heard_ns, t_capture);
       return;
@@ -316,6 +435,7 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
         c.connection->Fail(wire::Error::INVALID_DATA, s.message());
         return;
       }
+      if (!TakeAllowance(c, true, c.last_heard_ns)) return;
       ++c.report.depth_frames;
       Record(c, m);
       return;
@@ -357,6 +477,7 @@ void CaptureServer::Heartbeat() {
   heartbeat_timer_.async_wait([this](boost::system::error_code ec) {
     if (ec) return;
     const int64_t now = SteadyNowNanos();
+    LogPeerProblems(now);
     wire::Envelope hb;
     hb.mutable_heartbeat()->set_t_sender_ns(now);
     std::vector<uint64_t> silent;
@@ -377,6 +498,65 @@ void CaptureServer::Heartbeat() {
     }
     Heartbeat();
   });
+}
+
+bool CaptureServer::TakeAllowance(Client& c, bool depth, int64_t now_ns) {
+  const double since_s = NanosToSeconds(now_ns - c.allowance_at_ns);
+  c.allowance_at_ns = now_ns;
+  c.body_allowance =
+      std::min(c.body_allowance + since_s * options_.max_body_rate_hz,
+               options_.max_body_rate_hz * options_.rate_burst_s);
+  c.depth_allowance =
+      std::min(c.depth_allowance + since_s * options_.max_depth_rate_hz,
+               options_.max_depth_rate_hz * options_.rate_burst_s);
+  double& allowance = depth ? c.depth_allowance : c.body_allowance;
+  if (allowance >= 1) {
+    allowance -= 1;
+    return true;
+  }
+  ++c.report.rate_limited_frames;
+  if (c.report.rate_limited_frames == 1 ||
+      c.report.rate_limited_frames % 1000 == 0)
+    spdlog::warn(
+        "sensor {}: sends more than {:.0f} {} frames a second; those beyond "
+        "are dropped ({} so far)",
+        c.report.sensor_id,
+        depth ? options_.max_depth_rate_hz : options_.max_body_rate_hz,
+        depth ? "depth" : "body", c.report.rate_limited_frames);
+  return false;
+}
+
+void CaptureServer::LogPeerProblems(int64_t now_ns) {
+  // The first of each is said at once; then what came since, at most once
+  // every 10 s.
+  const bool first_token =
+      peers_.wrong_tokens == 1 && logged_wrong_tokens_ == 0;
+  const bool first_accept =
+      peers_.accept_errors == 1 && logged_accept_errors_ == 0;
+  if (!first_token && !first_accept &&
+      now_ns - peer_log_at_ns_ < SecondsToNanos(10))
+    return;
+  if (peers_.wrong_tokens > logged_wrong_tokens_) {
+    const uint64_t n = peers_.wrong_tokens - logged_wrong_tokens_;
+    spdlog::warn(
+        "{} refused for a wrong token{}",
+        n == 1 ? fmt::format("a client from {} is", last_wrong_token_peer_)
+               : fmt::format("{} handshakes (the last from {}) were", n,
+                             last_wrong_token_peer_),
+        peers_.wrong_tokens > n
+            ? fmt::format(" ({} so far)", peers_.wrong_tokens)
+            : "");
+    logged_wrong_tokens_ = peers_.wrong_tokens;
+    peer_log_at_ns_ = now_ns;
+  }
+  if (peers_.accept_errors > logged_accept_errors_) {
+    spdlog::warn(
+        "cannot accept connections: {} ({} times so far); retrying, and "
+        "closing peers that have not shown the token",
+        last_accept_error_, peers_.accept_errors);
+    logged_accept_errors_ = peers_.accept_errors;
+    peer_log_at_ns_ = now_ns;
+  }
 }
 
 void CaptureServer::PlaceSensor(Client& c) {

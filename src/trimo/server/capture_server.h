@@ -1,7 +1,9 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -48,6 +50,27 @@ struct CaptureServerOptions {
   // or more than max_frame_age_s before it, is not fused (untimely).
   double max_frame_ahead_s = 0.05;
   double max_frame_age_s = 10;
+  // Peers that have not shown the token yet: at most this many at once
+  // (one more closes the oldest of them), each message at most this large
+  // (a handshake is a few hundred bytes). Sensors: at most max_sensors.
+  int max_pending_connections = 64;
+  size_t max_handshake_bytes = size_t{64} * 1024;
+  int max_sensors = 64;
+  // A wrong token is answered this late: a guess costs a second and a
+  // connection, of which there are max_pending_connections.
+  double wrong_token_delay_s = 1.0;
+  // A sensor's connection silent this long is stale: a new connection of
+  // the same sensor with the token takes its place (its client or its
+  // network died without the server noticing). A live client is heard
+  // every 50 ms (its clock-sync replies).
+  double stale_after_s = 1.0;
+  // Per sensor: body and depth frames a second it may send (sustained),
+  // with a burst of rate_burst_s seconds' worth (a client catching up
+  // after a stall). Frames beyond are neither recorded nor fused, and
+  // counted: one client cannot fill the disk.
+  double max_body_rate_hz = 120;
+  double max_depth_rate_hz = 30;
+  double rate_burst_s = 10;
   // Sensor poses; sensors it does not list use their simulated truth (if
   // they are simulated) until a calibration places them.
   std::optional<Calibration> calibration;
@@ -72,6 +95,11 @@ struct ClientReport {
   // Body frames stamped after their own arrival or long before it (by
   // the client's clock as known then): recorded, never fused.
   uint64_t untimely_frames = 0;
+  // Body frames stamped before the client's previous one: recorded, not
+  // fused.
+  uint64_t backwards_frames = 0;
+  // Frames beyond the rate limits: neither recorded nor fused.
+  uint64_t rate_limited_frames = 0;
   double clock_offset_s = 0;  // client minus server
   double clock_drift = 0;
   double sync_bound_s = 0;  // ClockSync::ErrorBoundNs
@@ -89,6 +117,16 @@ struct ClientReport {
   // The size of every frame's error from 2 s after the handshake on, for
   // as long as the session runs.
   LogHistogram sync_error_steady_abs_s;
+};
+
+// What the server did about peers that never became sensors, and about
+// its own accept loop.
+struct PeerCounters {
+  uint64_t connections = 0;      // accepted, all
+  uint64_t wrong_tokens = 0;     // handshakes refused for their token
+  uint64_t pending_evicted = 0;  // closed to make room (connection cap)
+  uint64_t replaced = 0;         // stale sensor connections replaced
+  uint64_t accept_errors = 0;    // accept() failures (EMFILE...)
 };
 
 // Latency of the live path, seconds; bounded whatever the session's length.
@@ -124,6 +162,7 @@ class CaptureServer {
   void Stop();
   uint16_t port() const { return port_; }
   int64_t session_start_ns() const { return session_start_ns_; }
+  // Every sensor of the session, connected or gone, by connection.
   std::map<uint64_t, ClientReport> Reports() const;
   int connected_sensors() const;
   // Fusion on or off (off: frames are only recorded).
@@ -132,6 +171,10 @@ class CaptureServer {
     on_fused_.push_back(std::move(handler));
   }
   const LatencyStats& latency() const { return latency_; }
+  const PeerCounters& peer_counters() const { return peers_; }
+  // The last kRefusedKept peers closed before a handshake, and why.
+  static constexpr size_t kRefusedKept = 32;
+  const std::deque<ClientReport>& refused_peers() const { return refused_; }
   uint64_t fused_frames() const { return fusion_.fused_instants(); }
   // The sensors' poses as fusion uses them now.
   std::map<uint32_t, Rigid3> Poses() const { return fusion_.Poses(); }
@@ -177,7 +220,18 @@ class CaptureServer {
     int64_t first_frame_ns = 0;
     int64_t handshake_ns = 0;
     int64_t sync_burst_from_ns = 0;  // exchanges come fast for a while after
+    bool refused = false;            // being refused (wrong token)
+    int64_t last_t_client_ns = std::numeric_limits<int64_t>::min();
+    // Rate limits: frames this client may still send now.
+    double body_allowance = 0, depth_allowance = 0;
+    int64_t allowance_at_ns = 0;
   };
+  // Takes one frame from a client's allowance (refilled at `rate_hz` since
+  // it was last looked at); false if there is none left.
+  bool TakeAllowance(Client& c, bool depth, int64_t now_ns);
+  // Closes the oldest connection that has not handshaken; false if none.
+  bool EvictOldestPending(const std::string& why);
+  void LogPeerProblems(int64_t now_ns);
   void Accept();
   void OnMessage(uint64_t key, const wire::Envelope& m);
   void OnHandshake(Client& c, const wire::Handshake& h);
@@ -209,12 +263,20 @@ class CaptureServer {
   CaptureServerOptions options_;
   boost::asio::ip::tcp::acceptor acceptor_;
   boost::asio::steady_timer heartbeat_timer_;
+  boost::asio::steady_timer accept_retry_timer_;
+  double accept_backoff_s_ = 0.05;
+  PeerCounters peers_;
+  // What the summarised log has said of wrong tokens and accept errors.
+  uint64_t logged_wrong_tokens_ = 0, logged_accept_errors_ = 0;
+  int64_t peer_log_at_ns_ = 0;
+  std::string last_wrong_token_peer_, last_accept_error_;
   wire::FusedFrame fused_;  // the newest fused frame
   uint16_t port_ = 0;
   int64_t session_start_ns_ = 0;
   std::unique_ptr<RecordingWriter> recording_;
   std::map<uint64_t, std::unique_ptr<Client>> clients_;
-  std::map<uint64_t, ClientReport> closed_;
+  std::map<uint64_t, ClientReport> closed_;  // sensors that left
+  std::deque<ClientReport> refused_;
   uint64_t next_key_ = 1;
   FusionPipeline fusion_;
   LiveKinematics kinematics_;

@@ -31,6 +31,15 @@ Status ValidateBodyFrame(const BodyFrame& frame) {
             frame.sequence, frame.sensor_id.value, b, JointName(JointAt(j)),
             TrackingStateName(joint.state)));
       }
+      // stableNorm: 1e308 m is said as such, not as inf.
+      if (joint.state != TrackingState::kNotTracked &&
+          joint.position_in_sensor.stableNorm() > kMaxJointRangeM) {
+        return InvalidArgumentError(fmt::format(
+            "body frame {} of sensor {}: body {} joint {} is {:.3g} m from "
+            "the sensor (at most {:.0f} m)",
+            frame.sequence, frame.sensor_id.value, b, JointName(JointAt(j)),
+            joint.position_in_sensor.stableNorm(), kMaxJointRangeM));
+      }
     }
   }
   return Status::Ok();

@@ -41,9 +41,14 @@ struct BodyFrame {
   std::vector<Body> bodies;  // at most kMaxBodies
 };
 
+// No depth sensor sees a body this far away (Kinect v2 reaches 8 m, Azure
+// Kinect 5.5 m): a joint beyond it is a wrong value, not a far person.
+inline constexpr double kMaxJointRangeM = 100;
+
 // OK if the frame holds at most kMaxBodies bodies with distinct tracking ids
-// and every joint that is not NotTracked has a finite position; otherwise an
-// error naming the body and joint.
+// and every joint that is not NotTracked has a finite position within
+// kMaxJointRangeM of the sensor; otherwise an error naming the body and
+// joint.
 Status ValidateBodyFrame(const BodyFrame& frame);
 
 }  // namespace trimo

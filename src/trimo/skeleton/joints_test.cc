@@ -93,6 +93,24 @@ TEST(BodyFrame, ValidationNamesTheBadJoint) {
   EXPECT_FALSE(ValidateBodyFrame(frame).ok());
 }
 
+TEST(BodyFrame, JointsBeyondAnySensorsRangeAreRejected) {
+  BodyFrame frame;
+  frame.bodies.resize(1);
+  frame.bodies[0].joints[Index(JointType::kHead)] = {Eigen::Vector3d(0, 0, 99),
+                                                     TrackingState::kTracked};
+  EXPECT_TRUE(ValidateBodyFrame(frame).ok());
+  frame.bodies[0].joints[Index(JointType::kHead)].position_in_sensor.z() =
+      1e308;
+  const Status s = ValidateBodyFrame(frame);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("Head is 1e+308 m"), std::string::npos)
+      << s.message();
+  // Overflowing the norm (inf) is refused too.
+  frame.bodies[0].joints[Index(JointType::kHead)].position_in_sensor = {
+      1e308, 1e308, 1e308};
+  EXPECT_FALSE(ValidateBodyFrame(frame).ok());
+}
+
 TEST(BodyFrame, DuplicateTrackingIdsAreRejected) {
   BodyFrame frame;
   frame.bodies.resize(2);

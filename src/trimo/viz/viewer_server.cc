@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "trimo/kinematics/body_model.h"
+#include "trimo/net/token.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/data_dir.h"
 #include "trimo/util/time.h"
@@ -26,14 +27,66 @@ namespace beast = boost::beast;
 namespace http = boost::beast::http;
 namespace websocket = boost::beast::websocket;
 
+namespace {
+
+// "127.0.0.1:8080", "localhost", "[::1]:80": a name of this machine.
+bool IsLoopbackHost(const std::string& host_header) {
+  std::string host = host_header;
+  if (!host.empty() && host.front() == '[') {
+    host = host.substr(1, host.find(']') - 1);
+  } else if (const auto colon = host.rfind(':'); colon != std::string::npos) {
+    host.resize(colon);
+  }
+  if (host == "localhost") return true;
+  boost::system::error_code ec;
+  const auto address = boost::asio::ip::make_address(host, ec);
+  return !ec && address.is_loopback();
+}
+
+// "http://127.0.0.1:8080" -> "127.0.0.1:8080".
+std::string HostOfOrigin(const std::string& origin) {
+  const auto scheme = origin.find("://");
+  std::string host =
+      scheme == std::string::npos ? origin : origin.substr(scheme + 3);
+  if (const auto slash = host.find('/'); slash != std::string::npos)
+    host.resize(slash);
+  return host;
+}
+
+// The value of `key` in a query string "a=1&token=x" (not percent-decoded:
+// a token is plain text).
+std::string QueryValue(const std::string& query, const std::string& key) {
+  size_t at = 0;
+  while (at <= query.size()) {
+    size_t end = query.find('&', at);
+    if (end == std::string::npos) end = query.size();
+    const std::string pair = query.substr(at, end - at);
+    if (pair.rfind(key + "=", 0) == 0) return pair.substr(key.size() + 1);
+    at = end + 1;
+  }
+  return "";
+}
+
+}  // namespace
+
 // One browser connection: an HTTP request, then either a file and close,
 // or an upgrade to the WebSocket that carries the updates.
 class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
  public:
   ViewerSession(ViewerServer& owner, boost::asio::ip::tcp::socket socket)
-      : owner_(owner), stream_(std::move(socket)) {}
+      : owner_(owner), stream_(std::move(socket)) {
+    ++owner_.connections_;
+  }
+  ~ViewerSession() { --owner_.connections_; }
+  ViewerSession(const ViewerSession&) = delete;
+  ViewerSession& operator=(const ViewerSession&) = delete;
 
-  void Start() { ReadRequest(); }
+  void Start() {
+    parser_.header_limit(
+        static_cast<uint32_t>(owner_.options_.max_request_bytes));
+    parser_.body_limit(owner_.options_.max_request_bytes);
+    ReadRequest();
+  }
 
   // Queues an update; a viewer more than two behind loses the oldest.
   void Send(std::shared_ptr<const std::string> message) {
@@ -62,18 +115,55 @@ class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
   void ReadRequest() {
     auto self = shared_from_this();
     stream_.expires_after(std::chrono::seconds(10));
-    http::async_read(stream_, buffer_, request_,
+    http::async_read(stream_, buffer_, parser_,
                      [this, self](beast::error_code ec, size_t) {
                        if (ec) return Finish();
+                       request_ = parser_.release();
                        OnRequest();
                      });
   }
 
+  // Why the request may not be answered, or nothing.
+  std::string Refusal(const std::string& path, const std::string& query) const {
+    const std::string host(request_[http::field::host]);
+    if (owner_.loopback_ && !IsLoopbackHost(host))
+      return fmt::format("host '{}' is not this machine", PrintableText(host));
+    if (websocket::is_upgrade(request_)) {
+      const std::string origin(request_[http::field::origin]);
+      if (!origin.empty() && HostOfOrigin(origin) != host)
+        return fmt::format("a page from {} may not read this viewer",
+                           PrintableText(origin));
+    }
+    const bool data = path == "/ws" || path == "/state.json" || path == "/" ||
+                      path == "/index.html";
+    if (data && !owner_.options_.token.empty() &&
+        !TokensMatch(owner_.options_.token, QueryValue(query, "token")))
+      return "this viewer wants its token: open /?token=TOKEN";
+    return "";
+  }
+
   void OnRequest() {
-    if (websocket::is_upgrade(request_) && request_.target() == "/ws") {
+    std::string target(request_.target());
+    std::string query;
+    if (const auto q = target.find('?'); q != std::string::npos) {
+      query = target.substr(q + 1);
+      target.resize(q);
+    }
+    if (const std::string why = Refusal(target, query); !why.empty()) {
+      Respond(http::status::forbidden, "text/plain", why + "\n");
+      return;
+    }
+    if (websocket::is_upgrade(request_) && target == "/ws") {
       stream_.expires_never();
       ws_ = std::make_unique<websocket::stream<beast::tcp_stream>>(
           std::move(stream_));
+      ws_->read_message_max(owner_.options_.max_ws_message_bytes);
+      websocket::stream_base::timeout timeouts{};
+      timeouts.handshake_timeout = std::chrono::seconds(10);
+      timeouts.idle_timeout = std::chrono::milliseconds(
+          static_cast<int64_t>(owner_.options_.ws_idle_timeout_s * 1000));
+      timeouts.keep_alive_pings = true;
+      ws_->set_option(timeouts);
       auto self = shared_from_this();
       ws_->async_accept(request_, [this, self](beast::error_code ec) {
         if (ec) return Finish();
@@ -84,18 +174,8 @@ class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
       });
       return;
     }
-    std::string target(request_.target());
-    const auto query = target.find('?');
-    if (query != std::string::npos) target.resize(query);
-    http::response<http::string_body> res;
-    res.version(request_.version());
-    res.keep_alive(false);
-    res.set(http::field::server, "trimo");
-    res.set(http::field::cache_control, "no-store");
     if (target == "/state.json") {
-      res.result(http::status::ok);
-      res.set(http::field::content_type, "application/json");
-      res.body() = owner_.StateJson();
+      Respond(http::status::ok, "application/json", owner_.StateJson());
     } else {
       static const std::map<std::string, std::pair<std::string, std::string>>
           kFiles = {
@@ -114,7 +194,8 @@ class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
       std::string body;
       bool found = false;
       if (it != kFiles.end()) {
-        std::ifstream in(owner_.web_dir_ / it->second.first, std::ios::binary);
+        std::ifstream in(owner_.options_.web_dir / it->second.first,
+                         std::ios::binary);
         if (in) {
           std::ostringstream s;
           s << in.rdbuf();
@@ -123,20 +204,29 @@ class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
         }
       }
       if (found) {
-        res.result(http::status::ok);
-        res.set(http::field::content_type, it->second.second);
-        res.body() = std::move(body);
+        Respond(http::status::ok, it->second.second, std::move(body));
       } else {
-        res.result(http::status::not_found);
-        res.set(http::field::content_type, "text/plain");
-        res.body() = it == kFiles.end()
-                         ? "not found\n"
-                         : fmt::format(
-                               "{} is missing from {}: run "
-                               "scripts/install-deps.sh\n",
-                               it->second.first, owner_.web_dir_.string());
+        Respond(http::status::not_found, "text/plain",
+                it == kFiles.end()
+                    ? "not found\n"
+                    : fmt::format("{} is missing from {}: run "
+                                  "scripts/install-deps.sh\n",
+                                  it->second.first,
+                                  owner_.options_.web_dir.string()));
       }
     }
+  }
+
+  void Respond(http::status status, const std::string& content_type,
+               std::string body) {
+    http::response<http::string_body> res;
+    res.version(request_.version());
+    res.keep_alive(false);
+    res.set(http::field::server, "trimo");
+    res.set(http::field::cache_control, "no-store");
+    res.result(status);
+    res.set(http::field::content_type, content_type);
+    res.body() = std::move(body);
     res.prepare_payload();
     auto self = shared_from_this();
     auto shared_res =
@@ -178,6 +268,7 @@ class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
   ViewerServer& owner_;
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
+  http::request_parser<http::string_body> parser_;
   http::request<http::string_body> request_;
   std::unique_ptr<websocket::stream<beast::tcp_stream>> ws_;
   beast::flat_buffer ws_buffer_;
@@ -187,13 +278,13 @@ class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
 };
 
 ViewerServer::ViewerServer(boost::asio::io_context& io, CaptureServer& server,
-                           std::filesystem::path web_dir, double rate_hz)
+                           ViewerOptions options)
     : io_(io),
       server_(server),
-      web_dir_(web_dir.empty() ? WebDir() : std::move(web_dir)),
-      rate_hz_(rate_hz),
+      options_(std::move(options)),
       acceptor_(io),
       timer_(io) {
+  if (options_.web_dir.empty()) options_.web_dir = WebDir();
   server_.OnFused([this](const wire::FusedFrame& f) { latest_ = f; });
 }
 
@@ -221,12 +312,13 @@ Status ViewerServer::Start(const std::string& address, uint16_t port) {
     return UnavailableError(
         fmt::format("cannot listen on {}:{}: {}", address, port, ec.message()));
   port_ = acceptor_.local_endpoint().port();
-  if (!std::filesystem::exists(web_dir_ /
+  loopback_ = addr.is_loopback();
+  if (!std::filesystem::exists(options_.web_dir /
                                "node_modules/three/build/three.module.js"))
     spdlog::warn(
         "viewer: three.js is not installed in {} (run "
         "scripts/install-deps.sh); the page will not draw",
-        web_dir_.string());
+        options_.web_dir.string());
   Accept();
   Tick();
   return Status::Ok();
@@ -246,15 +338,31 @@ void ViewerServer::Stop() {
 void ViewerServer::Accept() {
   acceptor_.async_accept([this](boost::system::error_code ec,
                                 boost::asio::ip::tcp::socket socket) {
-    if (ec || stopped_) return;
-    std::make_shared<ViewerSession>(*this, std::move(socket))->Start();
+    if (stopped_ || ec == boost::asio::error::operation_aborted) return;
+    if (ec) {
+      // Out of descriptors: tried again shortly rather than never.
+      spdlog::warn("viewer: cannot accept: {}", ec.message());
+      auto retry = std::make_shared<boost::asio::steady_timer>(
+          io_, std::chrono::milliseconds(200));
+      retry->async_wait([this, retry](boost::system::error_code wait_ec) {
+        if (!wait_ec && !stopped_) Accept();
+      });
+      return;
+    }
+    if (connections_ >= options_.max_connections) {
+      // Closed at once: the viewer holds nothing for it.
+      boost::system::error_code ignored;
+      socket.close(ignored);
+    } else {
+      std::make_shared<ViewerSession>(*this, std::move(socket))->Start();
+    }
     Accept();
   });
 }
 
 void ViewerServer::Tick() {
   timer_.expires_after(
-      std::chrono::nanoseconds(SecondsToNanos(1.0 / rate_hz_)));
+      std::chrono::nanoseconds(SecondsToNanos(1.0 / options_.rate_hz)));
   timer_.async_wait([this](boost::system::error_code ec) {
     if (ec || stopped_) return;
     if (!sessions_.empty()) {

@@ -13,6 +13,23 @@ namespace trimo {
 
 class ViewerSession;
 
+struct ViewerOptions {
+  std::filesystem::path web_dir;  // empty: WebDir()
+  double rate_hz = 15;            // updates a second
+  // If set, the page, /ws and /state.json want `?token=TOKEN` (the page
+  // passes its own on to the WebSocket); the page's scripts are served
+  // to anyone (they hold no data).
+  std::string token;
+  // Browsers and scripts at once (one more is refused at once), and what
+  // one may send: the page sends nothing, a request is a few hundred
+  // bytes.
+  int max_connections = 64;
+  size_t max_request_bytes = 8192;
+  size_t max_ws_message_bytes = 4096;
+  // A WebSocket that answers no ping for this long is closed.
+  double ws_idle_timeout_s = 30;
+};
+
 // The live viewer: an HTTP server (Boost.Beast) that serves the web page
 // of web/ (three.js from its npm package, so the page needs no internet)
 // and streams the session over a WebSocket at /ws: fused skeletons with
@@ -25,11 +42,16 @@ class ViewerSession;
 // Also the fused skeletons for other programs: any WebSocket client may
 // connect to /ws (docs/protocol.md describes the messages).
 //
+// A WebSocket opened by a web page of another origin (its Origin header
+// names another host than the request's Host) is refused, as is, on a
+// loopback address, a request for a host name other than the machine's
+// own (a page that re-binds its DNS name to 127.0.0.1 to read it).
+//
 // Runs on the capture server's io_context thread.
 class ViewerServer {
  public:
   ViewerServer(boost::asio::io_context& io, CaptureServer& server,
-               std::filesystem::path web_dir = {}, double rate_hz = 15);
+               ViewerOptions options = {});
   ~ViewerServer();
   Status Start(const std::string& address, uint16_t port);
   void Stop();
@@ -45,8 +67,9 @@ class ViewerServer {
 
   boost::asio::io_context& io_;
   CaptureServer& server_;
-  std::filesystem::path web_dir_;
-  double rate_hz_;
+  ViewerOptions options_;
+  bool loopback_ = false;  // listening on a loopback address
+  int connections_ = 0;    // sessions alive
   boost::asio::ip::tcp::acceptor acceptor_;
   boost::asio::steady_timer timer_;
   uint16_t port_ = 0;
