@@ -4,7 +4,10 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <functional>
 #include <map>
+#include <queue>
+#include <vector>
 
 #include "trimo/io/kinect_mapping.h"
 
@@ -133,6 +136,12 @@ StatusOr<AsfSkeleton> ParseAsf(const TextFile& file) {
       }
     } else if (section == ":bonedata") {
       if (f[0] == "begin") {
+        if (asf.bones.size() >= kMaxSkeletonJoints)
+          return file.ErrorAt(
+              i,
+              fmt::format(
+                  "more than {} bones: no skeleton trimo reads is this large",
+                  kMaxSkeletonJoints));
         bone = AsfBone();
         in_bone = true;
         bone_axis_angles.push_back({"", Eigen::Vector3d::Zero()});
@@ -230,27 +239,35 @@ StatusOr<AsfSkeleton> ParseAsf(const TextFile& file) {
       parent[static_cast<size_t>(it->second)] = pi;
     }
   }
-  std::vector<AsfBone> ordered;
-  std::vector<int> new_index(asf.bones.size(), -1);
-  bool progress = true;
-  while (ordered.size() < asf.bones.size() && progress) {
-    progress = false;
-    for (size_t b = 0; b < asf.bones.size(); ++b) {
-      if (new_index[b] >= 0) continue;
-      if (parent[b] == -2) {
-        return InvalidArgumentError(file.name() + ": bone '" +
-                                    asf.bones[b].name +
-                                    "' is not in the hierarchy");
-      }
-      if (parent[b] == -1 || new_index[static_cast<size_t>(parent[b])] >= 0) {
-        AsfBone copy = asf.bones[b];
-        copy.parent =
-            parent[b] < 0 ? -1 : new_index[static_cast<size_t>(parent[b])];
-        new_index[b] = static_cast<int>(ordered.size());
-        ordered.push_back(copy);
-        progress = true;
-      }
+  // Parents before children, otherwise in the file's order: a bone is
+  // taken once its parent is, the lowest index first (Kahn's algorithm
+  // with a heap: n log n, where taking passes over the bones until none
+  // moves was quadratic on a long chain listed backwards).
+  std::vector<std::vector<size_t>> children_of(asf.bones.size());
+  std::priority_queue<size_t, std::vector<size_t>, std::greater<>> ready;
+  for (size_t b = 0; b < asf.bones.size(); ++b) {
+    if (parent[b] == -2) {
+      return InvalidArgumentError(file.name() + ": bone '" +
+                                  PrintableText(asf.bones[b].name) +
+                                  "' is not in the hierarchy");
     }
+    if (parent[b] == -1)
+      ready.push(b);
+    else
+      children_of[static_cast<size_t>(parent[b])].push_back(b);
+  }
+  std::vector<AsfBone> ordered;
+  ordered.reserve(asf.bones.size());
+  std::vector<int> new_index(asf.bones.size(), -1);
+  while (!ready.empty()) {
+    const size_t b = ready.top();
+    ready.pop();
+    AsfBone copy = std::move(asf.bones[b]);
+    copy.parent =
+        parent[b] < 0 ? -1 : new_index[static_cast<size_t>(parent[b])];
+    new_index[b] = static_cast<int>(ordered.size());
+    ordered.push_back(std::move(copy));
+    for (size_t c : children_of[b]) ready.push(c);
   }
   if (ordered.size() < asf.bones.size()) {
     return InvalidArgumentError(file.name() + ": the hierarchy has a cycle");
@@ -300,6 +317,10 @@ StatusOr<AmcMotion> ParseAmc(const TextFile& file, const AsfSkeleton& asf) {
                                            number, expected_number));
       }
       expected_number = number + 1;
+      if (motion.frames.size() >= kMaxMotionFrames)
+        return file.ErrorAt(i, fmt::format("more than {} frames (an hour at "
+                                           "120 Hz): more than trimo reads",
+                                           kMaxMotionFrames));
       motion.frames.emplace_back();
       frame = &motion.frames.back();
       frame->bones.assign(asf.bones.size(), {});

@@ -1,5 +1,6 @@
 #include "trimo/io/asf_amc.h"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -150,6 +151,42 @@ TEST(Amc, BadFramesNameLineAndProblem) {
   ASSERT_TRUE(amc.ok()) << amc.status().ToString();
   const auto p = AsfPointPositions(*asf, amc->frames[0]);
   ExpectNear(p[1], {-1, 0, 0}, 1e-12);
+}
+
+TEST(Asf, ChainListedChildrenFirstIsOrderedParentsFirst) {
+  // Bone i's parent is bone i + 1: every bone is listed before its parent
+  // (ordering by passes over the bones took one pass per bone: quadratic,
+  // over a minute for 300 000 bones).
+  constexpr int kBones = 3000;
+  std::string text =
+      ":version 1.10\n:name T\n:units\n  length 1\n  angle deg\n:root\n"
+      "   order TX TY TZ RX RY RZ\n   axis XYZ\n   position 0 0 0\n"
+      "   orientation 0 0 0\n:bonedata\n";
+  for (int i = 0; i < kBones; ++i)
+    text += fmt::format(
+        "  begin\n     id {}\n     name b{}\n     direction 0 1 0\n"
+        "     length 1\n     axis 0 0 0 XYZ\n  end\n",
+        i + 1, i);
+  text += ":hierarchy\n  begin\n";
+  text += fmt::format("    root b{}\n", kBones - 1);
+  for (int i = kBones - 1; i > 0; --i)
+    text += fmt::format("    b{} b{}\n", i, i - 1);
+  text += "  end\n";
+  auto asf = ParseAsf(TextFile::FromString("chain.asf", text));
+  ASSERT_TRUE(asf.ok()) << asf.status().ToString();
+  ASSERT_EQ(asf->bones.size(), static_cast<size_t>(kBones));
+  for (int k = 0; k < kBones; ++k) {
+    // Root's child first, then down the chain.
+    EXPECT_EQ(asf->bones[static_cast<size_t>(k)].name,
+              fmt::format("b{}", kBones - 1 - k));
+    EXPECT_EQ(asf->bones[static_cast<size_t>(k)].parent, k - 1);
+  }
+  // The chain ends kBones units above the root.
+  AmcFrame rest;
+  rest.root.assign(6, 0.0);
+  rest.bones.assign(asf->bones.size(), {});
+  const auto points = AsfPointPositions(*asf, rest);
+  ExpectNear(points.back(), {0, kBones, 0}, 1e-9);
 }
 
 TEST(Asf, BadSkeletonsAreNamed) {

@@ -12,42 +12,47 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
-struct Token {
-  std::string_view text;
-  size_t line;
-};
-
-// Walks the tokens of the HIERARCHY block.
+// Walks the tokens of the HIERARCHY block, a line at a time (holding one
+// line's tokens, not the whole block's: a hierarchy of 50 MB took 24 bytes
+// a token at once).
 class TokenStream {
  public:
-  TokenStream(const TextFile& file, size_t end_line) : file_(file) {
-    for (size_t i = 0; i < end_line; ++i) {
-      for (std::string_view t : SplitWhitespace(file.line(i))) {
-        tokens_.push_back({t, i});
-      }
-    }
+  TokenStream(const TextFile& file, size_t end_line)
+      : file_(file), end_line_(end_line) {
+    Fill();
   }
   bool done() const { return at_ >= tokens_.size(); }
-  const Token& Peek() const { return tokens_[at_]; }
-  size_t line() const {
-    return done() ? (tokens_.empty() ? 0 : tokens_.back().line) : Peek().line;
-  }
+  size_t line() const { return done() ? last_line_ : line_; }
   Status Error(const std::string& what) const {
     return file_.ErrorAt(line(), what);
   }
   // An error about the token just taken.
   Status ErrorAtLast(const std::string& what) const {
-    return file_.ErrorAt(at_ > 0 ? tokens_[at_ - 1].line : 0, what);
+    return file_.ErrorAt(last_line_, what);
   }
   StatusOr<std::string_view> Next(const char* expected) {
     if (done())
       return Error(fmt::format("file ends where {} was expected", expected));
-    return tokens_[at_++].text;
+    last_line_ = line_;
+    const std::string_view t = tokens_[at_++];
+    previous_ = {t, last_line_};
+    if (done()) Fill();
+    return t;
+  }
+  // Gives the token just taken back (once).
+  void Unget() {
+    if (at_ > 0 && line_ == previous_.second) {
+      --at_;
+    } else {
+      tokens_.insert(tokens_.begin() + static_cast<std::ptrdiff_t>(at_),
+                     previous_.first);
+      line_ = previous_.second;
+    }
   }
   Status Expect(std::string_view word) {
     TRIMO_ASSIGN_OR_RETURN(std::string_view t, Next(std::string(word).c_str()));
     if (t != word) {
-      --at_;
+      Unget();
       return Error(fmt::format("expected '{}', found '{}'", word, t));
     }
     return Status::Ok();
@@ -56,16 +61,31 @@ class TokenStream {
     TRIMO_ASSIGN_OR_RETURN(std::string_view t, Next(what));
     double v = 0;
     if (!ParseDouble(t, &v) || !std::isfinite(v)) {
-      --at_;
+      Unget();
       return Error(fmt::format("expected {} (a number), found '{}'", what, t));
     }
     return v;
   }
 
  private:
+  // The next line with tokens, if any.
+  void Fill() {
+    tokens_.clear();
+    at_ = 0;
+    while (tokens_.empty() && next_line_ < end_line_) {
+      line_ = next_line_++;
+      tokens_ = SplitWhitespace(file_.line(line_));
+    }
+  }
+
   const TextFile& file_;
-  std::vector<Token> tokens_;
+  size_t end_line_;
+  size_t next_line_ = 0;
+  size_t line_ = 0;       // of tokens_
+  size_t last_line_ = 0;  // of the token taken last
+  std::vector<std::string_view> tokens_;
   size_t at_ = 0;
+  std::pair<std::string_view, size_t> previous_;
 };
 
 StatusOr<BvhChannel> ParseChannel(std::string_view t) {
@@ -82,6 +102,10 @@ StatusOr<BvhChannel> ParseChannel(std::string_view t) {
 Status ParseJoint(TokenStream& ts, int parent, bool end_site, std::string name,
                   BvhFile* bvh, int depth) {
   if (depth > 256) return ts.Error("hierarchy nested deeper than 256 joints");
+  if (bvh->joints.size() >= kMaxSkeletonJoints)
+    return ts.Error(fmt::format(
+        "more than {} joints: no skeleton trimo reads is this large",
+        kMaxSkeletonJoints));
   const int index = static_cast<int>(bvh->joints.size());
   bvh->joints.push_back({});
   bvh->joints.back().name = std::move(name);
@@ -160,14 +184,16 @@ std::vector<std::string> BvhFile::PointNames() const {
 std::vector<Eigen::Vector3d> BvhFile::PointPositions(size_t frame) const {
   std::vector<Eigen::Matrix3d> rotation(joints.size());
   std::vector<Eigen::Vector3d> position(joints.size());
-  const std::vector<double>* row =
-      frame < frames.size() ? &frames[frame] : nullptr;
+  const double* row =
+      frame < frame_count()
+          ? values.data() + frame * static_cast<size_t>(channel_count)
+          : nullptr;
   for (size_t i = 0; i < joints.size(); ++i) {
     const BvhJoint& j = joints[i];
     Eigen::Vector3d local_t = j.offset;
     Eigen::Matrix3d local_r = Eigen::Matrix3d::Identity();
     for (size_t c = 0; c < j.channels.size() && row; ++c) {
-      const double v = (*row)[static_cast<size_t>(j.first_channel) + c];
+      const double v = row[static_cast<size_t>(j.first_channel) + c];
       switch (j.channels[c]) {
         case BvhChannel::kXposition:
           local_t.x() += v;
@@ -237,6 +263,7 @@ StatusOr<BvhFile> ParseBvh(const TextFile& file) {
   };
   next_content_line();
   long long frame_count = 0;
+  const size_t frames_line = at;
   {
     if (at >= file.line_count())
       return file.ErrorAt(motion_line, "MOTION has no 'Frames:' line");
@@ -260,8 +287,18 @@ StatusOr<BvhFile> ParseBvh(const TextFile& file) {
     }
     ++at;
   }
-  bvh.frames.reserve(
-      static_cast<size_t>(std::min<long long>(frame_count, 1'000'000)));
+  if (frame_count > static_cast<long long>(kMaxMotionFrames)) {
+    return file.ErrorAt(
+        frames_line,
+        fmt::format("{} frames: more than trimo reads ({}, an hour "
+                    "at 120 Hz)",
+                    frame_count, kMaxMotionFrames));
+  }
+  // Reserved only as far as the file's own lines can hold frames.
+  bvh.values.reserve(
+      static_cast<size_t>(std::min<long long>(
+          frame_count, static_cast<long long>(file.line_count() - at))) *
+      static_cast<size_t>(bvh.channel_count));
   for (long long f = 0; f < frame_count; ++f) {
     next_content_line();
     if (at >= file.line_count()) {
@@ -275,16 +312,16 @@ StatusOr<BvhFile> ParseBvh(const TextFile& file) {
                                           "(one per channel)",
                                           f, fields.size(), bvh.channel_count));
     }
-    std::vector<double> row(fields.size());
     for (size_t c = 0; c < fields.size(); ++c) {
-      if (!ParseDouble(fields[c], &row[c]) || !std::isfinite(row[c])) {
+      double v = 0;
+      if (!ParseDouble(fields[c], &v) || !std::isfinite(v)) {
         return file.ErrorAt(at,
                             fmt::format("frame {} value {} is '{}', expected "
                                         "a finite number",
                                         f, c + 1, fields[c]));
       }
+      bvh.values.push_back(v);
     }
-    bvh.frames.push_back(std::move(row));
     ++at;
   }
   return bvh;
@@ -321,8 +358,8 @@ StatusOr<MotionClip> BvhToMotion(const BvhFile& bvh, std::string name,
   MotionClip clip;
   clip.name = std::move(name);
   clip.frame_rate_hz = 1.0 / bvh.frame_time_s;
-  clip.frames.reserve(bvh.frames.size());
-  for (size_t f = 0; f < bvh.frames.size(); ++f) {
+  clip.frames.reserve(bvh.frame_count());
+  for (size_t f = 0; f < bvh.frame_count(); ++f) {
     std::vector<Eigen::Vector3d> points = bvh.PointPositions(f);
     for (auto& p : points) p *= scale;
     clip.frames.push_back(mapper->Map(points));

@@ -36,7 +36,15 @@ struct BvhFile {
   std::vector<BvhJoint> joints;
   int channel_count = 0;
   double frame_time_s = 0;
-  std::vector<std::vector<double>> frames;  // frames x channel_count
+  // Every frame's channel values, frame after frame (channel_count each):
+  // one allocation, 8 bytes a value.
+  std::vector<double> values;
+
+  size_t frame_count() const {
+    return channel_count > 0
+               ? values.size() / static_cast<size_t>(channel_count)
+               : 0;
+  }
 
   std::vector<std::string> PointNames() const;
   // World positions of every joint and end site in frame `frame`, in file

@@ -24,7 +24,8 @@ TEST(Bvh, ReadsCmuWalkHeaderAndFrames) {
   ASSERT_TRUE(bvh.ok()) << bvh.status().ToString();
   // From the file's MOTION header and its README: 994 frames at 120 fps,
   // 31 joints, 96 channels.
-  EXPECT_EQ(bvh->frames.size(), 994u);
+  EXPECT_EQ(bvh->frame_count(), 994u);
+  EXPECT_EQ(bvh->values.size(), 994u * static_cast<size_t>(bvh->channel_count));
   EXPECT_NEAR(bvh->frame_time_s, 0.0083333, 1e-9);
   EXPECT_EQ(bvh->channel_count, 96);
   int joints = 0;
@@ -126,6 +127,8 @@ TEST(Bvh, BadFilesNameFileLineAndExpectation) {
       {good_head + "Frames: 1\nFrame Time: 0.1\nnan\n", "t.bvh:10", "finite"},
       {good_head + "Frames: one\n", "t.bvh:8", "Frames: <count>"},
       {good_head + "Frames: 1\nFrame Time: -1\n", "t.bvh:9", "positive"},
+      {good_head + "Frames: 432001\nFrame Time: 0.1\n0\n", "t.bvh:8",
+       "432001 frames: more than trimo reads (432000"},
       {"HIERARCHY\nROOT A\n{\n OFFSET 0 zero 0\n}\nMOTION\n", "t.bvh:4",
        "OFFSET coordinate"},
       {"HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 1 "
@@ -134,7 +137,14 @@ TEST(Bvh, BadFilesNameFileLineAndExpectation) {
       {"HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 0\n", "t.bvh",
        "no MOTION"},
   };
-  for (const Case& c : cases) {
+  std::string wide = "HIERARCHY\nROOT A\n{\n OFFSET 0 0 0\n CHANNELS 0\n";
+  for (int j = 0; j < 10'000; ++j)
+    wide += " JOINT j\n {\n  OFFSET 0 1 0\n  CHANNELS 0\n }\n";
+  const Case too_wide = {wide + "}\nMOTION\n",
+                         "t.bvh:", "more than 10000 joints"};
+  std::vector<Case> all(std::begin(cases), std::end(cases));
+  all.push_back(too_wide);
+  for (const Case& c : all) {
     auto bvh = ParseBvh(TextFile::FromString("t.bvh", c.text));
     ASSERT_FALSE(bvh.ok()) << c.text;
     EXPECT_THAT(bvh.status().message(), HasSubstr(c.line)) << c.text;

@@ -128,7 +128,7 @@ TEST_F(ExportTest, BvhReproducesTheBonesItWasMadeFrom) {
   ASSERT_TRUE(WriteBvh(*track, path).ok());
   auto bvh = ReadBvh(path);
   ASSERT_TRUE(bvh.ok()) << bvh.status().message();
-  ASSERT_EQ(bvh->frames.size(), 90u);
+  ASSERT_EQ(bvh->frame_count(), 90u);
   const std::vector<std::string> names = bvh->PointNames();
   auto index = [&](JointType j) {
     return static_cast<size_t>(

@@ -14,21 +14,27 @@ StatusOr<TextFile> TextFile::Read(const std::filesystem::path& path) {
   TRIMO_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(fmt::format("{}: cannot open", path.string()));
-  const std::string text((std::istreambuf_iterator<char>(in)),
-                         std::istreambuf_iterator<char>());
-  return FromString(path.string(), text);
+  std::string text((std::istreambuf_iterator<char>(in)),
+                   std::istreambuf_iterator<char>());
+  return FromText(path.string(), std::move(text));
 }
 
 TextFile TextFile::FromString(std::string name, std::string_view text) {
+  return FromText(std::move(name), std::string(text));
+}
+
+TextFile TextFile::FromText(std::string name, std::string text) {
   TextFile file;
   file.name_ = std::move(name);
+  file.text_ = std::move(text);
+  const std::string_view all(file.text_);
   size_t start = 0;
-  while (start < text.size()) {
-    size_t end = text.find('\n', start);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    file.lines_.emplace_back(line);
+  while (start < all.size()) {
+    size_t end = all.find('\n', start);
+    if (end == std::string_view::npos) end = all.size();
+    size_t size = end - start;
+    if (size > 0 && all[start + size - 1] == '\r') --size;
+    file.lines_.emplace_back(start, size);
     start = end + 1;
   }
   return file;

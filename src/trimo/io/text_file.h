@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "trimo/util/status.h"
@@ -20,16 +21,26 @@ class TextFile {
 
   const std::string& name() const { return name_; }
   size_t line_count() const { return lines_.size(); }
-  // Line `index` (0-based) without its line ending.
-  const std::string& line(size_t index) const { return lines_[index]; }
+  // Line `index` (0-based) without its line ending; valid as long as the
+  // file is.
+  std::string_view line(size_t index) const {
+    const auto [start, size] = lines_[index];
+    return std::string_view(text_).substr(start, size);
+  }
 
   // "file:line: message" as an InvalidArgument error; `index` is 0-based
   // and printed 1-based.
   Status ErrorAt(size_t index, const std::string& message) const;
 
  private:
+  static TextFile FromText(std::string name, std::string text);
+
   std::string name_;
-  std::vector<std::string> lines_;
+  // The whole text once, and where each line is in it (offsets, not
+  // views: a moved short string moves its characters): about 1.1 bytes
+  // per byte of file, where a string per line took 3.5 for short lines.
+  std::string text_;
+  std::vector<std::pair<size_t, size_t>> lines_;
 };
 
 // Splits on spaces and tabs, dropping empty fields.

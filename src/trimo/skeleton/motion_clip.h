@@ -16,6 +16,14 @@ using JointPositions = std::array<Eigen::Vector3d, kJointCount>;
 // Ground-truth human motion: one person's Kinect joint centres over time,
 // sampled at a fixed rate. Readers of mocap files (BVH, ASF/AMC) produce
 // these; the simulator plays them back.
+// The most frames a motion file may hold: an hour at 120 Hz (a clip of
+// 25 joints is 600 bytes a frame: 260 MB). Readers refuse more, so that a
+// hostile file cannot take the machine's memory.
+inline constexpr size_t kMaxMotionFrames = 432'000;
+// The most joints (BVH, with end sites) or bones (ASF) a skeleton file may
+// have: a human model has tens, a hand-detailed one a few hundred.
+inline constexpr size_t kMaxSkeletonJoints = 10'000;
+
 struct MotionClip {
   std::string name;          // where it came from (file name or motion)
   double frame_rate_hz = 0;  // samples per second
