@@ -46,8 +46,11 @@ case "$mode" in
     cmake --build build-asan -j "$jobs"
     ;;
   fuzz)
+    # A unity build: the readers' libraries compile in half the time.
     CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
-      -DTRIMO_FUZZ=ON -DTRIMO_BUILD_TESTS=OFF -DTRIMO_BUILD_BENCHMARKS=OFF
-    cmake --build build-fuzz -j "$jobs" --target trimo_frame_decoder_fuzzer
+      -DTRIMO_FUZZ=ON -DTRIMO_BUILD_TESTS=OFF -DTRIMO_BUILD_BENCHMARKS=OFF \
+      -DTRIMO_BUILD_EVALS=OFF -DCMAKE_UNITY_BUILD=ON
+    cmake --build build-fuzz -j "$jobs" --target trimo_frame_decoder_fuzzer \
+      trimo_reader_fuzzer trimo_http_request_fuzzer
     ;;
 esac

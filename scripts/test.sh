@@ -5,8 +5,9 @@
 #      sanitizers: each test runs once where it tells most),
 #   2. clang-tidy on the C++ files changed in the last 4 commits
 #      (scripts/tidy.sh; TRIMO_TIDY_COMMITS to change),
-#   3. the decoder's libFuzzer target for a bounded time (TRIMO_FUZZ_SECONDS,
-#      default 60), and beside it the Debian package: built, installed with
+#   3. the libFuzzer targets (the wire's frame decoder, every file reader,
+#      the viewer's HTTP requests) for a bounded time (TRIMO_FUZZ_SECONDS,
+#      default 90 in all), and beside it the Debian package: built, installed with
 #      apt-get, its trimo run from an empty folder, removed
 #      (scripts/package-test.sh),
 #   4. the unit tests and the end-to-end tests again under
@@ -21,7 +22,7 @@ quick=0
 case "${1:-}" in
   "") ;;
   --quick) quick=1 ;;
-  -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+  -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
   *) echo "test.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
 esac
 
@@ -52,24 +53,36 @@ echo "== clang-tidy"
 bash scripts/tidy.sh
 stage_done "clang-tidy"
 
-echo "== fuzzing the frame decoder, and the Debian package beside it"
-# The fuzzer is one process on one core; the package test (cpack, apt-get,
-# a 5 s demo) mostly waits on the disk and the network on loopback.
+echo "== fuzzing the wire, every file reader and the viewer's requests, and the Debian package beside it"
+# The fuzzers run one after another on one core, each from its corpus in
+# fuzz/corpus (kept read-only: what they find goes to a scratch folder);
+# the package test (cpack, apt-get, a 5 s demo) mostly waits on the disk
+# and the network on loopback.
 bash scripts/build.sh --fuzz
 fuzz_dir=$(mktemp -d)
-build-fuzz/src/trimo/protocol/trimo_frame_decoder_fuzzer \
-  -max_total_time="${TRIMO_FUZZ_SECONDS:-60}" -rss_limit_mb=2048 \
-  -print_final_stats=1 "$fuzz_dir" > "$fuzz_dir.log" 2>&1 &
+fuzz_seconds="${TRIMO_FUZZ_SECONDS:-90}"
+(
+  set -e
+  for target in protocol/trimo_frame_decoder_fuzzer:frames:3 \
+                io/trimo_reader_fuzzer:readers:5 net/trimo_http_request_fuzzer:http:1; do
+    IFS=: read -r binary corpus share <<< "$target"
+    mkdir -p "$fuzz_dir/$corpus"
+    echo "fuzzing $binary for $((fuzz_seconds * share / 9)) s" >> "$fuzz_dir.log"
+    "build-fuzz/src/trimo/$binary" -max_total_time=$((fuzz_seconds * share / 9)) \
+      -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+      "$fuzz_dir/$corpus" "fuzz/corpus/$corpus" >> "$fuzz_dir.log" 2>&1
+  done
+) &
 fuzz_pid=$!
 trap 'kill "$fuzz_pid" 2> /dev/null || true' EXIT
 bash scripts/package-test.sh build
 if ! wait "$fuzz_pid"; then
   tail -n 40 "$fuzz_dir.log" >&2
-  echo "fuzzing: the frame decoder crashed (above)" >&2
+  echo "fuzzing: a fuzz target crashed, hung or ran out of memory (above)" >&2
   exit 1
 fi
 trap - EXIT
-tail -n 12 "$fuzz_dir.log"
+grep -E "^fuzzing|stat::number_of_executed_units|stat::peak_rss_mb" "$fuzz_dir.log"
 rm -rf "$fuzz_dir" "$fuzz_dir.log"
 echo "fuzzing: done, no crash"
 stage_done "fuzzing and the package"

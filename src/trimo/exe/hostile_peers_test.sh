@@ -147,12 +147,25 @@ assert len(results) == 20
 for waited, reply in results:
     assert b"wrong token" in reply, reply
     assert waited > 0.9, waited
+# A token that is not UTF-8: refused as malformed, and protobuf's own
+# complaint kept out of the server's log.
+s = socket.create_connection(("127.0.0.1", port), timeout=10)
+m = pb.Envelope()
+m.handshake.protocol_version = 1
+m.handshake.token = "AAAA"
+data = m.SerializeToString().replace(b"AAAA", b"\xff\xfe\xfd\xfc")
+s.sendall(struct.pack("<I", len(data)) + data)
+reply = s.recv(4096)
+assert b"not a valid trimo.wire.Envelope" in reply, reply
 print("hostile peers: server peak %.0f MiB, wrong tokens answered after %.2f-%.2f s"
       % (peak, min(r[0] for r in results), max(r[0] for r in results)))
 PY
 kill -INT "$server_pid"
 wait "$server_pid" || true
 server_pid=""
+if grep -q "libprotobuf" "$dir/server.err"; then
+  echo "protobuf wrote to the server's log: $(grep libprotobuf "$dir/server.err" | head -3)" >&2; exit 1
+fi
 wrong_lines=$(grep -c "wrong token" "$dir/server.err" || true)
 [ "$wrong_lines" -le 2 ] ||
   { echo "20 wrong tokens took $wrong_lines log lines: $(cat "$dir/server.err")" >&2; exit 1; }

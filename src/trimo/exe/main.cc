@@ -1,5 +1,8 @@
 // The `trimo` command: one executable, one subcommand per job.
 
+#include <google/protobuf/stubs/logging.h>
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
@@ -53,6 +56,14 @@ int Run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Protobuf writes a line to stderr for each malformed message it parses
+  // (invalid UTF-8 in a string field): a hostile peer could fill the log
+  // with them. The decoder reports each such message as an error of its
+  // own; protobuf's words go to the debug log.
+  google::protobuf::SetLogHandler([](google::protobuf::LogLevel, const char*,
+                                     int, const std::string& message) {
+    spdlog::debug("protobuf: {}", trimo::PrintableText(message));
+  });
   // The commands report their errors as Status; what still escapes (out
   // of memory, a library's exception) ends the process with its message
   // rather than an abort.

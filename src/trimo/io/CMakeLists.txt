@@ -14,3 +14,5 @@ trimo_add_test(NAME trimo_io_file_info_test SRCS file_info_test.cc DEPS trimo_io
 trimo_add_test(NAME trimo_io_scenario_test SRCS scenario_test.cc DEPS trimo_io)
 trimo_add_test(NAME trimo_io_export_test SRCS export_test.cc DEPS trimo_io)
 trimo_add_test(NAME trimo_io_c3d_test SRCS c3d_test.cc DEPS trimo_io)
+trimo_add_fuzzer(NAME trimo_reader_fuzzer SRCS reader_fuzzer.cc
+  DEPS trimo_io trimo_calib)

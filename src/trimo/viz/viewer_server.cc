@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "trimo/kinematics/body_model.h"
-#include "trimo/net/token.h"
+#include "trimo/net/http_admission.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/data_dir.h"
 #include "trimo/util/time.h"
@@ -26,48 +26,6 @@ namespace trimo {
 namespace beast = boost::beast;
 namespace http = boost::beast::http;
 namespace websocket = boost::beast::websocket;
-
-namespace {
-
-// "127.0.0.1:8080", "localhost", "[::1]:80": a name of this machine.
-bool IsLoopbackHost(const std::string& host_header) {
-  std::string host = host_header;
-  if (!host.empty() && host.front() == '[') {
-    host = host.substr(1, host.find(']') - 1);
-  } else if (const auto colon = host.rfind(':'); colon != std::string::npos) {
-    host.resize(colon);
-  }
-  if (host == "localhost") return true;
-  boost::system::error_code ec;
-  const auto address = boost::asio::ip::make_address(host, ec);
-  return !ec && address.is_loopback();
-}
-
-// "http://127.0.0.1:8080" -> "127.0.0.1:8080".
-std::string HostOfOrigin(const std::string& origin) {
-  const auto scheme = origin.find("://");
-  std::string host =
-      scheme == std::string::npos ? origin : origin.substr(scheme + 3);
-  if (const auto slash = host.find('/'); slash != std::string::npos)
-    host.resize(slash);
-  return host;
-}
-
-// The value of `key` in a query string "a=1&token=x" (not percent-decoded:
-// a token is plain text).
-std::string QueryValue(const std::string& query, const std::string& key) {
-  size_t at = 0;
-  while (at <= query.size()) {
-    size_t end = query.find('&', at);
-    if (end == std::string::npos) end = query.size();
-    const std::string pair = query.substr(at, end - at);
-    if (pair.rfind(key + "=", 0) == 0) return pair.substr(key.size() + 1);
-    at = end + 1;
-  }
-  return "";
-}
-
-}  // namespace
 
 // One browser connection: an HTTP request, then either a file and close,
 // or an upgrade to the WebSocket that carries the updates.
@@ -123,33 +81,16 @@ class ViewerSession : public std::enable_shared_from_this<ViewerSession> {
                      });
   }
 
-  // Why the request may not be answered, or nothing.
-  std::string Refusal(const std::string& path, const std::string& query) const {
-    const std::string host(request_[http::field::host]);
-    if (owner_.loopback_ && !IsLoopbackHost(host))
-      return fmt::format("host '{}' is not this machine", PrintableText(host));
-    if (websocket::is_upgrade(request_)) {
-      const std::string origin(request_[http::field::origin]);
-      if (!origin.empty() && HostOfOrigin(origin) != host)
-        return fmt::format("a page from {} may not read this viewer",
-                           PrintableText(origin));
-    }
-    const bool data = path == "/ws" || path == "/state.json" || path == "/" ||
-                      path == "/index.html";
-    if (data && !owner_.options_.token.empty() &&
-        !TokensMatch(owner_.options_.token, QueryValue(query, "token")))
-      return "this viewer wants its token: open /?token=TOKEN";
-    return "";
-  }
-
   void OnRequest() {
-    std::string target(request_.target());
-    std::string query;
-    if (const auto q = target.find('?'); q != std::string::npos) {
-      query = target.substr(q + 1);
-      target.resize(q);
-    }
-    if (const std::string why = Refusal(target, query); !why.empty()) {
+    HttpRequestFacts facts;
+    facts.target = std::string(request_.target());
+    facts.host = std::string(request_[http::field::host]);
+    facts.origin = std::string(request_[http::field::origin]);
+    facts.websocket_upgrade = websocket::is_upgrade(request_);
+    const std::string target = SplitRequestTarget(facts.target).path;
+    if (const std::string why =
+            HttpRefusal(facts, {owner_.loopback_, owner_.options_.token});
+        !why.empty()) {
       Respond(http::status::forbidden, "text/plain", why + "\n");
       return;
     }
