@@ -114,7 +114,8 @@ TEST(Fuser, InferredViewsCountLess) {
                                   {truth + Eigen::Vector3d(0.15, 0, 0),
                                    kSensors[1], TrackingState::kInferred}};
   const FusedJoint f = FuseJoint(JointType::kSpineMid, views, o);
-  // The tracked view dominates: within 1 cm of it (bias correction aside).
+  // The tracked view dominates: the fused point is within 3.5 cm of it,
+  // under a quarter of the way to the Inferred view 15 cm off.
   EXPECT_LT((f.position - views[0].point_in_world).norm(), 0.035);
   o.use_inferred = false;
   EXPECT_EQ(FuseJoint(JointType::kSpineMid, views, o).views_used, 1);

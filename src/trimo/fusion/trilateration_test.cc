@@ -116,28 +116,49 @@ TEST(Trilateration, AdjugateInverseMatchesEigen) {
   EXPECT_FALSE(InverseByAdjugate(singular, &inv));
 }
 
-TEST(Trilateration, GaussNewtonStepMatchesNumericGradient) {
-  // J^T f of eq. 3.29 is half the gradient of F (eq. 3.23): check the
-  // first step against a finite-difference gradient and Hessian proxy.
-  const Eigen::Vector3d p(0.2, 1.3, -0.1);
-  auto r = Ranges(kSpread, p);
-  r[0] += 0.1;
-  r[2] -= 0.07;
-  const Eigen::Vector3d x(0.5, 1.0, 0.4);
-  Eigen::Vector3d grad;
-  const double h = 1e-6;
-  for (int k = 0; k < 3; ++k) {
-    Eigen::Vector3d a = x, b = x;
-    a[k] += h;
-    b[k] -= h;
-    grad[k] = (RangeCost(kSpread, r, a) - RangeCost(kSpread, r, b)) / (2 * h);
+TEST(Trilateration, NlsReachesTheLeastSquaresMinimum) {
+  // Noisy ranges: TrilaterateNls must end at a minimum of eq. 3.22, as
+  // the cost computed here (not by the code under test) says: a zero
+  // gradient by central differences, and no 1 cm step from it that lowers
+  // the cost.
+  const auto cost = [](const Eigen::Vector3d& x, const std::vector<double>& r) {
+    double f = 0;
+    for (size_t i = 0; i < kSpread.size(); ++i) {
+      const double e = (x - kSpread[i]).norm() - r[i];
+      f += e * e;
+    }
+    return f;
+  };
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 0.03);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  NlsOptions tight;
+  tight.c_threshold = 1e-16;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d p(unit(rng), 1 + 0.5 * unit(rng), unit(rng));
+    auto r = Ranges(kSpread, p);
+    for (double& ri : r) ri += noise(rng);
+    TrilaterationSummary s;
+    const Eigen::Vector3d x = TrilaterateNls(kSpread, r, p, tight, &s);
+    EXPECT_TRUE(s.converged) << trial;
+    EXPECT_NEAR(s.final_cost, cost(x, r), 1e-12) << trial;
+    const double h = 1e-6;
+    Eigen::Vector3d grad;
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d a = x, b = x;
+      a[k] += h;
+      b[k] -= h;
+      grad[k] = (cost(a, r) - cost(b, r)) / (2 * h);
+    }
+    EXPECT_LT(grad.norm(), 1e-6) << trial;
+    for (int k = 0; k < 50; ++k) {
+      const Eigen::Vector3d step =
+          0.01 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng)).normalized();
+      EXPECT_GE(cost(x + step, r), cost(x, r)) << trial;
+    }
+    // Noise of 3 cm per range leaves the point within a few of it.
+    EXPECT_LT((x - p).norm(), 0.15) << trial;
   }
-  Eigen::Vector3d jtf = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < kSpread.size(); ++i) {
-    const Eigen::Vector3d d = x - kSpread[i];
-    jtf += d * ((d.norm() - r[i]) / d.norm());
-  }
-  EXPECT_LT((2 * jtf - grad).norm(), 1e-6);
 }
 
 TEST(Trilateration, DegenerateInputDoesNotAbort) {

@@ -45,8 +45,8 @@ Rigid3 LookAt(const Eigen::Vector3d& position_in_world,
               const Eigen::Vector3d& target_in_world,
               const Eigen::Vector3d& up_in_world = Eigen::Vector3d::UnitY());
 
-// Angle of the rotation between two transforms, in radians, and the
-// distance between their translations.
+// Angle of the rotation between two transforms, in radians (the distance
+// between their translations is (a.translation - b.translation).norm()).
 double RotationAngleBetween(const Rigid3& a, const Rigid3& b);
 
 }  // namespace trimo

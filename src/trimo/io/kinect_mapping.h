@@ -13,7 +13,7 @@ namespace trimo {
 // How one Kinect joint is made from a mocap skeleton's points: the point
 // (1 - t) * a + t * b. `a` and `b` name points of the source skeleton
 // (joints, or end sites as "<joint>_end"), or, prefixed "kinect:", a Kinect
-// joint made by an earlier rule. docs/mocap.md lists every profile.
+// joint made by an earlier rule. docs/formats.md lists every profile.
 struct MappingRule {
   JointType joint;
   std::string a;
