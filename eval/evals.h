@@ -110,4 +110,14 @@ StatusOr<std::vector<std::vector<BodyFrame>>> SimulateRealismSession(
     const std::string& motion, int sensors, double radius_m, double seconds,
     uint64_t seed, const SimulationParams& params);
 
+// Faults injected into real `trimo` processes on loopback (client kills
+// and restarts, a server SIGKILL and restart, network stalls through a
+// delaying proxy, idle and slow peers, unauthenticated floods and wrong
+// tokens, a server out of descriptors, a half-open connection): per fault
+// a healthy client's frames sent and recorded, fused frames, the server's
+// peak memory and the time until a client streams again, and whether it
+// passes. `sets`: client kills (default 50). Must run as `trimo` (it
+// starts /proc/self/exe).
+StatusOr<EvalTable> EvalFaults(const EvalOptions& options);
+
 }  // namespace trimo

@@ -22,7 +22,8 @@ class ClientRun {
         signals_(io_, SIGINT, SIGTERM),
         pump_timer_(io_),
         heartbeat_timer_(io_),
-        retry_timer_(io_) {
+        retry_timer_(io_),
+        drain_timer_(io_) {
     summary_.sensor_id = source.sensor_id();
   }
 
@@ -158,7 +159,10 @@ class ClientRun {
 
   void OnClosed(const Status& why) {
     pump_timer_.cancel();
-    if (finished_) return;
+    if (finished_) {
+      drain_timer_.cancel();  // drained: nothing left to wait for
+      return;
+    }
     if (!refused_.ok()) {
       Finish(refused_);
       return;
@@ -267,14 +271,28 @@ class ClientRun {
     pump_timer_.cancel();
     heartbeat_timer_.cancel();
     retry_timer_.cancel();
-    if (connection_ && connection_->open()) connection_->Close(Status::Ok());
+    if (!connection_ || !connection_->open()) return;
+    if (!why.ok()) {
+      connection_->Close(Status::Ok());
+      return;
+    }
+    // Ending cleanly: the frames still queued go out first (the source's
+    // last ones, or all that piled up behind a slow network), for at most
+    // 5 s.
+    connection_->CloseAfterWrites();
+    drain_timer_.expires_after(std::chrono::seconds(5));
+    drain_timer_.async_wait([this](boost::system::error_code ec) {
+      if (!ec && connection_ && connection_->open())
+        connection_->Close(Status::Ok());
+    });
   }
 
   const ClientOptions& o_;
   FrameSource& source_;
   boost::asio::io_context io_;
   boost::asio::signal_set signals_;
-  boost::asio::steady_timer pump_timer_, heartbeat_timer_, retry_timer_;
+  boost::asio::steady_timer pump_timer_, heartbeat_timer_, retry_timer_,
+      drain_timer_;
   boost::asio::ip::tcp::resolver::results_type endpoints_;
   std::shared_ptr<Connection> connection_;
   ClientSummary summary_;

@@ -19,6 +19,13 @@ trimo_add_script_test(NAME trimo_simulate_smoke_test SCRIPT simulate_smoke_test.
   ARGS ${TRIMO_DATA_DIR})
 if(TRIMO_BUILD_EVALS)
   trimo_add_script_test(NAME trimo_eval_smoke_test SCRIPT eval_smoke_test.sh TIMEOUT 600)
+  trimo_add_script_test(NAME trimo_eval_faults_test SCRIPT eval_faults_test.sh TIMEOUT 300)
+  if(TRIMO_BUILD_TESTS)
+    # The two longest (mostly waiting on processes): started first, so
+    # that the others run beside them.
+    set_tests_properties(trimo_eval_smoke_test trimo_eval_faults_test
+                         PROPERTIES COST 1000)
+  endif()
 endif()
 trimo_add_script_test(NAME trimo_fuse_smoke_test SCRIPT fuse_smoke_test.sh
   ARGS ${TRIMO_DATA_DIR})

@@ -28,6 +28,7 @@
 #include "trimo/server/capture_server.h"
 #include "trimo/util/console.h"
 #include "trimo/util/data_dir.h"
+#include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 #include "trimo/viz/viewer_server.h"
 
@@ -54,14 +55,6 @@ struct DemoOptions {
 // Wand positions each sensor should have before the demo solves.
 constexpr int kEnoughWandPositions = 120;
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(
-      v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())));
-  return v[i];
-}
-
 // Runs this executable with `args`, its output to `log`, and the session
 // token in its environment (TRIMO_TOKEN), where other users cannot read it.
 pid_t Spawn(const std::vector<std::string>& args, const std::string& log,
@@ -81,6 +74,7 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log,
     if (std::string_view(*e).rfind("TRIMO_TOKEN=", 0) != 0)
       env_strings.emplace_back(*e);
   std::vector<char*> env;
+  env.reserve(env_strings.size() + 1);
   for (std::string& e : env_strings) env.push_back(e.data());
   env.push_back(nullptr);
   pid_t pid = 0;
@@ -436,7 +430,7 @@ int RunDemo(const DemoOptions& o) {
       std::vector<double> mine;
       for (size_t i = 30; i < r.sync_errors_s.size(); ++i)
         mine.push_back(std::abs(r.sync_errors_s[i]));
-      js["sync_p99_ms"] = Percentile(mine, 0.99) * 1000;
+      js["sync_p99_ms"] = Quantile(mine, 0.99) * 1000;
     }
     if (calib) {
       if (const SensorCalibration* sc = calib->Find(r.sensor_id)) {
@@ -454,8 +448,8 @@ int RunDemo(const DemoOptions& o) {
     }
     summary["sensors"].push_back(js);
   }
-  summary["sync_p99_ms"] = Percentile(sync_abs, 0.99) * 1000;
-  summary["sync_p50_ms"] = Percentile(sync_abs, 0.5) * 1000;
+  summary["sync_p99_ms"] = Quantile(sync_abs, 0.99) * 1000;
+  summary["sync_p50_ms"] = Quantile(sync_abs, 0.5) * 1000;
   summary["calibration_rms_m"] = calib ? calib->residual_rms_m : 0;
   if (calib) summary["calibration_world_frame"] = calib->world_frame;
   summary["fused_frames"] = fused.size();

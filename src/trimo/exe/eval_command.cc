@@ -94,6 +94,15 @@ void RegisterEvalCommand(CLI::App& app) {
        "circular walk and arm swing (--motion for one) on thesis3, thesis4 "
        "and ring8 (--rig for one), --seconds default 20",
        &EvalKinematics},
+      {"faults",
+       "Faults injected into real trimo processes on loopback: client "
+       "kills and restarts (--sets, default 50), a server SIGKILL and "
+       "restart, network stalls of 0.5, 2 and 4 s, idle and slow peers, "
+       "an unauthenticated flood and wrong tokens, a server out of "
+       "descriptors, a half-open connection; frames sent, recorded and "
+       "lost, fused frames, peak memory, time to recover; about 1.5 min "
+       "plus 1 s a kill",
+       &EvalFaults},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);

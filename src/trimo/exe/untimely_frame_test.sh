@@ -3,8 +3,8 @@
 # frame at +1000 s from a stdin client) is recorded, not fused, and
 # counted for its client; the other sensor's frames go on being fused.
 # Before, the one frame moved the fusion's clock 1000 s on and every
-# later frame of every sensor was dropped as too old. After a 1 s pause,
-# seven frames stamped 0.6 s before they are sent are dropped by the
+# later frame of every sensor was dropped as too old. After a 2.5 s pause,
+# seven frames stamped 2 s before they are sent are dropped by the
 # fusion (too late), one stamped before the one before it is counted as
 # going backwards (and not fused), and the
 # server's report counts them for the stdin client, which leaves before
@@ -21,10 +21,10 @@ cat > "$dir/cal.json" <<'JSON'
    "world_from_sensor": {"rotation_wxyz": [1, 0, 0, 0], "translation_m": [0, 1, -3]},
    "intrinsics": {"fx": 365, "fy": 365, "cx": 256, "cy": 212, "width": 512, "height": 424}}]}
 JSON
-start_server "$dir" --token t --calibration "$dir/cal.json" --seconds 12 --json \
+start_server "$dir" --token t --calibration "$dir/cal.json" --seconds 15 --json \
   --record "$dir/s.trec"
 "$trimo" client --server "127.0.0.1:$port" --token t --source sim --rig thesis4 \
-  --sensor 0 --seconds 7 > /dev/null 2>&1 &
+  --sensor 0 --seconds 11 > /dev/null 2>&1 &
 pids+=($!)
 # Frames every 33 ms for 6 s at the client's own arrival time, one of them
 # (at 2 s) stamped 1000 s ahead on the client's clock (its steady clock,
@@ -38,7 +38,7 @@ for i in range(180):
     if i == 60:
         frame["t_s"] = uptime + 1000
     if 95 <= i <= 101:
-        frame["late"] = True  # stamped 0.6 s before it is sent (below)
+        frame["late"] = True  # stamped 2 s before it is sent (below)
     if i == 102:
         frame["back"] = True  # stamped before frame 101
     print(json.dumps(frame))
@@ -50,11 +50,11 @@ time.sleep(1.0)
 stamped = 0
 for i, line in enumerate(open(sys.argv[1])):
     if i == 95:
-        time.sleep(1.0)  # so that the late frames come after frame 94
+        time.sleep(2.5)  # so that the late frames come after frame 94
     if '"late"' in line or '"back"' in line:
         frame = json.loads(line)
         # The client's steady clock is CLOCK_MONOTONIC.
-        stamped = (time.monotonic() - 0.6) if "late" in frame else stamped - 0.01
+        stamped = (time.monotonic() - 2.0) if "late" in frame else stamped - 0.01
         frame.pop("late", None)
         frame.pop("back", None)
         frame["t_s"] = stamped
@@ -76,7 +76,7 @@ assert by_sensor[2]["untimely_frames"] == 1, by_sensor[2]
 # Most of its 180 frames, well past the bad one (the 61st), even on a
 # loaded machine.
 assert by_sensor[2]["body_frames"] >= 100, by_sensor[2]
-# The simulated sensor streams for 7 s; fused at 30 Hz throughout (the
+# The simulated sensor streams for 11 s; fused at 30 Hz throughout (the
 # stdin sensor's frames are fused with it once its clock is known).
 assert r["fused_frames"] >= 150, r["fused_frames"]
 assert by_sensor[1]["dropped_frames"] <= 5, by_sensor[1]

@@ -12,6 +12,7 @@ namespace {
 std::vector<double> Ranges(const std::vector<Eigen::Vector3d>& s,
                            const Eigen::Vector3d& p) {
   std::vector<double> r;
+  r.reserve(s.size());
   for (const auto& x : s) r.push_back((p - x).norm());
   return r;
 }

@@ -7,7 +7,7 @@ namespace trimo {
 Connection::Connection(boost::asio::ip::tcp::socket socket,
                        size_t max_queued_bytes)
     : socket_(std::move(socket)), max_queued_bytes_(max_queued_bytes) {
-  constexpr size_t kArenaBlock = 256 * 1024;
+  constexpr size_t kArenaBlock = size_t{256} * 1024;
   arena_block_ = std::make_unique<char[]>(kArenaBlock);
   google::protobuf::ArenaOptions options;
   options.initial_block = arena_block_.get();
@@ -109,6 +109,12 @@ void Connection::Fail(wire::Error::Code code, const std::string& message) {
   close_after_write_ = true;
   fail_status_ = InvalidArgumentError(message);
   if (!writing_ && write_queue_.empty()) Close(fail_status_);
+}
+
+void Connection::CloseAfterWrites() {
+  if (!open_) return;
+  close_after_write_ = true;
+  if (!writing_ && write_queue_.empty()) Close(Status::Ok());
 }
 
 void Connection::Close(const Status& why) {

@@ -43,6 +43,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // Sends an Error message, then closes once it has been written.
   void Fail(wire::Error::Code code, const std::string& message);
   void Close(const Status& why);
+  // Closes once everything queued has been written (at once if nothing
+  // is): a peer that ends gets its last messages out.
+  void CloseAfterWrites();
   // The largest message read from here on (default
   // kDefaultMaxMessageBytes); a larger one fails the connection.
   void set_max_message_bytes(size_t bytes) {

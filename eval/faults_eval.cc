@@ -1,0 +1,664 @@
+// Faults injected into real processes on loopback: the `trimo` executable
+// itself as server and clients, killed, stalled, flooded and fooled, and
+// what each fault cost: frames a healthy client sent against those the
+// server recorded, fused frames, the server's peak memory, and how long a
+// client took to stream again.
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+#include <utility>
+
+#include "eval/delay_proxy.h"
+#include "eval/evals.h"
+#include "trimo/io/recording.h"
+#include "trimo/protocol/framing.h"
+#include "trimo/util/time.h"
+
+extern char** environ;
+
+namespace trimo {
+namespace {
+
+constexpr const char* kToken = "faults-eval-token";
+
+// A `trimo` process: stdout and stderr to files of its own. One still
+// running when its Child goes (a row that failed half-way) is killed.
+struct Child {
+  Child() = default;
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+  Child(Child&& o) noexcept
+      : pid(std::exchange(o.pid, -1)),
+        out(std::move(o.out)),
+        err(std::move(o.err)) {}
+  Child& operator=(Child&& o) noexcept {
+    if (this != &o) {
+      Reap();
+      pid = std::exchange(o.pid, -1);
+      out = std::move(o.out);
+      err = std::move(o.err);
+    }
+    return *this;
+  }
+  ~Child() { Reap(); }
+  void Reap() {
+    if (pid <= 0) return;
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    pid = -1;
+  }
+
+  pid_t pid = -1;
+  std::string out, err;
+};
+
+// Starts this executable with `args`, the token in its environment, and
+// at most `max_files` descriptors if set.
+StatusOr<Child> Start(const std::vector<std::string>& args,
+                      const std::string& stem, int max_files = 0) {
+  Child c;
+  c.out = stem + ".out";
+  c.err = stem + ".err";
+  std::vector<std::string> env_strings = {std::string("TRIMO_TOKEN=") + kToken};
+  for (char** e = environ; *e; ++e)
+    if (std::strncmp(*e, "TRIMO_TOKEN=", 12) != 0) env_strings.emplace_back(*e);
+  std::vector<char*> env, argv;
+  for (std::string& e : env_strings) env.push_back(e.data());
+  env.push_back(nullptr);
+  std::vector<std::string> all = {"trimo"};
+  all.insert(all.end(), args.begin(), args.end());
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  // Everything the child needs is made before fork: after it, only
+  // async-signal-safe calls.
+  const int out = ::open(c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const int err = ::open(c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (out < 0 || err < 0) return UnavailableError("cannot write " + stem);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (max_files > 0) {
+      const rlimit limit{static_cast<rlim_t>(max_files),
+                         static_cast<rlim_t>(max_files)};
+      setrlimit(RLIMIT_NOFILE, &limit);
+    }
+    dup2(out, STDOUT_FILENO);
+    dup2(err, STDERR_FILENO);
+    execve("/proc/self/exe", argv.data(), env.data());
+    _exit(127);
+  }
+  ::close(out);
+  ::close(err);
+  if (pid < 0) return UnavailableError("cannot start a trimo process");
+  c.pid = pid;
+  return c;
+}
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Waits up to `seconds` for the child to end; its exit code, or -1 (then
+// it is killed).
+int Wait(Child& c, double seconds) {
+  const int64_t until = SteadyNowNanos() + SecondsToNanos(seconds);
+  while (c.pid > 0) {
+    int status = 0;
+    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    if (r == c.pid) {
+      c.pid = -1;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    if (SteadyNowNanos() > until) {
+      kill(c.pid, SIGKILL);
+      waitpid(c.pid, &status, 0);
+      c.pid = -1;
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return -1;
+}
+
+void Sleep(double seconds) {
+  std::this_thread::sleep_for(
+      std::chrono::nanoseconds(SecondsToNanos(seconds)));
+}
+
+// The server's peak resident memory so far, MiB (VmHWM).
+double PeakRssMib(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/status", pid));
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
+  return 0;
+}
+
+// A server of its own, on `port` (0: any); waits until it listens.
+struct Server {
+  Child child;
+  uint16_t port = 0;
+  std::string record;
+};
+
+StatusOr<Server> StartServer(const std::string& dir, const std::string& name,
+                             uint16_t port, int max_files = 0,
+                             const std::vector<std::string>& extra = {}) {
+  Server s;
+  s.record = dir + "/" + name + ".trec";
+  std::vector<std::string> args = {"server", "--port",    std::to_string(port),
+                                   "--bind", "127.0.0.1", "--record",
+                                   s.record, "--json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  TRIMO_ASSIGN_OR_RETURN(s.child, Start(args, dir + "/" + name, max_files));
+  for (int i = 0; i < 200; ++i) {
+    const std::string err = ReadAll(s.child.err);
+    const auto at = err.find("listening on 127.0.0.1:");
+    if (at != std::string::npos) {
+      s.port = static_cast<uint16_t>(std::stoi(err.substr(at + 23)));
+      return s;
+    }
+    Sleep(0.05);
+  }
+  Wait(s.child, 0);
+  return UnavailableError("the server did not start: " + ReadAll(s.child.err));
+}
+
+// Ends the server cleanly (SIGINT) and returns its JSON report.
+StatusOr<nlohmann::json> StopServer(Server& s) {
+  kill(s.child.pid, SIGINT);
+  if (Wait(s.child, 20) != 0)
+    return UnavailableError("the server did not end cleanly: " +
+                            ReadAll(s.child.err));
+  try {
+    return nlohmann::json::parse(ReadAll(s.child.out));
+  } catch (const std::exception& e) {
+    return UnavailableError(std::string("server report: ") + e.what());
+  }
+}
+
+StatusOr<Child> StartClient(const std::string& dir, const std::string& name,
+                            uint16_t port, int sensor, double seconds) {
+  return Start(
+      {"client", "--server", fmt::format("127.0.0.1:{}", port), "--rig",
+       "thesis4", "--sensor", std::to_string(sensor), "--seconds",
+       fmt::format("{:.1f}", seconds), "--connect-timeout", "20", "--json"},
+      dir + "/" + name);
+}
+
+// A client's frames sent (its --json summary) once it has ended.
+StatusOr<nlohmann::json> ClientSummary(Child& c, double wait_s) {
+  const int rc = Wait(c, wait_s);
+  if (rc != 0)
+    return UnavailableError(
+        fmt::format("a client ended with {}: {}", rc, ReadAll(c.err)));
+  try {
+    return nlohmann::json::parse(ReadAll(c.out));
+  } catch (const std::exception& e) {
+    return UnavailableError(std::string("client summary: ") + e.what());
+  }
+}
+
+// A recording's body frames per sensor, with their arrival times.
+struct Recorded {
+  std::map<uint32_t, std::vector<int64_t>> body_frames;  // sensor -> t_server
+  uint64_t fused = 0;
+  int64_t last_entry_ns = 0;
+  std::string tail_problem;
+};
+
+StatusOr<Recorded> ReadRecorded(const std::string& path) {
+  TRIMO_ASSIGN_OR_RETURN(RecordingContents c, ReadRecording(path));
+  Recorded r;
+  r.tail_problem = c.tail_problem;
+  for (const wire::RecordEntry& e : c.entries) {
+    r.last_entry_ns = std::max(r.last_entry_ns, e.t_server_ns());
+    if (e.has_fused()) ++r.fused;
+    if (e.has_message() && e.message().has_body_frame())
+      r.body_frames[e.sensor_id()].push_back(e.t_server_ns());
+  }
+  return r;
+}
+
+// Seconds from `since_ns` to the sensor's first frame recorded after it
+// (-1: none).
+double FirstFrameAfter(const Recorded& r, uint32_t sensor, int64_t since_ns) {
+  auto it = r.body_frames.find(sensor);
+  if (it == r.body_frames.end()) return -1;
+  for (int64_t t : it->second)
+    if (t >= since_ns) return NanosToSeconds(t - since_ns);
+  return -1;
+}
+
+size_t FramesOf(const Recorded& r, uint32_t sensor) {
+  auto it = r.body_frames.find(sensor);
+  return it == r.body_frames.end() ? 0 : it->second.size();
+}
+
+// A plain TCP connection to the server, for the hostile peers.
+int Connect(uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+void SendAll(int fd, const std::string& bytes) {
+  size_t at = 0;
+  while (at < bytes.size()) {
+    const ssize_t n =
+        ::send(fd, bytes.data() + at, bytes.size() - at, MSG_NOSIGNAL);
+    if (n <= 0) return;
+    at += static_cast<size_t>(n);
+  }
+}
+
+std::string HandshakeBytes(const std::string& token, uint32_t sensor) {
+  wire::Envelope m;
+  m.mutable_handshake()->set_protocol_version(kProtocolVersion);
+  m.mutable_handshake()->set_token(token);
+  m.mutable_handshake()->set_sensor_id(sensor);
+  m.mutable_handshake()->set_client_name("faults-eval");
+  std::string bytes;
+  (void)EncodeFrame(m, &bytes);
+  return bytes;
+}
+
+// Whether the server closed the connection within `seconds`.
+bool ClosedWithin(int fd, double seconds) {
+  timeval tv{
+      static_cast<time_t>(seconds),
+      static_cast<suseconds_t>((seconds - static_cast<int>(seconds)) * 1e6)};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  char buffer[4096];
+  const int64_t until = SteadyNowNanos() + SecondsToNanos(seconds);
+  while (SteadyNowNanos() < until) {
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n == 0) return true;
+    if (n < 0) return errno != EAGAIN && errno != EWOULDBLOCK;
+  }
+  return false;
+}
+
+// One row of the table.
+struct Row {
+  Row(std::string f, std::string i, std::string e)
+      : fault(std::move(f)), injected(std::move(i)), expected(std::move(e)) {}
+  std::string fault, injected, expected;
+  double sent = -1, recorded = -1, lost = -1, fused = -1, peak_rss_mib = -1,
+         recovery_s = -1;
+  bool pass = false;
+  std::string observed;
+};
+
+nlohmann::json ToJson(const Row& r) {
+  nlohmann::json j = {{"fault", r.fault},
+                      {"injected", r.injected},
+                      {"expected", r.expected},
+                      {"pass", r.pass ? "yes" : "NO"},
+                      {"observed", r.observed}};
+  auto put = [&](const char* key, double v) {
+    j[key] = v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr);
+  };
+  put("sent", r.sent);
+  put("recorded", r.recorded);
+  put("lost", r.lost);
+  put("fused", r.fused);
+  put("peak_rss_mib", r.peak_rss_mib);
+  put("recovery_s", r.recovery_s);
+  return j;
+}
+
+// What `sensor`'s client sent (row->sent, set before) against what the
+// server recorded, and the fused frames.
+void CountLoss(const Recorded& rec, uint32_t sensor, Row* row) {
+  row->recorded = static_cast<double>(FramesOf(rec, sensor));
+  row->lost = row->sent - row->recorded;
+  row->fused = static_cast<double>(rec.fused);
+}
+
+// The frames a client sent, once it has ended (within `wait_s`).
+StatusOr<double> FramesSent(Child& client, double wait_s) {
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json summary, ClientSummary(client, wait_s));
+  return summary["frames_sent"].get<double>();
+}
+
+StatusOr<Row> ClientKills(const std::string& dir, int kills) {
+  Row row{"client killed and restarted",
+          fmt::format("SIGKILL of sensor 2's client {} times, 1 s apart, "
+                      "each restarted at once",
+                      kills),
+          "healthy client loses nothing; back within 2 s"};
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, "kills", 0));
+  TRIMO_ASSIGN_OR_RETURN(
+      Child healthy,
+      StartClient(dir, "kills-healthy", server.port, 0, kills * 1.0 + 3));
+  std::vector<int64_t> restarts;
+  for (int k = 0; k < kills; ++k) {
+    restarts.push_back(SteadyNowNanos());
+    TRIMO_ASSIGN_OR_RETURN(
+        Child victim, StartClient(dir, "kills-victim", server.port, 1, 60));
+    Sleep(1.0);
+    kill(victim.pid, SIGKILL);
+    Wait(victim, 5);
+  }
+  TRIMO_ASSIGN_OR_RETURN(row.sent, FramesSent(healthy, kills + 10.0));
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_RETURN_IF_ERROR(StopServer(server).status());
+  TRIMO_ASSIGN_OR_RETURN(Recorded rec, ReadRecorded(server.record));
+  CountLoss(rec, 1, &row);
+  double worst = 0;
+  int missing = 0;
+  for (int64_t t : restarts) {
+    const double back = FirstFrameAfter(rec, 2, t);
+    if (back < 0) ++missing;
+    worst = std::max(worst, back);
+  }
+  row.recovery_s = worst;
+  row.pass = row.lost == 0 && missing == 0 && worst <= 2;
+  row.observed =
+      fmt::format("{} of {} restarts streamed", kills - missing, kills);
+  return row;
+}
+
+StatusOr<Row> ServerKill(const std::string& dir) {
+  Row row{"server killed while recording",
+          "SIGKILL of the server after 3 s, a new one at once on its port",
+          "the first recording reads to within 0.1 s of the kill; clients "
+          "back within 2 s"};
+  TRIMO_ASSIGN_OR_RETURN(Server first, StartServer(dir, "killed", 0));
+  TRIMO_ASSIGN_OR_RETURN(Child a,
+                         StartClient(dir, "killed-a", first.port, 0, 8));
+  TRIMO_ASSIGN_OR_RETURN(Child b,
+                         StartClient(dir, "killed-b", first.port, 1, 8));
+  Sleep(3);
+  const int64_t killed_ns = SteadyNowNanos();
+  kill(first.child.pid, SIGKILL);
+  Wait(first.child, 5);
+  TRIMO_ASSIGN_OR_RETURN(Server second,
+                         StartServer(dir, "restarted", first.port));
+  const int64_t restarted_ns = SteadyNowNanos();
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json sa, ClientSummary(a, 30));
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json sb, ClientSummary(b, 30));
+  row.peak_rss_mib = PeakRssMib(second.child.pid);
+  TRIMO_RETURN_IF_ERROR(StopServer(second).status());
+  TRIMO_ASSIGN_OR_RETURN(Recorded before, ReadRecorded(first.record));
+  TRIMO_ASSIGN_OR_RETURN(Recorded after, ReadRecorded(second.record));
+  const double gap_s = NanosToSeconds(killed_ns - before.last_entry_ns);
+  const double back = std::max(FirstFrameAfter(after, 1, restarted_ns),
+                               FirstFrameAfter(after, 2, restarted_ns));
+  row.sent = sa["frames_sent"].get<double>() + sb["frames_sent"].get<double>();
+  row.recorded = static_cast<double>(FramesOf(before, 1) + FramesOf(before, 2) +
+                                     FramesOf(after, 1) + FramesOf(after, 2));
+  row.lost = row.sent - row.recorded;
+  row.fused = static_cast<double>(before.fused + after.fused);
+  row.recovery_s = back;
+  row.pass = gap_s <= 0.1 && back >= 0 && back <= 2;
+  row.observed = fmt::format("recording ends {:.3f} s before the kill{}", gap_s,
+                             before.tail_problem.empty() ? "" : ", tail cut");
+  return row;
+}
+
+StatusOr<Row> NetworkStall(const std::string& dir, double stall_s) {
+  Row row{fmt::format("network stall {:.1f} s", stall_s),
+          fmt::format("a proxy holds every byte of sensor 2's connection for "
+                      "{:.1f} s, then delivers",
+                      stall_s),
+          "no frame lost, no reconnection"};
+  const std::string name = fmt::format("stall-{:.1f}", stall_s);
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, name, 0));
+  boost::asio::io_context io;
+  DelayProxy proxy(io, server.port, 0, 1);
+  std::thread io_thread([&io]() { io.run(); });
+  TRIMO_ASSIGN_OR_RETURN(
+      Child client, StartClient(dir, name + "-client", proxy.port(), 1, 8));
+  Sleep(2);
+  proxy.Stall(SteadyNowNanos(), stall_s);
+  auto summary = ClientSummary(client, 40);
+  Sleep(0.5);
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  auto report = StopServer(server);
+  boost::asio::post(io, [&]() {
+    proxy.Stop();
+    io.stop();
+  });
+  io_thread.join();
+  TRIMO_RETURN_IF_ERROR(summary.status());
+  TRIMO_RETURN_IF_ERROR(report.status());
+  TRIMO_ASSIGN_OR_RETURN(Recorded rec, ReadRecorded(server.record));
+  row.sent = (*summary)["frames_sent"].get<double>();
+  CountLoss(rec, 2, &row);
+  const int connections = (*summary)["connections"].get<int>();
+  row.pass = row.lost == 0 && connections == 1;
+  row.observed = fmt::format("{} connection(s)", connections);
+  return row;
+}
+
+StatusOr<Row> IdlePeers(const std::string& dir) {
+  Row row{"idle and slow peers",
+          "100 idle connections and 20 sending a byte every 0.5 s (slowloris)",
+          "all closed within the 5 s handshake timeout; healthy client loses "
+          "nothing"};
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, "idle", 0));
+  TRIMO_ASSIGN_OR_RETURN(Child healthy,
+                         StartClient(dir, "idle-healthy", server.port, 0, 9));
+  std::vector<int> idle, slow;
+  for (int i = 0; i < 100; ++i) idle.push_back(Connect(server.port));
+  for (int i = 0; i < 20; ++i) slow.push_back(Connect(server.port));
+  const std::string hello = HandshakeBytes(kToken, 9);
+  const int64_t start = SteadyNowNanos();
+  for (size_t b = 0; b < 12; ++b) {
+    for (int fd : slow)
+      if (fd >= 0 && b < hello.size()) SendAll(fd, hello.substr(b, 1));
+    Sleep(0.5);
+  }
+  int closed = 0;
+  for (int fd : idle) closed += fd >= 0 && ClosedWithin(fd, 0.2) ? 1 : 0;
+  for (int fd : slow) closed += fd >= 0 && ClosedWithin(fd, 0.2) ? 1 : 0;
+  const double took = NanosToSeconds(SteadyNowNanos() - start);
+  for (int fd : idle) ::close(fd);
+  for (int fd : slow) ::close(fd);
+  TRIMO_ASSIGN_OR_RETURN(row.sent, FramesSent(healthy, 30));
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_RETURN_IF_ERROR(StopServer(server).status());
+  TRIMO_ASSIGN_OR_RETURN(Recorded rec, ReadRecorded(server.record));
+  CountLoss(rec, 1, &row);
+  row.pass = closed == 120 && row.lost == 0 && row.peak_rss_mib < 256;
+  row.observed = fmt::format("{} of 120 closed after {:.1f} s", closed, took);
+  return row;
+}
+
+StatusOr<Row> UnauthenticatedFlood(const std::string& dir) {
+  Row row{"unauthenticated flood",
+          "200 peers each sending 3 MiB of a 4 MiB frame before any "
+          "handshake, then 20 wrong tokens at once",
+          "server under 256 MiB; wrong tokens answered after 1 s; healthy "
+          "client loses nothing"};
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, "flood", 0));
+  TRIMO_ASSIGN_OR_RETURN(Child healthy,
+                         StartClient(dir, "flood-healthy", server.port, 0, 8));
+  Sleep(0.5);
+  std::vector<std::thread> peers;
+  const std::string mib(1u << 20, '\0');
+  peers.reserve(8);
+  for (int t = 0; t < 8; ++t) {
+    peers.emplace_back([&]() {
+      for (int i = 0; i < 25; ++i) {
+        const int fd = Connect(server.port);
+        if (fd < 0) continue;
+        const uint32_t length = (4u << 20) - 16;
+        SendAll(fd, std::string(reinterpret_cast<const char*>(&length), 4));
+        for (int k = 0; k < 3; ++k) SendAll(fd, mib);
+        ::close(fd);
+      }
+    });
+  }
+  for (auto& p : peers) p.join();
+  std::atomic<int> answered_late{0};
+  std::vector<std::thread> guesses;
+  guesses.reserve(20);
+  for (int i = 0; i < 20; ++i) {
+    guesses.emplace_back([&]() {
+      const int fd = Connect(server.port);
+      if (fd < 0) return;
+      const int64_t start = SteadyNowNanos();
+      SendAll(fd, HandshakeBytes("guess", 7));
+      if (ClosedWithin(fd, 5) &&
+          NanosToSeconds(SteadyNowNanos() - start) >= 0.9)
+        ++answered_late;
+      ::close(fd);
+    });
+  }
+  for (auto& g : guesses) g.join();
+  TRIMO_ASSIGN_OR_RETURN(row.sent, FramesSent(healthy, 30));
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_RETURN_IF_ERROR(StopServer(server).status());
+  TRIMO_ASSIGN_OR_RETURN(Recorded rec, ReadRecorded(server.record));
+  CountLoss(rec, 1, &row);
+  row.pass = row.peak_rss_mib < 256 && answered_late == 20 && row.lost == 0;
+  row.observed = fmt::format("{} of 20 wrong tokens answered after 1 s",
+                             answered_late.load());
+  return row;
+}
+
+StatusOr<Row> OutOfDescriptors(const std::string& dir) {
+  Row row{"out of file descriptors",
+          "server limited to 40 descriptors, 60 connections held 1.5 s",
+          "accepting goes on; a client streams within 2 s of the flood"};
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, "fds", 0, 40));
+  std::vector<int> flood;
+  flood.reserve(60);
+  for (int i = 0; i < 60; ++i) flood.push_back(Connect(server.port));
+  Sleep(1.5);
+  for (int fd : flood)
+    if (fd >= 0) ::close(fd);
+  const int64_t after_ns = SteadyNowNanos();
+  TRIMO_ASSIGN_OR_RETURN(Child client,
+                         StartClient(dir, "fds-client", server.port, 0, 3));
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json summary, ClientSummary(client, 30));
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json report, StopServer(server));
+  TRIMO_ASSIGN_OR_RETURN(Recorded rec, ReadRecorded(server.record));
+  row.sent = summary["frames_sent"].get<double>();
+  CountLoss(rec, 1, &row);
+  row.recovery_s = FirstFrameAfter(rec, 1, after_ns);
+  const uint64_t errors = report["peers"]["accept_errors"].get<uint64_t>();
+  row.pass =
+      errors > 0 && row.lost == 0 && row.recovery_s >= 0 && row.recovery_s <= 2;
+  row.observed = fmt::format("{} accept errors, logged", errors);
+  return row;
+}
+
+StatusOr<Row> HalfOpen(const std::string& dir) {
+  Row row{"half-open connection",
+          "sensor 2 handshakes and goes silent without closing; its real "
+          "client connects 0.3 s later",
+          "the client replaces the stale connection within 2 s; every frame "
+          "it sent recorded"};
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, "halfopen", 0));
+  const int stale = Connect(server.port);
+  SendAll(stale, HandshakeBytes(kToken, 2));
+  Sleep(0.3);
+  const int64_t start_ns = SteadyNowNanos();
+  TRIMO_ASSIGN_OR_RETURN(
+      Child client, StartClient(dir, "halfopen-client", server.port, 1, 4));
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json summary, ClientSummary(client, 30));
+  ::close(stale);
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_RETURN_IF_ERROR(StopServer(server).status());
+  TRIMO_ASSIGN_OR_RETURN(Recorded rec, ReadRecorded(server.record));
+  row.sent = summary["frames_sent"].get<double>();
+  CountLoss(rec, 2, &row);
+  row.recovery_s = FirstFrameAfter(rec, 2, start_ns);
+  row.pass = row.lost == 0 && row.recovery_s >= 0 && row.recovery_s <= 2;
+  row.observed =
+      fmt::format("{} connection attempts", summary["connections"].get<int>());
+  return row;
+}
+
+}  // namespace
+
+StatusOr<EvalTable> EvalFaults(const EvalOptions& options) {
+  // `sets`: client kills (default 50; the CI's short form gives fewer).
+  const int kills = options.sets > 0 ? options.sets : 50;
+  const auto dir = std::filesystem::temp_directory_path() /
+                   fmt::format("trimo-eval-faults-{}", getpid());
+  std::filesystem::create_directories(dir);
+  EvalTable table;
+  table.name = "faults";
+  table.title =
+      "Faults injected into real trimo processes on loopback: a healthy "
+      "client's frames sent against recorded, fused frames, the server's "
+      "peak memory, the time until a client streams again";
+  table.columns = {{"fault", "fault"},
+                   {"sent", "sent", 1, 0},
+                   {"recorded", "recorded", 1, 0},
+                   {"lost", "lost", 1, 0},
+                   {"fused", "fused", 1, 0},
+                   {"peak_rss_mib", "peak MiB", 1, 0},
+                   {"recovery_s", "back (s)", 1, 2},
+                   {"pass", "pass"},
+                   {"observed", "observed"}};
+  using Step = std::function<StatusOr<Row>()>;
+  const std::string d = dir.string();
+  const std::vector<Step> steps = {
+      [&] { return ClientKills(d, kills); },
+      [&] { return ServerKill(d); },
+      [&] { return NetworkStall(d, 0.5); },
+      [&] { return NetworkStall(d, 2); },
+      [&] { return NetworkStall(d, 4); },
+      [&] { return IdlePeers(d); },
+      [&] { return UnauthenticatedFlood(d); },
+      [&] { return OutOfDescriptors(d); },
+      [&] { return HalfOpen(d); },
+  };
+  int failed = 0;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    if (options.progress)
+      options.progress(static_cast<double>(i) /
+                       static_cast<double>(steps.size()));
+    StatusOr<Row> row = steps[i]();
+    if (!row.ok()) {
+      std::filesystem::remove_all(dir);
+      return row.status();
+    }
+    failed += row->pass ? 0 : 1;
+    table.rows.push_back(ToJson(*row));
+    table.notes.push_back(fmt::format("{}: {}; expected: {}.", row->fault,
+                                      row->injected, row->expected));
+  }
+  std::filesystem::remove_all(dir);
+  table.notes.push_back(failed == 0
+                            ? "Every row passes."
+                            : fmt::format("{} row(s) do not pass.", failed));
+  return table;
+}
+
+}  // namespace trimo
