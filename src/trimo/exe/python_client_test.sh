@@ -7,7 +7,7 @@ trimo="$1"
 source_dir="$2"
 # shellcheck source=test_server.sh
 source "$(dirname "$0")/test_server.sh"
-protoc --python_out="$dir" -I "$source_dir/src/trimo/protocol" "$source_dir/src/trimo/protocol/trimo.proto"
+python_protocol "$source_dir"
 start_server "$dir" --token py --record "$dir/py.trec" --seconds 5
 # Debian's Python: it has python3-protobuf.
 timeout 30 /usr/bin/python3 "$source_dir/examples/python_client.py" --pb "$dir" --port "$port" \

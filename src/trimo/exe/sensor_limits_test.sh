@@ -16,8 +16,7 @@ trimo="$1"
 source_dir="$2"
 # shellcheck source=test_server.sh
 source "$(dirname "$0")/test_server.sh"
-protoc --python_out="$dir" -I "$source_dir/src/trimo/protocol" \
-  "$source_dir/src/trimo/protocol/trimo.proto"
+python_protocol "$source_dir"
 cat > "$dir/peer.py" <<'PY'
 import socket, struct, sys, time
 sys.path.insert(0, sys.argv[1])

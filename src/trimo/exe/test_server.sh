@@ -1,5 +1,8 @@
 # Sourced by the end-to-end tests. Makes the test's scratch folder $dir
 # and, on exit, kills $server_pid and every pid in $pids and removes $dir.
+# python_protocol SOURCE_DIR generates the wire messages for Python
+# (trimo_pb2.py, for Debian's /usr/bin/python3 and its python3-protobuf)
+# into $dir.
 # start_server DIR ARGS... starts `$trimo server --port 0 --bind 127.0.0.1
 # ARGS...` in the background, waits until it listens, and sets server_pid
 # and port.
@@ -25,4 +28,8 @@ start_server() {
   done
   echo "server did not start: $(cat "$dir/server.err")" >&2
   return 1
+}
+
+python_protocol() {
+  protoc --python_out="$dir" -I "$1/src/trimo/protocol" "$1/src/trimo/protocol/trimo.proto"
 }

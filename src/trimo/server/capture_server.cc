@@ -12,6 +12,14 @@
 #include "trimo/util/time.h"
 
 namespace trimo {
+namespace {
+
+// A problem that repeats is logged the first time and every `every`th.
+bool WorthLogging(uint64_t count, uint64_t every) {
+  return count == 1 || count % every == 0;
+}
+
+}  // namespace
 
 CaptureServer::CaptureServer(boost::asio::io_context& io,
                              CaptureServerOptions options)
@@ -413,8 +421,7 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
         if (frame->t_client_ns < c.last_t_client_ns) {
           t_capture.reset();
           ++c.report.backwards_frames;
-          if (c.report.backwards_frames == 1 ||
-              c.report.backwards_frames % 100 == 0)
+          if (WorthLogging(c.report.backwards_frames, 100))
             spdlog::warn(
                 "sensor {}: a body frame stamped {:.3f} s before the one "
                 "before it is not fused ({} so far)",
@@ -515,8 +522,7 @@ bool CaptureServer::TakeAllowance(Client& c, bool depth, int64_t now_ns) {
     return true;
   }
   ++c.report.rate_limited_frames;
-  if (c.report.rate_limited_frames == 1 ||
-      c.report.rate_limited_frames % 1000 == 0)
+  if (WorthLogging(c.report.rate_limited_frames, 1000))
     spdlog::warn(
         "sensor {}: sends more than {:.0f} {} frames a second; those beyond "
         "are dropped ({} so far)",
@@ -619,7 +625,7 @@ std::optional<int64_t> CaptureServer::FusionTime(Client& c,
   if (ahead > SecondsToNanos(options_.max_frame_ahead_s) ||
       -ahead > SecondsToNanos(options_.max_frame_age_s)) {
     ++c.report.untimely_frames;
-    if (c.report.untimely_frames == 1 || c.report.untimely_frames % 100 == 0) {
+    if (WorthLogging(c.report.untimely_frames, 100)) {
       spdlog::warn(
           "sensor {}: a body frame stamped {:+.3f} s from its arrival is not "
           "fused ({} so far)",
