@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <netinet/in.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -22,7 +23,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 #include <thread>
 #include <utility>
@@ -88,8 +91,25 @@ StatusOr<Child> Start(const std::vector<std::string>& args,
   all.insert(all.end(), args.begin(), args.end());
   for (std::string& a : all) argv.push_back(a.data());
   argv.push_back(nullptr);
-  // Everything the child needs is made before fork: after it, only
-  // async-signal-safe calls.
+  if (max_files == 0) {
+    // posix_spawn shares no pages with this process (vfork): the child's
+    // peak memory (wait4) is its own.
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, c.out.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, c.err.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr,
+                               argv.data(), env.data());
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) return UnavailableError("cannot start a trimo process");
+    c.pid = pid;
+    return c;
+  }
+  // A limit on descriptors needs fork: everything the child needs is made
+  // before it, and after it only async-signal-safe calls.
   const int out = ::open(c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   const int err = ::open(c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (out < 0 || err < 0) return UnavailableError("cannot write " + stem);
@@ -119,12 +139,26 @@ std::string ReadAll(const std::string& path) {
   return s.str();
 }
 
+// A process's peak resident memory so far, MiB (VmHWM; 0 once it has
+// ended).
+double PeakRssMib(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/status", pid));
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
+  return 0;
+}
+
 // Waits up to `seconds` for the child to end; its exit code, or -1 (then
 // it is killed).
-int Wait(Child& c, double seconds) {
+// `peak_mib`, if given, gets the child's peak resident memory.
+int Wait(Child& c, double seconds, double* peak_mib = nullptr) {
   const int64_t until = SteadyNowNanos() + SecondsToNanos(seconds);
   while (c.pid > 0) {
     int status = 0;
+    // VmHWM, sampled while it runs (wait4's ru_maxrss would count this
+    // process's pages the child had before its exec).
+    if (peak_mib) *peak_mib = std::max(*peak_mib, PeakRssMib(c.pid));
     const pid_t r = waitpid(c.pid, &status, WNOHANG);
     if (r == c.pid) {
       c.pid = -1;
@@ -144,15 +178,6 @@ int Wait(Child& c, double seconds) {
 void Sleep(double seconds) {
   std::this_thread::sleep_for(
       std::chrono::nanoseconds(SecondsToNanos(seconds)));
-}
-
-// The server's peak resident memory so far, MiB (VmHWM).
-double PeakRssMib(pid_t pid) {
-  std::ifstream in(fmt::format("/proc/{}/status", pid));
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024;
-  return 0;
 }
 
 // A server of its own, on `port` (0: any); waits until it listens.
@@ -603,6 +628,260 @@ StatusOr<Row> HalfOpen(const std::string& dir) {
   return row;
 }
 
+// A body frame of `sensor` with one body, joints `z` m in front.
+std::string BodyFrameBytes(uint32_t sensor, uint64_t sequence, int64_t t_ns,
+                           double z = 2.5) {
+  wire::Envelope m;
+  wire::BodyFrame* f = m.mutable_body_frame();
+  f->set_sensor_id(sensor);
+  f->set_sequence(sequence);
+  f->set_t_client_ns(t_ns);
+  wire::Body* b = f->add_bodies();
+  b->set_tracking_id(1);
+  for (int j = 0; j < 25; ++j) {
+    wire::Joint* joint = b->add_joints();
+    joint->mutable_position()->set_x(0.02 * j);
+    joint->mutable_position()->set_y(0.8 - 0.05 * j);
+    joint->mutable_position()->set_z(z);
+    joint->set_state(wire::TRACKED);
+  }
+  std::string bytes;
+  (void)EncodeFrame(m, &bytes);
+  return bytes;
+}
+
+StatusOr<Row> MisbehavingSensor(const std::string& dir) {
+  Row row("sensor with the token misbehaving",
+          "sensor 5 sends a frame stamped 1000 s ahead, one stamped before "
+          "its previous, 300 frames a second for 3 s against "
+          "--max-frame-rate 60, then a joint 1e308 m away",
+          "each refused and counted for it alone; the healthy client loses "
+          "nothing and stays fused");
+  TRIMO_ASSIGN_OR_RETURN(
+      Server server,
+      StartServer(dir, "misbehaving", 0, 0, {"--max-frame-rate", "60"}));
+  TRIMO_ASSIGN_OR_RETURN(Child healthy, StartClient(dir, "misbehaving-healthy",
+                                                    server.port, 0, 8));
+  Sleep(1);
+  const int fd = Connect(server.port);
+  std::mutex sending;
+  const auto send = [&](const std::string& bytes) {
+    std::lock_guard<std::mutex> lock(sending);
+    SendAll(fd, bytes);
+  };
+  send(HandshakeBytes(kToken, 5));
+  // The peer answers the server's clock exchanges (its clock is the steady
+  // clock), so that its frames are judged as a synced client's.
+  std::atomic<bool> answer_ended{false};
+  std::thread answering([&]() {
+    struct Ended {
+      std::atomic<bool>& flag;
+      ~Ended() { flag = true; }
+    } ended{answer_ended};
+    FrameDecoder decoder;
+    wire::Envelope m;
+    char buffer[65536];
+    while (true) {
+      const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+      if (n <= 0) return;
+      decoder.Feed(std::span<const uint8_t>(
+          reinterpret_cast<const uint8_t*>(buffer), static_cast<size_t>(n)));
+      while (true) {
+        auto next = decoder.Next(&m);
+        if (!next.ok() || !*next) break;
+        if (!m.has_time_sync_request()) continue;
+        wire::Envelope reply;
+        wire::TimeSyncReply* r = reply.mutable_time_sync_reply();
+        r->set_sequence(m.time_sync_request().sequence());
+        r->set_t1_server_ns(m.time_sync_request().t1_server_ns());
+        r->set_t2_client_ns(SteadyNowNanos());
+        r->set_t3_client_ns(SteadyNowNanos());
+        std::string bytes;
+        (void)EncodeFrame(reply, &bytes);
+        send(bytes);
+      }
+      if (decoder.failed()) return;
+    }
+  });
+  Sleep(1.5);  // the clock known to within 2 ms
+  const int64_t t0 = SteadyNowNanos();
+  uint64_t sequence = 0;
+  send(BodyFrameBytes(5, sequence++, t0));
+  send(BodyFrameBytes(5, sequence++, t0 + SecondsToNanos(1000)));
+  send(BodyFrameBytes(5, sequence++, t0 + SecondsToNanos(0.033)));
+  send(BodyFrameBytes(5, sequence++, t0 + SecondsToNanos(0.010)));
+  const int64_t flood_start = SteadyNowNanos();
+  for (int i = 0; i < 900; ++i) {
+    send(BodyFrameBytes(5, sequence++, t0 + SecondsToNanos(0.05 + i / 300.0)));
+    const int64_t due = flood_start + SecondsToNanos((i + 1) / 300.0);
+    const int64_t wait = due - SteadyNowNanos();
+    if (wait > 0) Sleep(NanosToSeconds(wait));
+  }
+  send(BodyFrameBytes(5, sequence++, SteadyNowNanos(), 1e308));
+  // The server closes the connection: the answering thread sees it end
+  // (and if it does not within 5 s, the connection is shut here).
+  const int64_t asked_ns = SteadyNowNanos();
+  while (!answer_ended && SteadyNowNanos() - asked_ns < SecondsToNanos(5))
+    Sleep(0.02);
+  const bool closed = answer_ended;
+  ::shutdown(fd, SHUT_RDWR);
+  answering.join();
+  ::close(fd);
+  TRIMO_ASSIGN_OR_RETURN(row.sent, FramesSent(healthy, 30));
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json report, StopServer(server));
+  TRIMO_ASSIGN_OR_RETURN(Recorded rec, ReadRecorded(server.record));
+  CountLoss(rec, 1, &row);
+  nlohmann::json peer;
+  for (const auto& c : report["clients"])
+    if (c["sensor_id"] == 5) peer = c;
+  if (peer.is_null()) return UnavailableError("sensor 5 is not in the report");
+  const auto untimely = peer["untimely_frames"].get<uint64_t>();
+  const auto backwards = peer["backwards_frames"].get<uint64_t>();
+  const auto limited = peer["rate_limited_frames"].get<uint64_t>();
+  const bool far_refused = peer["closed_because"].get<std::string>().find(
+                               "m from the sensor") != std::string::npos;
+  // Sent 904 body frames: 600 pass as the 10 s burst, 3 s x 60 more.
+  row.pass = row.lost == 0 && row.fused >= 150 && closed && far_refused &&
+             untimely == 1 && backwards == 1 && limited > 0;
+  row.observed = fmt::format(
+      "sensor 5: {} untimely, {} backwards, {} over the rate, far joint {}",
+      untimely, backwards, limited, far_refused ? "refused" : "ACCEPTED");
+  return row;
+}
+
+// The status line of an HTTP request's answer ("" if none).
+std::string HttpStatus(uint16_t port, const std::string& request) {
+  const int fd = Connect(port);
+  if (fd < 0) return "";
+  SendAll(fd, request);
+  std::string reply(256, '\0');
+  const ssize_t n = ::recv(fd, reply.data(), reply.size(), 0);
+  ::close(fd);
+  if (n <= 0) return "";
+  reply.resize(static_cast<size_t>(n));
+  return reply.substr(0, reply.find("\r\n"));
+}
+
+StatusOr<Row> ViewerFromElsewhere(const std::string& dir) {
+  Row row("viewer read from elsewhere",
+          "a WebSocket opened by a page of another origin, a request for "
+          "another host name (DNS rebinding), one without the viewer token",
+          "the viewer on loopback only; each refused (403); the page with "
+          "its token served");
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, "viewer", 0, 0,
+                                                    {"--viewer-port", "0",
+                                                     "--viewer-token", "vt"}));
+  std::string err;
+  for (int i = 0; i < 100 && err.find("viewer on") == std::string::npos; ++i) {
+    Sleep(0.05);
+    err = ReadAll(server.child.err);
+  }
+  const auto at = err.find("viewer on http://127.0.0.1:");
+  if (at == std::string::npos)
+    return UnavailableError("no viewer on loopback: " + err);
+  const auto port = static_cast<uint16_t>(std::stoi(err.substr(at + 27)));
+  const std::string upgrade =
+      "Upgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: "
+      "dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n";
+  const std::string host = fmt::format("Host: 127.0.0.1:{}\r\n", port);
+  const std::string other_origin =
+      HttpStatus(port, "GET /ws?token=vt HTTP/1.1\r\n" + host + upgrade +
+                           "Origin: http://evil.example\r\n\r\n");
+  const std::string rebinding =
+      HttpStatus(port, fmt::format("GET /state.json?token=vt HTTP/1.1\r\nHost: "
+                                   "evil.example:{}\r\n\r\n",
+                                   port));
+  const std::string no_token =
+      HttpStatus(port, "GET /state.json HTTP/1.1\r\n" + host + "\r\n");
+  const std::string page =
+      HttpStatus(port, "GET /?token=vt HTTP/1.1\r\n" + host + "\r\n");
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_RETURN_IF_ERROR(StopServer(server).status());
+  const auto forbidden = [](const std::string& s) {
+    return s.find(" 403 ") != std::string::npos;
+  };
+  row.pass = forbidden(other_origin) && forbidden(rebinding) &&
+             forbidden(no_token) && page.find(" 200 ") != std::string::npos;
+  row.observed = fmt::format("origin: {}; host: {}; no token: {}; page: {}",
+                             other_origin.substr(9), rebinding.substr(9),
+                             no_token.substr(9), page.substr(9));
+  return row;
+}
+
+StatusOr<Row> HostileFiles(const std::string& dir) {
+  Row row("hostile files",
+          "a folder for a recording, a recording cut halfway, a BVH with "
+          "escape sequences in its names, a 50 MB BVH of 480 000 joints",
+          "a clear error naming the file (exit 2, --strict for the cut "
+          "one), no escape on the terminal, under 256 MiB");
+  const std::string bad = dir + "/files";
+  std::filesystem::create_directories(bad + "/a-folder.trec");
+  // A recording of 1 s, then cut halfway.
+  {
+    TRIMO_ASSIGN_OR_RETURN(
+        Child sim, Start({"simulate", "--out", bad + "/whole.trec", "--seconds",
+                          "1", "--quiet"},
+                         bad + "/simulate"));
+    if (Wait(sim, 60) != 0)
+      return UnavailableError("simulate failed: " + ReadAll(sim.err));
+    const std::string whole = ReadAll(bad + "/whole.trec");
+    std::ofstream(bad + "/cut.trec", std::ios::binary)
+        << whole.substr(0, whole.size() / 2);
+  }
+  std::ofstream(bad + "/escape.bvh")
+      << "HIERARCHY\nROOT \x1b[31mHips\x1b[0m\n{\n OFFSET 0 0 0\n CHANNELS 1 "
+         "Xposition\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n\x1b]0;x\x07\n";
+  {
+    std::ofstream wide(bad + "/wide.bvh");
+    wide << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition "
+            "Yposition Zposition Zrotation Xrotation Yrotation\n";
+    for (int j = 0; j < 480'000; ++j)
+      wide << "  JOINT j" << j
+           << "\n  {\n    OFFSET 0 1 0\n    CHANNELS 3 Zrotation Xrotation "
+              "Yrotation\n    End Site\n    {\n      OFFSET 0 1 0\n    }\n  "
+              "}\n";
+    wide << "}\nMOTION\nFrames: 1\nFrame Time: 0.008333\n0\n";
+  }
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {{"export", bad + "/a-folder.trec", "--format", "csv", "--out",
+        bad + "/x.csv"},
+       "is a folder, not a file"},
+      {{"export", bad + "/cut.trec", "--format", "csv", "--out", bad + "/y.csv",
+        "--strict"},
+       "cut.trec"},
+      {{"info", bad + "/escape.bvh"}, "escape.bvh"},
+      {{"info", bad + "/wide.bvh"}, "more than 10000 joints"},
+  };
+  int good = 0;
+  double peak = 0;
+  std::string missing;
+  for (size_t k = 0; k < cases.size(); ++k) {
+    TRIMO_ASSIGN_OR_RETURN(
+        Child c, Start(cases[k].args, bad + "/case" + std::to_string(k)));
+    double case_peak = 0;
+    const int rc = Wait(c, 60, &case_peak);
+    peak = std::max(peak, case_peak);
+    const std::string said = ReadAll(c.err) + ReadAll(c.out);
+    if (rc == 2 && said.find(cases[k].says) != std::string::npos &&
+        said.find('\x1b') == std::string::npos &&
+        said.find('\x07') == std::string::npos)
+      ++good;
+    else
+      missing += fmt::format(" [{} exit {}: {}]", cases[k].args[0], rc,
+                             said.substr(0, 120));
+  }
+  row.peak_rss_mib = peak;
+  row.pass = good == static_cast<int>(cases.size()) && peak < 256;
+  row.observed = fmt::format("{} of {} refused as expected{}", good,
+                             cases.size(), missing);
+  return row;
+}
+
 }  // namespace
 
 StatusOr<EvalTable> EvalFaults(const EvalOptions& options) {
@@ -638,6 +917,9 @@ StatusOr<EvalTable> EvalFaults(const EvalOptions& options) {
       [&] { return UnauthenticatedFlood(d); },
       [&] { return OutOfDescriptors(d); },
       [&] { return HalfOpen(d); },
+      [&] { return MisbehavingSensor(d); },
+      [&] { return ViewerFromElsewhere(d); },
+      [&] { return HostileFiles(d); },
   };
   int failed = 0;
   for (size_t i = 0; i < steps.size(); ++i) {

@@ -10,12 +10,14 @@ python3 - "$out" <<'PY'
 import json, sys
 t = json.load(open(sys.argv[1]))
 rows = t["rows"]
-assert len(rows) == 9, [r["fault"] for r in rows]
+assert len(rows) == 12, [r["fault"] for r in rows]
 for r in rows:
     assert r["pass"] == "yes", r
+    assert r["peak_rss_mib"] is not None and 0 < r["peak_rss_mib"] < 256, r
+    if r["fault"] in ("viewer read from elsewhere", "hostile files"):
+        continue  # no client streams in these
     assert r["sent"] is not None and r["sent"] > 50, r
     assert r["lost"] is not None and r["lost"] <= 2, r
-    assert r["peak_rss_mib"] is not None and 0 < r["peak_rss_mib"] < 256, r
 by = {r["fault"]: r for r in rows}
 assert by["client killed and restarted"]["recovery_s"] <= 2
 assert by["half-open connection"]["recovery_s"] <= 2

@@ -52,6 +52,38 @@ def body_frame(sensor, sequence, t_ns, z=2.5):
         joint.state = pb.TRACKED
     return m
 
+def answer_syncs(s, seconds):
+    """Answers the server's clock exchanges for `seconds` (this peer's
+    clock is CLOCK_MONOTONIC), so that its frames are judged as a synced
+    client's."""
+    s.settimeout(0.05)
+    buf = b""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        try:
+            chunk = s.recv(65536)
+        except socket.timeout:
+            continue
+        if not chunk:
+            break
+        buf += chunk
+        while len(buf) >= 4:
+            (n,) = struct.unpack("<I", buf[:4])
+            if len(buf) < 4 + n:
+                break
+            m = pb.Envelope()
+            m.ParseFromString(buf[4:4 + n])
+            buf = buf[4 + n:]
+            if m.HasField("time_sync_request"):
+                r = pb.Envelope()
+                r.time_sync_reply.sequence = m.time_sync_request.sequence
+                r.time_sync_reply.t1_server_ns = m.time_sync_request.t1_server_ns
+                t = time.monotonic_ns()
+                r.time_sync_reply.t2_client_ns = t
+                r.time_sync_reply.t3_client_ns = t
+                send(s, r)
+    s.settimeout(10)
+
 def read_all(s, seconds):
     """Everything the server sends for `seconds` or until it closes."""
     s.settimeout(seconds)
@@ -99,8 +131,10 @@ while time.monotonic() - start < 4:
 open(sys.argv[1] + "/flood.count", "w").write(str(i))
 # -- 3. Time going backwards, then a joint 1e308 m away.
 s3 = connect(int(sys.argv[2]), 6)
+answer_syncs(s3, 1.5)
 now = time.monotonic_ns()
-for k, t in enumerate([now, now + 33_000_000, now + 10_000_000, now + 66_000_000]):
+ms = 1_000_000
+for k, t in enumerate([now - 100 * ms, now - 67 * ms, now - 90 * ms, now - 34 * ms]):
     send(s3, body_frame(6, k, t))
 send(s3, body_frame(6, 9, now + 99_000_000, z=1e308))
 reply = read_all(s3, 5)

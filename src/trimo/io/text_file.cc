@@ -14,8 +14,22 @@ StatusOr<TextFile> TextFile::Read(const std::filesystem::path& path) {
   TRIMO_RETURN_IF_ERROR(CheckRegularFile(path));
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(fmt::format("{}: cannot open", path.string()));
-  std::string text((std::istreambuf_iterator<char>(in)),
-                   std::istreambuf_iterator<char>());
+  // Read at its size (growing a string as it reads would hold up to twice
+  // the file at once).
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxTextFileBytes)
+    return InvalidArgumentError(
+        fmt::format("{}: {} bytes: more than a text file trimo reads ({} MiB)",
+                    path.string(), size, kMaxTextFileBytes >> 20));
+  std::string text;
+  if (!ec) text.reserve(static_cast<size_t>(size));
+  text.assign(std::istreambuf_iterator<char>(in),
+              std::istreambuf_iterator<char>());
+  if (text.size() > kMaxTextFileBytes)
+    return InvalidArgumentError(
+        fmt::format("{}: more than a text file trimo reads ({} MiB)",
+                    path.string(), kMaxTextFileBytes >> 20));
   return FromText(path.string(), std::move(text));
 }
 
@@ -34,7 +48,8 @@ TextFile TextFile::FromText(std::string name, std::string text) {
     if (end == std::string_view::npos) end = all.size();
     size_t size = end - start;
     if (size > 0 && all[start + size - 1] == '\r') --size;
-    file.lines_.emplace_back(start, size);
+    file.lines_.emplace_back(static_cast<uint32_t>(start),
+                             static_cast<uint32_t>(size));
     start = end + 1;
   }
   return file;

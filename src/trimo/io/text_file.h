@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -13,6 +14,10 @@ namespace trimo {
 // A text file split into lines (LF or CRLF), with helpers that make every
 // parse error name the file, the line and what was expected. Readers of
 // outside formats (BVH, ASF/AMC, NTU, TRC) are built on it.
+// The largest text file read (the line offsets are 32-bit): 1 GiB, far
+// beyond any motion or calibration file.
+inline constexpr size_t kMaxTextFileBytes = size_t{1} << 30;
+
 class TextFile {
  public:
   static StatusOr<TextFile> Read(const std::filesystem::path& path);
@@ -40,7 +45,7 @@ class TextFile {
   // views: a moved short string moves its characters): about 1.1 bytes
   // per byte of file, where a string per line took 3.5 for short lines.
   std::string text_;
-  std::vector<std::pair<size_t, size_t>> lines_;
+  std::vector<std::pair<uint32_t, uint32_t>> lines_;
 };
 
 // Splits on spaces and tabs, dropping empty fields.

@@ -417,7 +417,9 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       // recorded as sent, but not fused (out of order for every other
       // view). A frame stamped far ahead (untimely) does not move the mark,
       // or every later one would go "backwards".
-      if (c.report.untimely_frames == untimely_before) {
+      // Judged only once the client's clock is known: before, nothing is
+      // fused, and a bad first stamp must not mark every later frame.
+      if (ClockKnown(c) && c.report.untimely_frames == untimely_before) {
         if (frame->t_client_ns < c.last_t_client_ns) {
           t_capture.reset();
           ++c.report.backwards_frames;
@@ -611,10 +613,7 @@ std::optional<int64_t> CaptureServer::FusionTime(Client& c,
                                                  const BodyFrame& frame,
                                                  int64_t arrival_ns) {
   // No clock yet, or not yet a good one: recorded only.
-  if (!options_.fuse || !c.sync.ready() ||
-      c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s) ||
-      !fusion_.HasSensor(c.report.sensor_id))
-    return std::nullopt;
+  if (!ClockKnown(c)) return std::nullopt;
   const int64_t t = c.sync.ClientToServer(frame.t_client_ns);
   // A frame is captured before it arrives, and not long before: one
   // stamped later than its arrival (beyond the clock's bound) or long
@@ -633,7 +632,16 @@ std::optional<int64_t> CaptureServer::FusionTime(Client& c,
     }
     return std::nullopt;
   }
+  // Judged (above) whether or not it is fused: fusion off, or a sensor
+  // not yet placed, records only.
+  if (!options_.fuse || !fusion_.HasSensor(c.report.sensor_id))
+    return std::nullopt;
   return t;
+}
+
+bool CaptureServer::ClockKnown(const Client& c) const {
+  return c.sync.ready() &&
+         c.sync.ErrorBoundNs() <= SecondsToNanos(options_.max_sync_bound_s);
 }
 
 void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,

@@ -244,9 +244,12 @@ class CaptureServer {
   void RecordEntry(wire::RecordEntry* e);  // stamped now
   // The frame's capture time in server time when it goes to fusion (its
   // client's clock known well enough, fusion on, the time plausible for
-  // a frame that arrived at `arrival_ns`), else nothing.
+  // a frame that arrived at `arrival_ns`), else nothing. Counts an
+  // untimely frame whenever the clock is known.
   std::optional<int64_t> FusionTime(Client& c, const BodyFrame& frame,
                                     int64_t arrival_ns);
+  // The client's clock is known well enough to judge its time stamps.
+  bool ClockKnown(const Client& c) const;
   void OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
                    std::optional<int64_t> t_capture_ns);
   void Publish(const std::vector<FusedInstant>& instants, int64_t arrival_ns);
