@@ -113,7 +113,9 @@ StatusOr<std::vector<std::vector<BodyFrame>>> SimulateRealismSession(
 // Faults injected into real `trimo` processes on loopback (client kills
 // and restarts, a server SIGKILL and restart, network stalls through a
 // delaying proxy, idle and slow peers, unauthenticated floods and wrong
-// tokens, a server out of descriptors, a half-open connection): per fault
+// tokens, a server out of descriptors, a half-open connection, a sensor
+// with the token misbehaving, the viewer read from elsewhere, hostile
+// files, a client clock jumping +-1 h): per fault
 // a healthy client's frames sent and recorded, fused frames, the server's
 // peak memory and the time until a client streams again, and whether it
 // passes. `sets`: client kills (default 50). Must run as `trimo` (it

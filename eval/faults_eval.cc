@@ -19,6 +19,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -882,6 +883,58 @@ StatusOr<Row> HostileFiles(const std::string& dir) {
   return row;
 }
 
+StatusOr<Row> ClockJump(const std::string& dir, double jump_s) {
+  Row row(fmt::format("client clock jumps {:+.0f} h", jump_s / 3600),
+          fmt::format("sensor 2's clock set {:+.0f} s at 3 s", jump_s),
+          "the server notices and re-synchronizes; frames in between "
+          "recorded, not fused; fused again within 2 s; none lost");
+  const std::string name = fmt::format("jump{:+.0f}", jump_s);
+  TRIMO_ASSIGN_OR_RETURN(Server server, StartServer(dir, name, 0));
+  TRIMO_ASSIGN_OR_RETURN(
+      Child client,
+      Start({"client", "--server", fmt::format("127.0.0.1:{}", server.port),
+             "--rig", "thesis4", "--sensor", "1", "--seconds", "8",
+             "--clock-jump-at", "3", "--clock-jump",
+             fmt::format("{:.0f}", jump_s), "--json"},
+            dir + "/" + name + "-client"));
+  TRIMO_ASSIGN_OR_RETURN(row.sent, FramesSent(client, 30));
+  row.peak_rss_mib = PeakRssMib(server.child.pid);
+  TRIMO_ASSIGN_OR_RETURN(nlohmann::json report, StopServer(server));
+  TRIMO_ASSIGN_OR_RETURN(RecordingContents rec, ReadRecording(server.record));
+  // The jump: the first frame stamped far from the one before it; then
+  // the first frame fused again (its capture time in server time set).
+  int64_t previous_client = 0, jumped_at = 0, fused_again = 0;
+  size_t recorded = 0, fused_frames = 0;
+  for (const wire::RecordEntry& e : rec.entries) {
+    if (e.has_fused()) ++fused_frames;
+    if (!e.has_message() || !e.message().has_body_frame() || e.sensor_id() != 2)
+      continue;
+    ++recorded;
+    const int64_t t_client = e.message().body_frame().t_client_ns();
+    if (jumped_at == 0 && previous_client != 0 &&
+        std::abs(t_client - previous_client) > SecondsToNanos(60))
+      jumped_at = e.t_server_ns();
+    else if (jumped_at != 0 && fused_again == 0 && e.t_capture_server_ns() != 0)
+      fused_again = e.t_server_ns();
+    previous_client = t_client;
+  }
+  row.recorded = static_cast<double>(recorded);
+  row.lost = row.sent - row.recorded;
+  row.fused = static_cast<double>(fused_frames);
+  if (jumped_at != 0 && fused_again != 0)
+    row.recovery_s = NanosToSeconds(fused_again - jumped_at);
+  uint64_t untimely = 0;
+  for (const auto& c : report["clients"])
+    if (c["sensor_id"] == 2) untimely = c["untimely_frames"].get<uint64_t>();
+  const bool noticed =
+      ReadAll(server.child.err).find("its clock jumped") != std::string::npos;
+  row.pass =
+      noticed && row.lost == 0 && row.recovery_s >= 0 && row.recovery_s <= 2;
+  row.observed = fmt::format("jump {}; {} frames untimely in between",
+                             noticed ? "noticed" : "NOT noticed", untimely);
+  return row;
+}
+
 }  // namespace
 
 StatusOr<EvalTable> EvalFaults(const EvalOptions& options) {
@@ -920,6 +973,8 @@ StatusOr<EvalTable> EvalFaults(const EvalOptions& options) {
       [&] { return MisbehavingSensor(d); },
       [&] { return ViewerFromElsewhere(d); },
       [&] { return HostileFiles(d); },
+      [&] { return ClockJump(d, 3600); },
+      [&] { return ClockJump(d, -3600); },
   };
   int failed = 0;
   for (size_t i = 0; i < steps.size(); ++i) {

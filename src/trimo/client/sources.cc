@@ -72,7 +72,15 @@ void SimSource::Describe(wire::Handshake* hello) const {
 }
 
 int64_t SimSource::ClientNow(int64_t steady_ns) const {
-  return sim_->clock().ToClient(steady_ns - session_start_ns_);
+  const int64_t t_session = steady_ns - session_start_ns_;
+  return sim_->clock().ToClient(t_session) + JumpNs(t_session);
+}
+
+int64_t SimSource::JumpNs(int64_t t_session_ns) const {
+  return options_.clock_jump_s != 0 &&
+                 t_session_ns >= SecondsToNanos(options_.clock_jump_at_s)
+             ? SecondsToNanos(options_.clock_jump_s)
+             : 0;
 }
 
 void SimSource::OnConnected(int64_t session_start_server_ns,
@@ -132,6 +140,8 @@ void SimSource::TakeDue(int64_t steady_now_ns,
     ToWire(frames_.front().frame, m.mutable_body_frame());
     // The truth at the capture instant, for scoring the live session.
     const int64_t t_true_ns = frames_.front().t_true_ns;
+    m.mutable_body_frame()->set_t_client_ns(m.body_frame().t_client_ns() +
+                                            JumpNs(t_true_ns));
     wire::GroundTruthFrame* truth =
         m.mutable_body_frame()->mutable_simulated_truth();
     truth->set_t_true_ns(t_true_ns);
@@ -160,7 +170,8 @@ void SimSource::TakeDue(int64_t steady_now_ns,
       wire::Envelope m;
       wire::WandObservation* w = m.mutable_wand_observation();
       w->set_sensor_id(sensor_.id);
-      w->set_t_client_ns(sim_->clock().ToClient(next_wand_ns_));
+      w->set_t_client_ns(sim_->clock().ToClient(next_wand_ns_) +
+                         JumpNs(next_wand_ns_));
       w->set_sequence(++wand_sequence_);
       w->set_found(d.found);
       if (d.found) {

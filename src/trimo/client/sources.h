@@ -29,6 +29,10 @@ struct SimSourceOptions {
   double clock_drift_sigma_ppm = -1;
   // Every sensor captures at the same instants (TimingParams::triggered).
   bool triggered = false;
+  // For testing the server: the client's clock jumps by clock_jump_s at
+  // this session time (as a clock set by hand or by NTP would); 0: never.
+  double clock_jump_at_s = 0;
+  double clock_jump_s = 0;
 };
 
 // One virtual Kinect of a simulated scene: every client given the same
@@ -60,6 +64,8 @@ class SimSource : public FrameSource {
   void Fill();
 
   SimSourceOptions options_;
+  // What the clock jump adds at session time `t_session_ns`.
+  int64_t JumpNs(int64_t t_session_ns) const;
   Scenario scenario_;
   Scene scene_;
   VirtualSensor sensor_;

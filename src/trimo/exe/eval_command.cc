@@ -99,9 +99,10 @@ void RegisterEvalCommand(CLI::App& app) {
        "kills and restarts (--sets, default 50), a server SIGKILL and "
        "restart, network stalls of 0.5, 2 and 4 s, idle and slow peers, "
        "an unauthenticated flood and wrong tokens, a server out of "
-       "descriptors, a half-open connection; frames sent, recorded and "
-       "lost, fused frames, peak memory, time to recover; about 1.5 min "
-       "plus 1 s a kill",
+       "descriptors, a half-open connection, a sensor with the token "
+       "misbehaving, the viewer read from elsewhere, hostile files, a "
+       "client clock jumping +-1 h; frames sent, recorded and lost, fused "
+       "frames, peak memory, time to recover; about 2 min plus 1 s a kill",
        &EvalFaults},
   };
   for (const Entry& e : kEntries) {

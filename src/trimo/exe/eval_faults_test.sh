@@ -10,7 +10,7 @@ python3 - "$out" <<'PY'
 import json, sys
 t = json.load(open(sys.argv[1]))
 rows = t["rows"]
-assert len(rows) == 12, [r["fault"] for r in rows]
+assert len(rows) == 14, [r["fault"] for r in rows]
 for r in rows:
     assert r["pass"] == "yes", r
     assert r["peak_rss_mib"] is not None and 0 < r["peak_rss_mib"] < 256, r
@@ -21,5 +21,7 @@ for r in rows:
 by = {r["fault"]: r for r in rows}
 assert by["client killed and restarted"]["recovery_s"] <= 2
 assert by["half-open connection"]["recovery_s"] <= 2
+for jump in ("client clock jumps +1 h", "client clock jumps -1 h"):
+    assert by[jump]["recovery_s"] is not None and by[jump]["recovery_s"] <= 2, by[jump]
 print("eval faults: %d rows pass" % len(rows))
 PY

@@ -323,6 +323,14 @@ void RegisterClientCommand(CLI::App& app) {
                   "Seconds to keep trying to connect (default 10)");
   cmd->add_flag("!--no-reconnect", o->client.reconnect,
                 "End instead of reconnecting when the connection is lost");
+  cmd->add_option("--clock-jump-at", o->sim.clock_jump_at_s,
+                  "sim, for testing the server: the client's clock jumps at "
+                  "this session time (seconds)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--clock-jump", o->sim.clock_jump_s,
+                  "sim, for testing the server: by this many seconds "
+                  "(with --clock-jump-at; default 0)")
+      ->check(CLI::Range(-1e6, 1e6));
   cmd->add_option(
       "--protocol-version", o->client.protocol_version,
       "Protocol version to announce (for testing the server's refusal)");

@@ -392,6 +392,9 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       if (c.sync.jumps_detected() != jumps) {
         spdlog::warn("client {}: its clock jumped; re-synchronizing", c.key);
         c.sync_burst_from_ns = t4;
+        // Its stamps start again from the new reading: a jump back is not
+        // time going backwards.
+        c.last_t_client_ns = std::numeric_limits<int64_t>::min();
       }
       Record(c, m);
       return;
