@@ -109,10 +109,8 @@ class DelayProxy {
             return;
           }
           std::uniform_real_distribution<double> u(0, jitter_s_);
-          int64_t release = std::max(
+          const int64_t release = std::max(
               d.last_release, SteadyNowNanos() + SecondsToNanos(u(rng_)));
-          if (release >= stall_from_ns_ && release < stall_until_ns_)
-            release = stall_until_ns_;
           d.last_release = release;
           d.queue.emplace_back(release, std::string(d.buffer.data(), n));
           Pump(link, d);
@@ -127,7 +125,7 @@ class DelayProxy {
         std::chrono::nanoseconds(d.queue.front().first)));
     d.timer->async_wait([this, link, &d](boost::system::error_code ec) {
       if (ec) return;
-      // A chunk queued before the stall began waits for its end too.
+      // During a stall every chunk waits for its end.
       const int64_t now = SteadyNowNanos();
       if (now >= stall_from_ns_ && now < stall_until_ns_) {
         d.writing = false;

@@ -35,9 +35,8 @@
 #include "eval/evals.h"
 #include "trimo/io/recording.h"
 #include "trimo/protocol/framing.h"
+#include "trimo/util/exec_args.h"
 #include "trimo/util/time.h"
-
-extern char** environ;
 
 namespace trimo {
 namespace {
@@ -82,16 +81,11 @@ StatusOr<Child> Start(const std::vector<std::string>& args,
   Child c;
   c.out = stem + ".out";
   c.err = stem + ".err";
-  std::vector<std::string> env_strings = {std::string("TRIMO_TOKEN=") + kToken};
-  for (char** e = environ; *e; ++e)
-    if (std::strncmp(*e, "TRIMO_TOKEN=", 12) != 0) env_strings.emplace_back(*e);
-  std::vector<char*> env, argv;
-  for (std::string& e : env_strings) env.push_back(e.data());
-  env.push_back(nullptr);
+  std::vector<std::string> env_strings = EnvironmentWith("TRIMO_TOKEN", kToken);
   std::vector<std::string> all = {"trimo"};
   all.insert(all.end(), args.begin(), args.end());
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  const std::vector<char*> env = ExecArray(env_strings);
+  const std::vector<char*> argv = ExecArray(all);
   if (max_files == 0) {
     // posix_spawn shares no pages with this process (vfork): the child's
     // peak memory (wait4) is its own.

@@ -28,11 +28,10 @@
 #include "trimo/server/capture_server.h"
 #include "trimo/util/console.h"
 #include "trimo/util/data_dir.h"
+#include "trimo/util/exec_args.h"
 #include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 #include "trimo/viz/viewer_server.h"
-
-extern char** environ;
 
 namespace trimo {
 namespace {
@@ -64,19 +63,10 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& log,
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  std::vector<char*> argv;
-  argv.reserve(args.size() + 1);
-  for (const std::string& a : args)
-    argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  std::vector<std::string> env_strings = {"TRIMO_TOKEN=" + token};
-  for (char** e = environ; *e; ++e)
-    if (std::string_view(*e).rfind("TRIMO_TOKEN=", 0) != 0)
-      env_strings.emplace_back(*e);
-  std::vector<char*> env;
-  env.reserve(env_strings.size() + 1);
-  for (std::string& e : env_strings) env.push_back(e.data());
-  env.push_back(nullptr);
+  std::vector<std::string> arg_strings = args;
+  std::vector<std::string> env_strings = EnvironmentWith("TRIMO_TOKEN", token);
+  const std::vector<char*> argv = ExecArray(arg_strings);
+  const std::vector<char*> env = ExecArray(env_strings);
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr,
                              argv.data(), env.data());
