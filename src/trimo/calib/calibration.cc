@@ -700,6 +700,16 @@ StatusOr<Calibration> CalibrateWithWand(
   return MakeCalibration(s, world_from_ref, sensors, "wand", frame);
 }
 
+Status CheckWandPlacement(std::span<const PointSample> samples,
+                          const std::map<uint32_t, PinholeCamera>& sensors,
+                          const CalibrationOptions& options) {
+  CalibrationOptions closed_form = options;
+  closed_form.refine = false;
+  return SolvePoses(samples, sensors, closed_form, "wand",
+                    /*precision_weights=*/true)
+      .status();
+}
+
 StatusOr<Calibration> CalibrateTwoPosition(
     std::span<const PointSample> samples,
     const std::map<uint32_t, PinholeCamera>& sensors,

@@ -99,6 +99,15 @@ StatusOr<Calibration> CalibrateWithWand(
     const std::map<uint32_t, PinholeCamera>& sensors,
     const CalibrationOptions& options = {});
 
+// Whether the wand samples so far place every sensor: CalibrateWithWand's
+// placement in closed form, without the refinement or the world frame
+// (cheap enough to ask every few seconds while the wand is waved). Ok, or
+// the error CalibrateWithWand would give for too little or disagreeing
+// data (FailedPrecondition: waving longer may help).
+Status CheckWandPlacement(std::span<const PointSample> samples,
+                          const std::map<uint32_t, PinholeCamera>& sensors,
+                          const CalibrationOptions& options = {});
+
 // The thesis's two-position method (section 3.4.2): every sensor upright
 // (its y axis the world's up); the first two floor marks (the wand held
 // still at two places) define the world origin and the axis through them

@@ -236,6 +236,51 @@ TEST(CalibrationTest, TooFewSharedObservationsAreAnError) {
       << c.status().message();
 }
 
+TEST(CalibrationTest, PlacementCheckSaysWhatTheSolveWouldSay) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  const auto cameras = Cameras(rig);
+  const auto short_wave = WandSamples(rig, WavedWandWithMarks(), 0.6, 1);
+  const Status too_short = CheckWandPlacement(short_wave, cameras);
+  EXPECT_EQ(too_short.code(), StatusCode::kFailedPrecondition);
+  EXPECT_EQ(too_short.message(),
+            CalibrateWithWand(short_wave, cameras).status().message());
+
+  // A sensor whose first 4 s are stamped 0.15-0.3 s off (a client
+  // stalling under load): those positions disagree with the other
+  // sensors'. No floor marks: a mark's rest would
+  // agree whatever its time.
+  WandSpec waved;
+  waved.waved = true;
+  waved.tip_centre = {0, 1.1, 0};
+  auto samples = WandSamples(rig, waved, 20, 1);
+  constexpr double kStampError[] = {0.2, -0.3, -0.15, 0.15, 0.3, -0.2};
+  int n = 0;
+  for (PointSample& p : samples)
+    if (p.sensor_id == 2 && p.t_s < 4) p.t_s += kStampError[n++ % 6];
+  std::vector<PointSample> first_part;
+  for (const PointSample& p : samples)
+    if (p.t_s < 4.5) first_part.push_back(p);
+  const Status early = CheckWandPlacement(first_part, cameras);
+  EXPECT_EQ(early.code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(early.message().find("agree on one pose"), std::string::npos)
+      << early.message();
+  // Waving on gives enough agreeing positions: the check and the solve
+  // both place every sensor.
+  EXPECT_TRUE(CheckWandPlacement(samples, cameras).ok());
+  auto c = CalibrateWithWand(samples, cameras);
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  // Without floor marks the world is the reference sensor's: compare
+  // each pose relative to it.
+  const uint32_t ref = rig.sensors.front().id;
+  const Rigid3 truth_ref = rig.sensors.front().world_from_sensor;
+  for (const VirtualSensor& v : rig.sensors) {
+    const Rigid3 want = truth_ref.Inverse() * v.world_from_sensor;
+    const Rigid3 got = c->Find(ref)->world_from_sensor.Inverse() *
+                       c->Find(v.id)->world_from_sensor;
+    EXPECT_LT((got.translation - want.translation).norm(), 0.005) << v.id;
+  }
+}
+
 TEST(CalibrationTest, WandMovedAlongALineIsDegenerate) {
   const Rig rig = *MakeRigPreset("thesis4");
   WandSpec w;

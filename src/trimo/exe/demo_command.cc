@@ -227,8 +227,8 @@ int RunDemo(const DemoOptions& o) {
   });
   // Wand calibration: the clients' clocks settle for 2 s once all are
   // connected; waved for the given time, kept going (up to three times as
-  // long) while a sensor still has too few wand positions, as a user is
-  // told to keep waving.
+  // long) while a sensor still has too few wand positions or the positions
+  // do not yet place every sensor, as a user is told to keep waving.
   CalibrationSessionOptions co;
   co.sensors = static_cast<int>(children.size());
   co.settle_s = 2;
@@ -239,6 +239,7 @@ int RunDemo(const DemoOptions& o) {
   co.progress_every_s = 5;
   using Kind = CalibrationSession::Event::Kind;
   int last_report = -1;
+  std::string last_why_extended;
   std::function<void()> capture_step;
   CalibrationSession session(
       io, server, co, [&](const CalibrationSession::Event& e) {
@@ -256,8 +257,8 @@ int RunDemo(const DemoOptions& o) {
           case Kind::kStarted:
             say(fmt::format(
                 "calibrating: the wand is set on the floor marks, then waved "
-                "for {:.0f} s (up to {:.0f} s while a sensor has too few wand "
-                "positions)",
+                "for {:.0f} s (up to {:.0f} s while the wand positions cannot "
+                "place every sensor)",
                 o.calibration_seconds, 3 * o.calibration_seconds));
             break;
           case Kind::kProgress:
@@ -265,10 +266,12 @@ int RunDemo(const DemoOptions& o) {
             console.Update(
                 fmt::format("  {:4.0f} s wand positions (view covered):{}",
                             e.elapsed_s, line));
-            if (e.kind == Kind::kExtended)
-              say(fmt::format(
-                  "  a sensor has only {} wand positions: waving on",
-                  e.fewest_positions));
+            // Each reason once, however long it holds.
+            if (e.kind == Kind::kExtended && !e.why_extended.empty() &&
+                e.why_extended != last_why_extended) {
+              last_why_extended = e.why_extended;
+              say(fmt::format("  waving on: {}", e.why_extended));
+            }
             break;
           case Kind::kSolving:
             console.EndUpdates();

@@ -14,6 +14,11 @@ namespace {
 // How often the session looks at the server: finer than any progress
 // period and any stage's length a user would give.
 constexpr auto kTick = std::chrono::milliseconds(100);
+// How often, while the waving is extended, the positions so far are
+// checked for placing every sensor: a closed-form solve takes a few
+// milliseconds (more under load), and half a second more of waving adds
+// about 15 positions per sensor.
+constexpr double kPlacementCheckEveryS = 2;
 
 }  // namespace
 
@@ -111,7 +116,28 @@ void CalibrationSession::Step() {
       const bool enough = options_.enough_positions == 0 ||
                           e.fewest_positions >= options_.enough_positions;
       const double limit = std::max(options_.wave_s, options_.max_wave_s);
-      if ((in_stage >= options_.wave_s && enough) || in_stage >= limit) {
+      bool ready = in_stage >= options_.wave_s && enough;
+      if (ready && in_stage < limit) {
+        // Enough positions per sensor, but they may not be shared enough
+        // between sensors: only a solve tells, and waving on can help.
+        if (last_placement_check_ns_ == 0 ||
+            NanosToSeconds(now - last_placement_check_ns_) >=
+                kPlacementCheckEveryS) {
+          last_placement_check_ns_ = now;
+          const Status placed = server_.CheckCalibrationPlacement();
+          placement_problem_ = placed.code() == StatusCode::kFailedPrecondition
+                                   ? placed.message()
+                                   : "";
+          if (!placement_problem_.empty()) {
+            last_progress_ns_ = now;
+            e.kind = Event::Kind::kExtended;
+            e.why_extended = placement_problem_;
+            on_event_(e);
+          }
+        }
+        ready = placement_problem_.empty();
+      }
+      if (ready || in_stage >= limit) {
         e.kind = Event::Kind::kSolving;
         on_event_(e);
         simulated_poses_ = server_.SimulatedPoses();
@@ -124,6 +150,11 @@ void CalibrationSession::Step() {
         last_progress_ns_ = now;
         e.kind = in_stage >= options_.wave_s ? Event::Kind::kExtended
                                              : Event::Kind::kProgress;
+        if (e.kind == Event::Kind::kExtended)
+          e.why_extended =
+              !enough ? fmt::format("a sensor has fewer than {} wand positions",
+                                    options_.enough_positions)
+                      : placement_problem_;
         on_event_(e);
       }
       break;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <string>
 
 #include "trimo/server/capture_server.h"
 
@@ -16,8 +17,10 @@ struct CalibrationSessionOptions {
   double settle_s = 0;  // then this long, for their clocks to converge
   double wave_s = 25;   // the planned waving
   // Waving goes on while a sensor has fewer wand positions than
-  // `enough_positions`, up to `max_wave_s` (0: no such check; the waving
-  // ends at wave_s).
+  // `enough_positions`, or while the positions so far do not place every
+  // sensor (too few shared with the others, or too few of those agreeing
+  // on one pose: CheckCalibrationPlacement), up to `max_wave_s` (0: no
+  // such checks; the waving ends at wave_s).
   int enough_positions = 0;
   double max_wave_s = 0;
   double connect_timeout_s = 0;  // 0: wait for the sensors for ever
@@ -56,6 +59,8 @@ class CalibrationSession {
     double elapsed_s = 0;  // since the waving started
     std::map<uint32_t, CaptureServer::SensorProgress> progress;
     int fewest_positions = 0;
+    // kExtended: why the waving goes on.
+    std::string why_extended;
     // kSolved: the calibration; kFailed: why (sensors missing, the solve).
     const StatusOr<Calibration>* result = nullptr;
   };
@@ -85,6 +90,9 @@ class CalibrationSession {
   int64_t stage_start_ns_ = 0;
   int64_t last_progress_ns_ = 0;
   int last_connected_ = -1;
+  // The last placement check while extending, and what it found missing.
+  int64_t last_placement_check_ns_ = 0;
+  std::string placement_problem_;
   std::optional<StatusOr<Calibration>> result_;
   std::map<uint32_t, Rigid3> simulated_poses_;
 };

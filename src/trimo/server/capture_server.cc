@@ -771,6 +771,11 @@ CaptureServer::CalibrationProgress() const {
   return out;
 }
 
+Status CaptureServer::CheckCalibrationPlacement() const {
+  return CheckWandPlacement(wand_samples_, Cameras(),
+                            options_.calibration_options);
+}
+
 StatusOr<Calibration> CaptureServer::FinishCalibration() {
   calibrating_ = false;
   wire::Envelope m;

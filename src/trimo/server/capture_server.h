@@ -195,6 +195,9 @@ class CaptureServer {
     double view_coverage = 0;
   };
   std::map<uint32_t, SensorProgress> CalibrationProgress() const;
+  // Whether the wand positions so far place every connected sensor
+  // (CheckWandPlacement): ok, or what is missing.
+  Status CheckCalibrationPlacement() const;
   // Stops the clients' wand detection, solves, writes the calibration file
   // (if configured) and gives fusion the new poses.
   StatusOr<Calibration> FinishCalibration();
