@@ -239,7 +239,7 @@ int RunDemo(const DemoOptions& o) {
   co.progress_every_s = 5;
   using Kind = CalibrationSession::Event::Kind;
   int last_report = -1;
-  std::string last_why_extended;
+  bool said_why_extended = false;
   std::function<void()> capture_step;
   CalibrationSession session(
       io, server, co, [&](const CalibrationSession::Event& e) {
@@ -266,10 +266,11 @@ int RunDemo(const DemoOptions& o) {
             console.Update(
                 fmt::format("  {:4.0f} s wand positions (view covered):{}",
                             e.elapsed_s, line));
-            // Each reason once, however long it holds.
+            // Why, once: the progress line shows how it goes on, and a
+            // failure at the limit says what was still missing.
             if (e.kind == Kind::kExtended && !e.why_extended.empty() &&
-                e.why_extended != last_why_extended) {
-              last_why_extended = e.why_extended;
+                !said_why_extended) {
+              said_why_extended = true;
               say(fmt::format("  waving on: {}", e.why_extended));
             }
             break;
