@@ -17,7 +17,7 @@ option(TRIMO_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(TRIMO_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(TRIMO_BUILD_UNIT_TESTS "With the tests: build the unit tests too (off: the end-to-end tests only)" ON)
 option(TRIMO_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
-# The evaluations (eval/, `trimo eval`) are offline accuracy tables over the
+# The evaluations (src/trimo/eval, `trimo eval`) are offline accuracy tables over the
 # simulator; the sanitizer build leaves them out (scripts/build.sh
 # --sanitize), as it leaves out the benchmarks.
 option(TRIMO_BUILD_EVALS "Build the accuracy evaluations and trimo eval" ON)
@@ -57,9 +57,6 @@ add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 include(cmake/trimo_helpers.cmake)
 
 add_subdirectory(src/trimo)
-if(TRIMO_BUILD_EVALS)
-  add_subdirectory(eval)
-endif()
 if(TRIMO_BUILD_BENCHMARKS)
   add_subdirectory(benchmark)
 endif()

@@ -7,8 +7,8 @@
 #include <benchmark/benchmark.h>
 
 #include "trimo/calib/wand_detect.h"
-#include "trimo/io/scenario.h"
 #include "trimo/sim/depth_render.h"
+#include "trimo/sim/scenario.h"
 #include "trimo/sim/sensor_sim.h"
 #include "trimo/util/data_dir.h"
 #include "trimo/util/time.h"

@@ -64,7 +64,7 @@ fuzz_seconds="${TRIMO_FUZZ_SECONDS:-90}"
 (
   set -e
   for target in protocol/trimo_frame_decoder_fuzzer:frames:3 \
-                io/trimo_reader_fuzzer:readers:5 net/trimo_http_request_fuzzer:http:1; do
+                formats/trimo_reader_fuzzer:readers:5 net/trimo_http_request_fuzzer:http:1; do
     IFS=: read -r binary corpus share <<< "$target"
     mkdir -p "$fuzz_dir/$corpus"
     echo "fuzzing $binary for $((fuzz_seconds * share / 9)) s" >> "$fuzz_dir.log"

@@ -20,7 +20,7 @@ cmake -S . -B build-tidy -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DTRIMO_BUILD_UNIT_TESTS=ON -DCMAKE_UNITY_BUILD=OFF > /dev/null
 cmake --build build-tidy --target src/trimo/protocol/trimo.pb.h > /dev/null
 if [ "${1:-}" = "--all" ]; then
-  mapfile -t files < <(git ls-files 'src/*.cc' 'eval/*.cc' 'benchmark/*.cc')
+  mapfile -t files < <(git ls-files 'src/*.cc' 'benchmark/*.cc')
 elif [ $# -gt 0 ]; then
   files=("$@")
 else
@@ -28,7 +28,7 @@ else
   total=$(git rev-list --count HEAD)
   [ "$commits" -ge "$total" ] && commits=$((total - 1))
   mapfile -t files < <(git diff --name-only --diff-filter=d "HEAD~$commits" -- \
-    'src/*.cc' 'eval/*.cc' 'benchmark/*.cc' | grep -v '_fuzzer\.cc$' || true)
+    'src/*.cc' 'benchmark/*.cc' | grep -v '_fuzzer\.cc$' || true)
 fi
 if [ ${#files[@]} -eq 0 ]; then
   echo "tidy: no C++ files to check"

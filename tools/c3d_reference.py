@@ -3,7 +3,7 @@
 
 Written from the C3D format's published description (c3d.org, "The C3D
 File Format User Guide") with nothing but the standard library, sharing no
-code with trimo's src/trimo/io/c3d.cc:
+code with trimo's src/trimo/formats/c3d.cc:
 
   c3d_reference.py read FILE          prints the file's points as JSON
   c3d_reference.py write-int FILE     writes a small integer-format file

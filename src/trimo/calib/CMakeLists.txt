@@ -1,6 +1,6 @@
 trimo_add_library(NAME trimo_calib
-  SRCS wand_detect.cc calibration.cc calibration_file.cc simulated_wand.cc
-  DEPS trimo_sim trimo_geometry trimo_skeleton trimo_util Eigen3::Eigen
+  SRCS wand_detect.cc calibration.cc calibration_file.cc
+  DEPS trimo_geometry trimo_skeleton trimo_util Eigen3::Eigen
   PRIVATE_DEPS Ceres::ceres fmt::fmt nlohmann_json::nlohmann_json)
 
 trimo_add_test(NAME trimo_calib_wand_detect_test SRCS wand_detect_test.cc DEPS trimo_calib trimo_sim)

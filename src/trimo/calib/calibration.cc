@@ -32,6 +32,7 @@ struct Solution {
   double t0 = 0, step = 0;
   double duration_s = 0;
   std::map<uint32_t, int> observations;
+  std::string solver_report;  // the last refinement's summary
 };
 
 // Interpolates every sensor's samples of every track onto one time grid.
@@ -311,6 +312,13 @@ Status Refine(Solution& s, const CalibrationOptions& o,
       return InternalError(fmt::format(
           "the calibration's refinement by Ceres failed: {}", summary.message));
     }
+    s.solver_report = fmt::format(
+        "Ceres: {} residuals, {} iterations, cost {:.4g} -> {:.4g}, {}",
+        summary.num_residuals, summary.iterations.size(), summary.initial_cost,
+        summary.final_cost,
+        summary.termination_type == ceres::CONVERGENCE
+            ? "converged"
+            : "stopped before converging: " + summary.message);
     for (auto& [id, p] : params) {
       if (!problem.HasParameterBlock(p.q.data())) continue;
       s.ref_from_sensor[id] =
@@ -433,10 +441,14 @@ StatusOr<Solution> SolvePoses(std::span<const PointSample> samples,
 
 Calibration MakeCalibration(const Solution& s, const Rigid3& world_from_ref,
                             const std::map<uint32_t, PinholeCamera>& sensors,
-                            std::string method, std::string world_frame) {
+                            CalibrationMethod method, WorldFrame world_frame,
+                            std::string world_frame_description) {
   Calibration c;
-  c.method = std::move(method);
-  c.world_frame = std::move(world_frame);
+  c.method = method;
+  c.world_frame = world_frame;
+  c.world_frame_description = std::move(world_frame_description);
+  c.solver_report =
+      s.solver_report.empty() ? "closed form, not refined" : s.solver_report;
   c.created_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
                           std::chrono::system_clock::now().time_since_epoch())
                           .count();
@@ -564,6 +576,51 @@ double ViewCoverage(const PinholeCamera& camera,
   return static_cast<double>(cells) / (kParts * kParts * kParts);
 }
 
+namespace {
+
+constexpr std::pair<CalibrationMethod, std::string_view> kMethodNames[] = {
+    {CalibrationMethod::kWand, "wand"},
+    {CalibrationMethod::kTwoPosition, "two-position"},
+    {CalibrationMethod::kSkeleton, "skeleton"},
+};
+constexpr std::pair<WorldFrame, std::string_view> kWorldFrameNames[] = {
+    {WorldFrame::kFloorMarks, "floor-marks"},
+    {WorldFrame::kStillPositions, "still-positions"},
+    {WorldFrame::kPerson, "person"},
+    {WorldFrame::kReferenceSensor, "reference-sensor"},
+};
+
+template <typename Enum, size_t N>
+std::string_view NameIn(const std::pair<Enum, std::string_view> (&names)[N],
+                        Enum value) {
+  for (const auto& [v, name] : names)
+    if (v == value) return name;
+  return "?";
+}
+
+template <typename Enum, size_t N>
+std::optional<Enum> NamedIn(const std::pair<Enum, std::string_view> (&names)[N],
+                            std::string_view name) {
+  for (const auto& [v, n] : names)
+    if (n == name) return v;
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string_view CalibrationMethodName(CalibrationMethod method) {
+  return NameIn(kMethodNames, method);
+}
+std::optional<CalibrationMethod> CalibrationMethodNamed(std::string_view name) {
+  return NamedIn(kMethodNames, name);
+}
+std::string_view WorldFrameName(WorldFrame frame) {
+  return NameIn(kWorldFrameNames, frame);
+}
+std::optional<WorldFrame> WorldFrameNamed(std::string_view name) {
+  return NamedIn(kWorldFrameNames, name);
+}
+
 const SensorCalibration* Calibration::Find(uint32_t sensor_id) const {
   for (const SensorCalibration& s : sensors)
     if (s.sensor_id == sensor_id) return &s;
@@ -683,12 +740,14 @@ StatusOr<Calibration> CalibrateWithWand(
   const std::vector<Rest> rests =
       FindRests(path, options.rest_min_s, options.rest_radius_m);
   Rigid3 world_from_ref;
+  WorldFrame kind = WorldFrame::kReferenceSensor;
   std::string frame = fmt::format(
       "sensor {}'s camera space (no floor marks found: set the wand tip on "
       "the floor at the origin, on +x, then on +z before waving it)",
       s.reference);
   if (auto marks = FindFloorMarks(rests, path, options.tip_radius_m)) {
     world_from_ref = marks->world_from_ref;
+    kind = WorldFrame::kFloorMarks;
     frame = fmt::format(
         "floor marks at {:.1f} s, {:.1f} s and {:.1f} s: origin, +x, +z",
         rests[marks->origin].start_s, rests[marks->x].start_s,
@@ -697,7 +756,8 @@ StatusOr<Calibration> CalibrateWithWand(
     frame += fmt::format(
         "; {} still periods found, no three of them floor marks", rests.size());
   }
-  return MakeCalibration(s, world_from_ref, sensors, "wand", frame);
+  return MakeCalibration(s, world_from_ref, sensors, CalibrationMethod::kWand,
+                         kind, frame);
 }
 
 Status CheckWandPlacement(std::span<const PointSample> samples,
@@ -773,7 +833,8 @@ StatusOr<Calibration> CalibrateTwoPosition(
   s.reference = sensors.begin()->first;
   UpdateWorldPoints(s);
   return MakeCalibration(
-      s, Rigid3(), sensors, "two-position",
+      s, Rigid3(), sensors, CalibrationMethod::kTwoPosition,
+      WorldFrame::kStillPositions,
       "the first two still wand positions: origin, then +x; every sensor "
       "assumed upright");
 }
@@ -799,8 +860,10 @@ StatusOr<Calibration> CalibrateFromSkeletons(
     if (a != ankles.end()) up += (p - a->second).normalized();
   }
   Rigid3 world_from_ref;
+  WorldFrame kind = WorldFrame::kReferenceSensor;
   std::string frame = fmt::format("sensor {}'s camera space", s.reference);
   if (up.norm() > 0 && !pelvis.empty() && !feet.empty()) {
+    kind = WorldFrame::kPerson;
     up.normalize();
     double floor = std::numeric_limits<double>::infinity();
     for (const auto& [k, p] : feet) floor = std::min(floor, p.dot(up));
@@ -820,7 +883,8 @@ StatusOr<Calibration> CalibrateFromSkeletons(
         "under the mean pelvis, +z along sensor {}'s view",
         s.reference);
   }
-  return MakeCalibration(s, world_from_ref, sensors, "skeleton", frame);
+  return MakeCalibration(s, world_from_ref, sensors,
+                         CalibrationMethod::kSkeleton, kind, frame);
 }
 
 }  // namespace trimo

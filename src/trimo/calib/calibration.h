@@ -6,6 +6,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "trimo/geometry/camera.h"
@@ -37,9 +38,36 @@ struct SensorCalibration {
   int outliers = 0;      // of the matched
 };
 
+enum class CalibrationMethod {
+  kWand,         // trimo's moving wand (CalibrateWithWand)
+  kTwoPosition,  // the thesis's two still positions (CalibrateTwoPosition)
+  kSkeleton,     // from people (CalibrateFromSkeletons)
+};
+// "wand", "two-position", "skeleton": as the command line and the
+// calibration file name them.
+std::string_view CalibrationMethodName(CalibrationMethod method);
+std::optional<CalibrationMethod> CalibrationMethodNamed(std::string_view name);
+
+// How the world axes were fixed.
+enum class WorldFrame {
+  kFloorMarks,       // the wand tip set on the floor at the origin, +x, +z
+  kStillPositions,   // the first two still wand positions (two-position)
+  kPerson,           // up along a person's spine, floor at their feet
+  kReferenceSensor,  // one sensor's camera space: nothing else was found
+};
+// "floor-marks", "still-positions", "person", "reference-sensor".
+std::string_view WorldFrameName(WorldFrame frame);
+std::optional<WorldFrame> WorldFrameNamed(std::string_view name);
+
 struct Calibration {
-  std::string method;       // wand, two-position, skeleton
-  std::string world_frame;  // how the world axes were fixed
+  CalibrationMethod method = CalibrationMethod::kWand;
+  WorldFrame world_frame = WorldFrame::kReferenceSensor;
+  // For people: which marks were found when, which sensor is the
+  // reference, what to do for a better frame.
+  std::string world_frame_description;
+  // How the solver ended (iterations, cost before and after, converged or
+  // not): printed by `trimo calibrate` and the server's log.
+  std::string solver_report;
   int64_t created_unix_ns = 0;
   double duration_s = 0;  // of the observations used
   std::vector<SensorCalibration> sensors;

@@ -13,7 +13,10 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kFormat = "trimo-calibration";
-constexpr int kVersion = 1;
+// Version 2 names the world frame's kind in "world_frame" and describes
+// it in "world_frame_description"; version 1 had only the description, in
+// "world_frame" (read as a frame of unknown kind: reference-sensor).
+constexpr int kVersion = 2;
 
 }  // namespace
 
@@ -22,8 +25,9 @@ Status WriteCalibrationFile(const Calibration& c,
   json j;
   j["format"] = kFormat;
   j["version"] = kVersion;
-  j["method"] = c.method;
-  j["world_frame"] = c.world_frame;
+  j["method"] = CalibrationMethodName(c.method);
+  j["world_frame"] = WorldFrameName(c.world_frame);
+  j["world_frame_description"] = c.world_frame_description;
   j["created_unix_ns"] = c.created_unix_ns;
   j["duration_s"] = c.duration_s;
   j["residual_rms_mm"] = c.residual_rms_m * 1000;
@@ -71,13 +75,33 @@ StatusOr<Calibration> ReadCalibrationFile(const std::filesystem::path& path) {
       return InvalidArgumentError(fmt::format(
           "{}: not a trimo calibration file (\"format\" is not \"{}\")", name,
           kFormat));
-    if (j.value("version", 0) != kVersion)
-      return InvalidArgumentError(
-          fmt::format("{}: calibration file version {} (this trimo reads {})",
-                      name, j.value("version", 0), kVersion));
+    const int version = j.value("version", 0);
+    if (version != 1 && version != kVersion)
+      return InvalidArgumentError(fmt::format(
+          "{}: calibration file version {} (this trimo reads 1 and {})", name,
+          version, kVersion));
     Calibration c;
-    c.method = j.at("method").get<std::string>();
-    c.world_frame = j.value("world_frame", "");
+    const std::string method = j.at("method").get<std::string>();
+    const auto known_method = CalibrationMethodNamed(method);
+    if (!known_method)
+      return InvalidArgumentError(fmt::format(
+          "{}: unknown \"method\" \"{}\" (wand, two-position or skeleton)",
+          name, method));
+    c.method = *known_method;
+    if (version == 1) {
+      c.world_frame = WorldFrame::kReferenceSensor;
+      c.world_frame_description = j.value("world_frame", "");
+    } else {
+      const std::string frame = j.at("world_frame").get<std::string>();
+      const auto known_frame = WorldFrameNamed(frame);
+      if (!known_frame)
+        return InvalidArgumentError(
+            fmt::format("{}: unknown \"world_frame\" \"{}\" (floor-marks, "
+                        "still-positions, person or reference-sensor)",
+                        name, frame));
+      c.world_frame = *known_frame;
+      c.world_frame_description = j.value("world_frame_description", "");
+    }
     c.created_unix_ns = j.value("created_unix_ns", int64_t{0});
     c.duration_s = j.value("duration_s", 0.0);
     c.residual_rms_m = j.value("residual_rms_mm", 0.0) / 1000;

@@ -75,7 +75,7 @@ TEST(CalibrationTest, MovingWandRecoversEveryPoseInTheWorldFrame) {
     const auto samples = WandSamples(rig, WavedWandWithMarks(), 25, 11);
     auto c = CalibrateWithWand(samples, Cameras(rig));
     ASSERT_TRUE(c.ok()) << c.status().message();
-    EXPECT_NE(c->world_frame.find("floor marks"), std::string::npos);
+    EXPECT_EQ(c->world_frame, WorldFrame::kFloorMarks);
     for (const VirtualSensor& s : rig.sensors) {
       const SensorCalibration* sc = c->Find(s.id);
       ASSERT_NE(sc, nullptr);
@@ -172,8 +172,8 @@ TEST(CalibrationTest, MarksSeenByOneSensorEachStillGiveTheWorldFrame) {
     ASSERT_GT(kept_on_marks, 3 * 25);
     auto c = CalibrateWithWand(samples, Cameras(rig));
     ASSERT_TRUE(c.ok()) << c.status().message();
-    EXPECT_NE(c->world_frame.find("floor marks"), std::string::npos)
-        << c->world_frame;
+    EXPECT_EQ(c->world_frame, WorldFrame::kFloorMarks)
+        << c->world_frame_description;
     // One sensor's 2 mm noise over about 30 samples a mark: the marks to
     // half a millimetre, the axes to about 0.05 degrees, which moves a
     // sensor 4 m out by 3-4 mm at most.
@@ -299,7 +299,9 @@ TEST(CalibrationTest, WithoutFloorMarksTheFrameIsTheReferenceSensors) {
   w.waved = true;
   auto c = CalibrateWithWand(WandSamples(rig, w, 20, 2), Cameras(rig));
   ASSERT_TRUE(c.ok()) << c.status().message();
-  EXPECT_NE(c->world_frame.find("no floor marks"), std::string::npos);
+  EXPECT_EQ(c->world_frame, WorldFrame::kReferenceSensor);
+  EXPECT_NE(c->world_frame_description.find("no floor marks"),
+            std::string::npos);
   // Relative poses are still right.
   const VirtualSensor& a = rig.sensors[0];
   const VirtualSensor& b = rig.sensors[1];
@@ -324,9 +326,10 @@ TEST(CalibrationTest, AWandHeldStillInTheAirIsNoFloorMark) {
   const auto samples = WandSamples(rig, w, 30, 5);
   auto c = CalibrateWithWand(samples, Cameras(rig));
   ASSERT_TRUE(c.ok()) << c.status().message();
-  EXPECT_NE(c->world_frame.find("floor marks at 2.5 s, 4.5 s and 8.5 s"),
-            std::string::npos)
-      << c->world_frame;
+  EXPECT_NE(
+      c->world_frame_description.find("floor marks at 2.5 s, 4.5 s and 8.5 s"),
+      std::string::npos)
+      << c->world_frame_description;
   for (const VirtualSensor& s : rig.sensors) {
     const SensorCalibration* sc = c->Find(s.id);
     ASSERT_NE(sc, nullptr);
@@ -382,6 +385,9 @@ TEST(CalibrationFileTest, RoundTripsAndNamesBadFields) {
   ASSERT_TRUE(WriteCalibrationFile(*c, path).ok());
   auto back = ReadCalibrationFile(path);
   ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->method, c->method);
+  EXPECT_EQ(back->world_frame, c->world_frame);
+  EXPECT_EQ(back->world_frame_description, c->world_frame_description);
   ASSERT_EQ(back->sensors.size(), c->sensors.size());
   for (size_t i = 0; i < c->sensors.size(); ++i) {
     EXPECT_LT((back->sensors[i].world_from_sensor.translation -
@@ -399,6 +405,16 @@ TEST(CalibrationFileTest, RoundTripsAndNamesBadFields) {
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("world_from_sensor"), std::string::npos)
       << bad.status().message();
+  {
+    std::ofstream(dir / "bad_method.json") << R"({"format": "trimo-calibration",
+      "version": 2, "method": "magic", "world_frame": "floor-marks",
+      "sensors": []})";
+  }
+  auto bad_method = ReadCalibrationFile(dir / "bad_method.json");
+  ASSERT_FALSE(bad_method.ok());
+  EXPECT_NE(bad_method.status().message().find("unknown \"method\" \"magic\""),
+            std::string::npos)
+      << bad_method.status().message();
   EXPECT_FALSE(ReadCalibrationFile(dir / "missing.json").ok());
   std::filesystem::remove_all(dir);
 }

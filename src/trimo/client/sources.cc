@@ -7,10 +7,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "trimo/io/ntu_skeleton.h"
-#include "trimo/io/recording.h"
-#include "trimo/io/simulation_writer.h"
+#include "trimo/formats/ntu_skeleton.h"
+#include "trimo/formats/recording.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/sim/simulation_writer.h"
 #include "trimo/util/time.h"
 
 namespace trimo {

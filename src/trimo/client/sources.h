@@ -9,8 +9,8 @@
 
 #include "trimo/calib/wand_detect.h"
 #include "trimo/client/sensor_client.h"
-#include "trimo/io/scenario.h"
 #include "trimo/sim/depth_render.h"
+#include "trimo/sim/scenario.h"
 #include "trimo/sim/sensor_sim.h"
 
 namespace trimo {

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "trimo/io/simulation_writer.h"
+#include "trimo/sim/simulation_writer.h"
 #include "trimo/util/time.h"
 
 namespace trimo {

@@ -3,12 +3,13 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "trimo/calib/calibration.h"
 #include "trimo/calib/calibration_file.h"
 #include "trimo/exe/commands.h"
-#include "trimo/io/recording.h"
+#include "trimo/formats/recording.h"
 #include "trimo/net/token.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/server/calibration_session.h"
@@ -28,10 +29,9 @@ struct RecordedSensor {
   bool has_sync = false;
   double ToServer(int64_t t_client_ns) const {
     if (has_sync) return NanosToSeconds(sync.ClientToServer(t_client_ns));
-    if (clock_truth) {
-      return NanosToSeconds(t_client_ns - clock_truth->clock_offset_ns()) /
-             (1 + clock_truth->clock_drift());
-    }
+    if (clock_truth)
+      return NanosToSeconds(
+          TrueTimeOfSimulatedStamp(*clock_truth, t_client_ns));
     return NanosToSeconds(t_client_ns);
   }
 };
@@ -41,7 +41,7 @@ struct RecordedSensor {
 // simulator's clocks).
 StatusOr<
     std::pair<std::vector<PointSample>, std::map<uint32_t, RecordedSensor>>>
-SamplesOf(const std::string& path, const std::string& method, bool strict) {
+SamplesOf(const std::string& path, CalibrationMethod method, bool strict) {
   TRIMO_ASSIGN_OR_RETURN(const RecordingContents rec, ReadRecording(path));
   CheckRecordingDamage("calibrate", path, rec, strict);
   std::map<uint32_t, RecordedSensor> sensors;
@@ -81,14 +81,15 @@ SamplesOf(const std::string& path, const std::string& method, bool strict) {
   for (const wire::RecordEntry& e : rec.entries) {
     if (!e.has_message()) continue;
     const wire::Envelope& m = e.message();
-    if (method != "skeleton" && m.has_wand_observation()) {
+    const bool skeleton = method == CalibrationMethod::kSkeleton;
+    if (!skeleton && m.has_wand_observation()) {
       const wire::WandObservation& w = m.wand_observation();
       auto it = sensors.find(w.sensor_id());
       if (!w.found() || it == sensors.end()) continue;
       samples.push_back({w.sensor_id(), it->second.ToServer(w.t_client_ns()), 0,
                          ToEigen(w.tip_in_sensor()),
                          std::clamp(w.quality(), 0.05, 1.0)});
-    } else if (method == "skeleton" && m.has_body_frame()) {
+    } else if (skeleton && m.has_body_frame()) {
       auto f = FromWire(m.body_frame());
       if (!f.ok() || f->bodies.size() != 1) continue;
       auto it = sensors.find(f->sensor_id.value);
@@ -100,7 +101,7 @@ SamplesOf(const std::string& path, const std::string& method, bool strict) {
   }
   if (samples.empty()) {
     return FailedPreconditionError(
-        method == "skeleton"
+        method == CalibrationMethod::kSkeleton
             ? path + " has no body frames with one person in them"
             : path +
                   " has no wand observations: record a wand calibration with "
@@ -113,8 +114,10 @@ SamplesOf(const std::string& path, const std::string& method, bool strict) {
 void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
            const std::string& out, bool json) {
   if (json) {
-    nlohmann::json j = {{"method", c.method},
-                        {"world_frame", c.world_frame},
+    nlohmann::json j = {{"method", CalibrationMethodName(c.method)},
+                        {"world_frame", WorldFrameName(c.world_frame)},
+                        {"world_frame_description", c.world_frame_description},
+                        {"solver", c.solver_report},
                         {"residual_rms_m", c.residual_rms_m},
                         {"out", out},
                         {"sensors", nlohmann::json::array()}};
@@ -136,7 +139,9 @@ void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
     std::cout << j.dump(2) << "\n";
     return;
   }
-  fmt::print("calibration ({}): {}\n", c.method, c.world_frame);
+  fmt::print("calibration ({}): {}\n", CalibrationMethodName(c.method),
+             c.world_frame_description);
+  fmt::print("  solver: {}\n", c.solver_report);
   for (const SensorCalibration& s : c.sensors) {
     std::string truth_part;
     auto t = truth.find(s.sensor_id);
@@ -165,7 +170,8 @@ void RegisterCalibrateCommand(CLI::App& app) {
       "--port P --token-file F --clients N --seconds S --out FILE` waits for N "
       "clients, has them look for the wand for S seconds and solves.");
   struct Options {
-    std::string recording, method = "wand", out = "calibration.json";
+    std::string recording, out = "calibration.json";
+    CalibrationMethod method = CalibrationMethod::kWand;
     CaptureServerOptions server;
     int clients = 1;
     double seconds = 25;
@@ -181,7 +187,11 @@ void RegisterCalibrateCommand(CLI::App& app) {
   cmd->add_option("--method", o->method,
                   "wand (trimo's, moving wand), two-position (the thesis's) "
                   "or skeleton (from people; default wand)")
-      ->check(CLI::IsMember({"wand", "two-position", "skeleton"}));
+      ->transform(
+          CLI::CheckedTransformer(std::map<std::string, CalibrationMethod>{
+              {"wand", CalibrationMethod::kWand},
+              {"two-position", CalibrationMethod::kTwoPosition},
+              {"skeleton", CalibrationMethod::kSkeleton}}));
   cmd->add_option("--out", o->out,
                   "Calibration file to write (default calibration.json)");
   cmd->add_option("--port", o->server.port, "Live: TCP port to listen on");
@@ -213,8 +223,9 @@ void RegisterCalibrateCommand(CLI::App& app) {
         if (s.truth) truth[id] = *s.truth;
       }
       StatusOr<Calibration> c =
-          o->method == "wand" ? CalibrateWithWand(got->first, cameras)
-          : o->method == "two-position"
+          o->method == CalibrationMethod::kWand
+              ? CalibrateWithWand(got->first, cameras)
+          : o->method == CalibrationMethod::kTwoPosition
               ? CalibrateTwoPosition(got->first, cameras)
               : CalibrateFromSkeletons(got->first, cameras);
       if (!c.ok()) fail(c.status());
@@ -230,7 +241,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
           "TRIMO_TOKEN or --token) and --port: " +
           token.status().message()));
     o->server.token = *token;
-    if (o->method != "wand")
+    if (o->method != CalibrationMethod::kWand)
       fail(InvalidArgumentError("live calibration uses --method wand"));
     // Progress on stdout, redrawn in place on a terminal (a line a second
     // in a file); the server's log on stderr says what is not progress.

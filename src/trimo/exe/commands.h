@@ -7,9 +7,10 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "trimo/calib/calibration_file.h"
-#include "trimo/io/recording.h"
+#include "trimo/formats/recording.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -34,16 +35,28 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailed = 1;
 inline constexpr int kExitBadInput = 2;
 
-// Prints "trimo COMMAND: message" on stderr and exits: 2 for bad options
-// or input (invalid, missing, not usable as given), 1 otherwise.
-[[noreturn]] inline void ExitWithError(const char* command, const Status& s) {
+// The exit code for a failed job: 2 for bad options or input (invalid,
+// missing, not usable as given, an output that exists, a wrong token), 1
+// for the rest (a peer unreachable, a solve that failed inside).
+inline int ExitCodeFor(StatusCode c) {
+  switch (c) {
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kNotFound:
+    case StatusCode::kAlreadyExists:
+    case StatusCode::kFailedPrecondition:
+    case StatusCode::kPermissionDenied:
+      return kExitBadInput;
+    default:
+      return kExitFailed;
+  }
+}
+
+// Prints "trimo COMMAND: message" on stderr and exits with ExitCodeFor.
+[[noreturn]] inline void ExitWithError(std::string_view command,
+                                       const Status& s) {
   std::cerr << "trimo " << command << ": " << PrintableText(s.message())
             << "\n";
-  const StatusCode c = s.code();
-  std::exit(c == StatusCode::kInvalidArgument || c == StatusCode::kNotFound ||
-                    c == StatusCode::kFailedPrecondition
-                ? kExitBadInput
-                : kExitFailed);
+  std::exit(ExitCodeFor(s.code()));
 }
 
 // --token and --token-file (resolved with TRIMO_TOKEN by ResolveToken).

@@ -21,11 +21,12 @@
 #include <string_view>
 
 #include "trimo/exe/commands.h"
-#include "trimo/io/export.h"
-#include "trimo/io/scenario.h"
+#include "trimo/formats/export.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
+#include "trimo/server/server_report.h"
+#include "trimo/sim/scenario.h"
 #include "trimo/util/console.h"
 #include "trimo/util/data_dir.h"
 #include "trimo/util/exec_args.h"
@@ -414,12 +415,8 @@ int RunDemo(const DemoOptions& o) {
   const Calibration* calib =
       calibration && calibration->ok() ? &**calibration : nullptr;
   for (const auto& [key, r] : reports) {
-    nlohmann::json js = {{"sensor_id", r.sensor_id},
-                         {"body_frames", r.body_frames},
-                         {"wand_observations", r.wand_observations},
-                         {"dropped_frames", r.dropped_frames},
-                         {"clock_offset_s", r.clock_offset_s},
-                         {"clock_drift_ppm", r.clock_drift * 1e6}};
+    nlohmann::json js = ClientReportJson(r);
+    js["clock_drift_ppm"] = r.clock_drift * 1e6;
     {
       std::vector<double> mine;
       for (size_t i = 30; i < r.sync_errors_s.size(); ++i)
@@ -445,7 +442,8 @@ int RunDemo(const DemoOptions& o) {
   summary["sync_p99_ms"] = Quantile(sync_abs, 0.99) * 1000;
   summary["sync_p50_ms"] = Quantile(sync_abs, 0.5) * 1000;
   summary["calibration_rms_m"] = calib ? calib->residual_rms_m : 0;
-  if (calib) summary["calibration_world_frame"] = calib->world_frame;
+  if (calib)
+    summary["calibration_world_frame"] = calib->world_frame_description;
   summary["fused_frames"] = fused.size();
   summary["mean_mae_m"] = all_n ? all_sum / all_n : 0;
   summary["left_right"] = {
@@ -500,7 +498,8 @@ int RunDemo(const DemoOptions& o) {
         lr["switches"].get<uint32_t>(), lr["mean_confidence"].get<double>());
     fmt::print("  calibration residual: {:.1f} mm RMS\n",
                summary["calibration_rms_m"].get<double>() * 1000);
-    if (calib) fmt::print("  world frame: {}\n", calib->world_frame);
+    if (calib)
+      fmt::print("  world frame: {}\n", calib->world_frame_description);
     fmt::print(
         "  latency p99: arrival to fusion {:.2f} ms, arrival to fused "
         "{:.2f} ms, capture to fused {:.2f} ms\n",

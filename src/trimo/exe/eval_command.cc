@@ -3,7 +3,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "eval/evals.h"
+#include "trimo/eval/evals.h"
 #include "trimo/exe/commands.h"
 #include "trimo/util/progress.h"
 
@@ -150,14 +150,8 @@ void RegisterEvalCommand(CLI::App& app) {
       opts->progress = [&bar](double f) { bar.Update(f); };
       auto table = e.run(*opts);
       bar.Done();
-      if (!table.ok()) {
-        std::cerr << "trimo eval " << e.name << ": "
-                  << PrintableText(table.status().message()) << "\n";
-        std::exit(table.status().code() == StatusCode::kInvalidArgument ||
-                          table.status().code() == StatusCode::kNotFound
-                      ? kExitBadInput
-                      : kExitFailed);
-      }
+      if (!table.ok())
+        ExitWithError(fmt::format("eval {}", e.name), table.status());
       if (*json) {
         std::cout << table->ToJson().dump(2) << "\n";
       } else {

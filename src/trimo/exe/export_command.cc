@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 
 #include "trimo/exe/commands.h"
-#include "trimo/io/c3d.h"
-#include "trimo/io/export.h"
+#include "trimo/formats/c3d.h"
+#include "trimo/formats/export.h"
 #include "trimo/util/progress.h"
 
 namespace trimo {

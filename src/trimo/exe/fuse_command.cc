@@ -76,17 +76,7 @@ void RegisterFuseCommand(CLI::App& app) {
     o->fusion.progress = [&](double f) { bar.Update(f); };
     auto s = FuseRecordingOffline(o->in, o->out, o->fusion);
     bar.Done();
-    if (!s.ok()) {
-      std::cerr << "trimo fuse: " << PrintableText(s.status().message())
-                << "\n";
-      const StatusCode c = s.status().code();
-      std::exit(c == StatusCode::kInvalidArgument ||
-                        c == StatusCode::kNotFound ||
-                        c == StatusCode::kAlreadyExists ||
-                        c == StatusCode::kFailedPrecondition
-                    ? kExitBadInput
-                    : kExitFailed);
-    }
+    if (!s.ok()) ExitWithError("fuse", s.status());
     if (o->json) {
       nlohmann::json j;
       j["in"] = o->in;

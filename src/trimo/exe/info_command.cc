@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "trimo/exe/commands.h"
-#include "trimo/io/file_info.h"
+#include "trimo/formats/file_info.h"
 #include "trimo/util/logging.h"
 
 namespace trimo {

@@ -12,6 +12,7 @@
 #include "trimo/net/token.h"
 #include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
+#include "trimo/server/server_report.h"
 #include "trimo/util/time.h"
 #include "trimo/viz/osc_stream.h"
 #include "trimo/viz/viewer_server.h"
@@ -117,11 +118,7 @@ void RegisterServerCommand(CLI::App& app) {
     boost::asio::io_context io;
     CaptureServer server(io, o->server);
     const Status s = server.Start();
-    if (!s.ok()) {
-      std::cerr << "trimo server: " << PrintableText(s.message()) << "\n";
-      std::exit(s.code() == StatusCode::kUnavailable ? kExitFailed
-                                                     : kExitBadInput);
-    }
+    if (!s.ok()) ExitWithError("server", s);
     std::cerr << fmt::format("trimo server: listening on {}:{}\n",
                              o->server.bind_address, server.port())
               << std::flush;
@@ -211,42 +208,7 @@ void RegisterServerCommand(CLI::App& app) {
     io.run();
     const auto reports = server.Reports();
     if (o->json) {
-      nlohmann::json j;
-      j["port"] = server.port();
-      j["clients"] = nlohmann::json::array();
-      for (const auto& [key, r] : reports) {
-        j["clients"].push_back({{"peer", r.peer},
-                                {"name", r.name},
-                                {"sensor_id", r.sensor_id},
-                                {"body_frames", r.body_frames},
-                                {"depth_frames", r.depth_frames},
-                                {"clock_offset_s", r.clock_offset_s},
-                                {"clock_drift", r.clock_drift},
-                                {"sync_bound_s", r.sync_bound_s},
-                                {"wand_observations", r.wand_observations},
-                                {"dropped_frames", r.dropped_frames},
-                                {"untimely_frames", r.untimely_frames},
-                                {"backwards_frames", r.backwards_frames},
-                                {"rate_limited_frames", r.rate_limited_frames},
-                                {"pose_source", r.pose_source},
-                                {"closed_because", r.closed_because}});
-      }
-      j["refused"] = nlohmann::json::array();
-      for (const ClientReport& r : server.refused_peers())
-        j["refused"].push_back(
-            {{"peer", r.peer}, {"closed_because", r.closed_because}});
-      const PeerCounters& pc = server.peer_counters();
-      j["peers"] = {{"connections", pc.connections},
-                    {"wrong_tokens", pc.wrong_tokens},
-                    {"pending_evicted", pc.pending_evicted},
-                    {"replaced", pc.replaced},
-                    {"accept_errors", pc.accept_errors}};
-      j["fused_frames"] = server.fused_frames();
-      auto p99 = [](const LogHistogram& h) { return h.Quantile(0.99); };
-      j["latency_p99_s"] = {
-          {"arrival_to_handoff", p99(server.latency().arrival_to_handoff_s)},
-          {"arrival_to_fused", p99(server.latency().arrival_to_fused_s)},
-          {"capture_to_fused", p99(server.latency().capture_to_fused_s)}};
+      const nlohmann::json j = ServerReportJson(server);
       std::cout << j.dump(2) << "\n";
     } else {
       for (const auto& [key, r] : reports) {
@@ -354,14 +316,7 @@ void RegisterClientCommand(CLI::App& app) {
       std::cerr << "trimo client: bad port in --server '" << o->server << "'\n";
       std::exit(kExitBadInput);
     }
-    auto fail = [](const Status& s) {
-      std::cerr << "trimo client: " << PrintableText(s.message()) << "\n";
-      std::exit(s.code() == StatusCode::kPermissionDenied ||
-                        s.code() == StatusCode::kInvalidArgument ||
-                        s.code() == StatusCode::kNotFound
-                    ? kExitBadInput
-                    : kExitFailed);
-    };
+    auto fail = [](const Status& s) { ExitWithError("client", s); };
     std::unique_ptr<FrameSource> source;
     if ((o->source == "replay" || o->source == "ntu") && o->file.empty())
       fail(InvalidArgumentError("--source " + o->source + " needs --file"));

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "trimo/exe/commands.h"
-#include "trimo/io/simulation_writer.h"
+#include "trimo/sim/simulation_writer.h"
 #include "trimo/util/data_dir.h"
 #include "trimo/util/progress.h"
 
@@ -100,15 +100,7 @@ void RegisterSimulateCommand(CLI::App& app) {
     auto summary = WriteSimulation(scenario, o->out, o->overwrite,
                                    [&](double f) { bar.Update(f); });
     bar.Done();
-    if (!summary.ok()) {
-      std::cerr << "trimo simulate: "
-                << PrintableText(summary.status().message()) << "\n";
-      std::exit(summary.status().code() == StatusCode::kInvalidArgument ||
-                        summary.status().code() == StatusCode::kNotFound ||
-                        summary.status().code() == StatusCode::kAlreadyExists
-                    ? kExitBadInput
-                    : kExitFailed);
-    }
+    if (!summary.ok()) ExitWithError("simulate", summary.status());
     if (o->json) {
       nlohmann::json j;
       j["out"] = o->out;

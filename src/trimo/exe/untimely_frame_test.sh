@@ -16,7 +16,8 @@ source "$(dirname "$0")/test_server.sh"
 # Sensor 1 simulated (its own true pose); sensor 2 fed on stdin, placed by
 # a calibration file.
 cat > "$dir/cal.json" <<'JSON'
-{"format": "trimo-calibration", "version": 1, "method": "test",
+{"format": "trimo-calibration", "version": 2, "method": "wand",
+ "world_frame": "reference-sensor",
  "sensors": [{"sensor_id": 2,
    "world_from_sensor": {"rotation_wxyz": [1, 0, 0, 0], "translation_m": [0, 1, -3]},
    "intrinsics": {"fx": 365, "fy": 365, "cx": 256, "cy": 212, "width": 512, "height": 424}}]}

@@ -74,6 +74,20 @@ double RangeCost(std::span<const Eigen::Vector3d> sensors,
   return f;
 }
 
+namespace {
+
+// A closed-form estimate's summary: one step, converged, its cost.
+Eigen::Vector3d Closed(std::span<const Eigen::Vector3d> sensors,
+                       std::span<const double> ranges, const Eigen::Vector3d& x,
+                       int iterations, TrilaterationSummary& s) {
+  s.converged = true;
+  s.iterations = iterations;
+  s.final_cost = RangeCost(sensors, ranges, x);
+  return x;
+}
+
+}  // namespace
+
 Eigen::Vector3d TrilaterateLinear(std::span<const Eigen::Vector3d> sensors,
                                   std::span<const double> ranges,
                                   const Eigen::Vector3d& reference,
@@ -101,10 +115,7 @@ Eigen::Vector3d TrilaterateLinear(std::span<const Eigen::Vector3d> sensors,
   } else {
     x = AnchoredSolve(a.topRows(m), b.head(m), reference, &s.rank_deficient);
   }
-  s.converged = true;
-  s.iterations = 1;
-  s.final_cost = RangeCost(sensors, ranges, x);
-  return x;
+  return Closed(sensors, ranges, x, 1, s);
 }
 
 Eigen::Vector3d TrilaterateGeometric(std::span<const Eigen::Vector3d> sensors,
@@ -122,12 +133,10 @@ Eigen::Vector3d TrilaterateGeometric(std::span<const Eigen::Vector3d> sensors,
     return reference;
   }
   if (m < 3) {
-    const Eigen::Vector3d x =
-        AnchoredSolve(a.topRows(m), b.head(m), reference, &s.rank_deficient);
-    s.converged = true;
-    s.iterations = 1;
-    s.final_cost = RangeCost(sensors, ranges, x);
-    return x;
+    return Closed(
+        sensors, ranges,
+        AnchoredSolve(a.topRows(m), b.head(m), reference, &s.rank_deficient), 1,
+        s);
   }
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int count = 0;
@@ -154,11 +163,7 @@ Eigen::Vector3d TrilaterateGeometric(std::span<const Eigen::Vector3d> sensors,
       }
     }
   }
-  const Eigen::Vector3d x = sum / count;  // eq. 3.17
-  s.converged = true;
-  s.iterations = count;
-  s.final_cost = RangeCost(sensors, ranges, x);
-  return x;
+  return Closed(sensors, ranges, sum / count, count, s);  // eq. 3.17
 }
 
 Eigen::Vector3d TrilaterateNls(std::span<const Eigen::Vector3d> sensors,

@@ -242,10 +242,21 @@ struct InverseKinematics::Problem {
     solver.options.parameter_tolerance = 1e-7;
     Eigen::Matrix<double, N, 1> v = Eigen::Map<Eigen::Matrix<double, N, 1>>(x);
     const auto& summary = solver.Solve(f, &v);
+    // A cost that went NaN leaves nothing to use: the start is kept and the
+    // frame reported unsolved.
+    if (!v.allFinite() || !std::isfinite(summary.final_cost)) {
+      failed = true;
+      return summary.iterations;
+    }
+    if (summary.status == decltype(solver)::HIT_MAX_ITERATIONS)
+      converged = false;
     Eigen::Map<Eigen::Matrix<double, N, 1>> out(x);
     out = v;
     return summary.iterations;
   }
+  // Of the solves of the frame so far (cleared by Solve).
+  bool failed = false;
+  bool converged = true;
   int RunBody(int iterations) {
     const int n = Run<WholeBodyCost, kCoordinateCount>(
         WholeBodyCost{&body, &targets, &priors, &previous, &has_previous},
@@ -440,11 +451,18 @@ std::optional<PoseSolution> InverseKinematics::Solve(
     return std::nullopt;
   }
   PoseSolution out;
+  p.failed = false;
+  p.converged = true;
   if (p.has_previous) {
     out.iterations = p.RunBody(o.max_iterations);
   } else {
     out.iterations = p.SolveFromNothing(frame, o.max_iterations);
   }
+  if (p.failed) {
+    p.has_previous = false;
+    return std::nullopt;
+  }
+  out.converged = p.converged;
   p.q[Index(C::kPelvisRotation)] = WrapAngle(p.q[Index(C::kPelvisRotation)]);
   out.rms_residual_m = p.RmsResidual(&out.joints_used);
   out.q = p.q;

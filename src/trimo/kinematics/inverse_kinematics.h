@@ -47,6 +47,9 @@ struct PoseSolution {
   double rms_residual_m = 0;  // over the joints used
   int joints_used = 0;
   int iterations = 0;
+  // Every solve of the frame stopped on a tolerance, not on the iteration
+  // limit (the solver's summary).
+  bool converged = true;
 };
 
 // Inverse kinematics of one person, frame after frame: the coordinates
@@ -64,6 +67,8 @@ class InverseKinematics {
 
   // Nothing if the frame has too few of the modelled joints, or lacks the
   // pelvis (SpineBase and both hips); the next frame with them starts over.
+  // Nothing when the frame lacks the pelvis or enough joints, or when the
+  // solver's result is not finite (the previous frame is then forgotten).
   std::optional<PoseSolution> Solve(const SkeletonSample& frame);
   // Forget the previous frame (a new person, or a gap in the data).
   void Reset();

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 namespace trimo {
 
 void ToWire(const BodyFrame& frame, wire::BodyFrame* out) {
@@ -104,6 +106,13 @@ void ToWire(const PinholeCamera& camera, wire::Intrinsics* out) {
   out->set_fy(camera.fy);
   out->set_cx(camera.cx);
   out->set_cy(camera.cy);
+}
+
+int64_t TrueTimeOfSimulatedStamp(const wire::SensorTruth& truth,
+                                 int64_t t_client_ns) {
+  return std::llround(
+      static_cast<double>(t_client_ns - truth.clock_offset_ns()) /
+      (1 + truth.clock_drift()));
 }
 
 PinholeCamera CameraFromWire(const wire::SensorDescription& sensor) {

@@ -29,6 +29,11 @@ Rigid3 FromWire(const wire::Pose3& pose);
 void ToWire(const PinholeCamera& camera, wire::Intrinsics* out);
 // The camera of a sensor description (its depth intrinsics and size).
 PinholeCamera CameraFromWire(const wire::SensorDescription& sensor);
+// The true session time of a simulated client's stamp: the simulator's
+// client clock (t_client = offset + (1 + drift) t, sim/sensor_sim.h's
+// ClientClock) turned back.
+int64_t TrueTimeOfSimulatedStamp(const wire::SensorTruth& truth,
+                                 int64_t t_client_ns);
 
 // Checks a depth frame's size against its declared width and height.
 Status ValidateDepthFrame(const wire::DepthFrame& frame);

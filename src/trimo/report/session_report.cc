@@ -11,8 +11,8 @@
 #include <set>
 #include <sstream>
 
-#include "trimo/io/export.h"
-#include "trimo/io/ground_truth.h"
+#include "trimo/formats/export.h"
+#include "trimo/formats/ground_truth.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/sync/clock_sync.h"
 #include "trimo/util/atomic_file.h"

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "trimo/formats/recording.h"
 #include "trimo/geometry/rigid3.h"
-#include "trimo/io/recording.h"
 #include "trimo/kinematics/gait.h"
 #include "trimo/kinematics/inverse_kinematics.h"
 #include "trimo/util/status.h"

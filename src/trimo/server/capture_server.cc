@@ -663,12 +663,9 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
   }
   if (c.sensor.has_simulated_truth()) {
     const wire::SensorTruth& t = c.sensor.simulated_truth();
-    // The sim clock: t_client = offset + (1 + drift) t_session.
-    const double true_session =
-        static_cast<double>(frame.t_client_ns - t.clock_offset_ns()) /
-        (1 + t.clock_drift());
-    const double error_s = NanosToSeconds(t_capture - session_start_ns_ -
-                                          static_cast<int64_t>(true_session));
+    const double error_s =
+        NanosToSeconds(t_capture - session_start_ns_ -
+                       TrueTimeOfSimulatedStamp(t, frame.t_client_ns));
     const double since_s = NanosToSeconds(arrival_ns - c.handshake_ns);
     if (c.report.sync_errors_s.size() < ClientReport::kSyncErrorWindow) {
       c.report.sync_errors_s.push_back(error_s);
@@ -791,16 +788,17 @@ StatusOr<Calibration> CaptureServer::FinishCalibration() {
   options_.calibration = c;
   for (auto& [key, client] : clients_)
     if (client->handshaken) PlaceSensor(*client);
+  spdlog::info("calibration solve: {}", c.solver_report);
   for (const SensorCalibration& s : c.sensors) {
     spdlog::info("sensor {}: residual {:.1f} mm over {} observations",
                  s.sensor_id, s.residual_rms_m * 1000, s.observations);
   }
   // Poses relative to one sensor are right, but "up" and the origin are
   // that sensor's: the user has to know.
-  if (c.world_frame.rfind("floor marks", 0) != 0)
-    spdlog::warn("calibration world frame: {}", c.world_frame);
+  if (c.world_frame != WorldFrame::kFloorMarks)
+    spdlog::warn("calibration world frame: {}", c.world_frame_description);
   else
-    spdlog::info("calibration world frame: {}", c.world_frame);
+    spdlog::info("calibration world frame: {}", c.world_frame_description);
   return c;
 }
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "trimo/calib/calibration.h"
-#include "trimo/io/recording.h"
+#include "trimo/formats/recording.h"
 #include "trimo/kinematics/live_kinematics.h"
 #include "trimo/net/connection.h"
 #include "trimo/pipeline/fusion_pipeline.h"

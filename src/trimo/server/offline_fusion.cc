@@ -7,8 +7,8 @@
 #include <optional>
 #include <set>
 
-#include "trimo/io/ground_truth.h"
-#include "trimo/io/recording.h"
+#include "trimo/formats/ground_truth.h"
+#include "trimo/formats/recording.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/sync/clock_sync.h"
 #include "trimo/util/time.h"
@@ -19,8 +19,7 @@ namespace {
 struct SensorState {
   Rigid3 world_from_sensor;
   PinholeCamera camera;
-  int64_t clock_offset_ns = 0;
-  double clock_drift = 0;
+  wire::SensorTruth clock_truth;  // simulated sensors: their clock
   bool has_pose = false;
   ClockSync sync;  // from recorded exchanges (server recordings)
   bool has_sync = false;
@@ -77,8 +76,7 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       s.camera.cy = t.intrinsics().cy();
       s.camera.width = static_cast<int>(t.depth_width());
       s.camera.height = static_cast<int>(t.depth_height());
-      s.clock_offset_ns = t.clock_offset_ns();
-      s.clock_drift = t.clock_drift();
+      s.clock_truth = t;
     } else if (e.has_ground_truth()) {
       truth.Add(e.ground_truth());
     } else if (e.has_fusion_settings()) {
@@ -249,14 +247,12 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     const SensorState& s = it->second;
     ++summary.body_frames;
     // Client clock to server clock: as the live session had it, by the
-    // recorded exchanges, or the simulator's clock (t_client = offset +
-    // (1 + drift) t).
+    // recorded exchanges, or the simulator's clock.
     const int64_t t_capture =
         summary.live_session ? e.t_capture_server_ns()
-        : s.has_sync         ? s.sync.ClientToServer(frame->t_client_ns)
-                     : SecondsToNanos(NanosToSeconds(frame->t_client_ns -
-                                                     s.clock_offset_ns) /
-                                      (1 + s.clock_drift));
+        : s.has_sync
+            ? s.sync.ClientToServer(frame->t_client_ns)
+            : TrueTimeOfSimulatedStamp(s.clock_truth, frame->t_client_ns);
     pipeline.Push(std::move(*frame), t_capture, &instants);
     TRIMO_RETURN_IF_ERROR(write());
   }

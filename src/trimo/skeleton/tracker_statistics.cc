@@ -3,20 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "trimo/util/quantile.h"
+
 namespace trimo {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid),
-                   v.end());
-  const double upper = v[mid];
-  if (v.size() % 2 == 1) return upper;
-  const double lower = *std::max_element(
-      v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid));
-  return 0.5 * (lower + upper);
-}
 
 // 1.4826 x the median absolute deviation: the sigma of a Gaussian.
 double RobustSpread(const std::vector<double>& v) {

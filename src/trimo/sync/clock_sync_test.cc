@@ -9,7 +9,8 @@
 
 #include "trimo/sim/error_model.h"
 #include "trimo/sim/sensor_sim.h"
-#include "trimo/sync/simulated_exchange.h"
+#include "trimo/sim/simulated_exchange.h"
+#include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -141,7 +142,7 @@ std::vector<double> RunUniform(const UniformPath& p, double seconds,
 double AbsQuantile(std::vector<double> e, double q) {
   for (double& x : e) x = std::abs(x);
   std::sort(e.begin(), e.end());
-  return e[static_cast<size_t>(q * static_cast<double>(e.size() - 1))];
+  return LowerQuantileOfSorted(e, q);
 }
 
 TEST(ClockSync, SymmetricJitterOfFiveMillisecondsMapsWithinTwoTenthsOfOne) {

@@ -24,4 +24,15 @@ inline double Median(std::vector<double> values) {
   return Quantile(std::move(values), 0.5);
 }
 
+// The order statistic at floor(q * (n - 1)) of values already sorted
+// ascending, not interpolated; 0 if there are none. The evaluations'
+// tables use this rule (their published figures are by it).
+inline double LowerQuantileOfSorted(const std::vector<double>& sorted,
+                                    double q) {
+  if (sorted.empty()) return 0;
+  const double at =
+      std::clamp(q, 0.0, 1.0) * static_cast<double>(sorted.size() - 1);
+  return sorted[static_cast<size_t>(at)];
+}
+
 }  // namespace trimo
