@@ -168,13 +168,16 @@ void RegisterCalibrateCommand(CLI::App& app) {
       "calibrate REC --method wand|two-position|skeleton --out FILE` from a "
       "recording's wand observations or body frames. Live: `trimo calibrate "
       "--port P --token-file F --clients N --seconds S --out FILE` waits for N "
-      "clients, has them look for the wand for S seconds and solves.");
+      "clients, has them look for the wand for S seconds (longer while the "
+      "positions cannot place every sensor, up to --max-seconds) and "
+      "solves.");
   struct Options {
     std::string recording, out = "calibration.json";
     CalibrationMethod method = CalibrationMethod::kWand;
     CaptureServerOptions server;
     int clients = 1;
     double seconds = 25;
+    std::optional<double> max_seconds;
     bool json = false;
     bool quiet = false;
     bool strict = false;
@@ -202,8 +205,13 @@ void RegisterCalibrateCommand(CLI::App& app) {
                   "Live: sensors to wait for (default 1)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--seconds", o->seconds,
-                  "Live: how long the wand is waved (default 25)")
+                  "Live: how long the wand is waved at least (default 25)")
       ->check(CLI::Range(3.0, 3600.0));
+  cmd->add_option("--max-seconds", o->max_seconds,
+                  "Live: past --seconds, the waving goes on while the wand "
+                  "positions do not place every sensor, up to this long "
+                  "(default 3 x --seconds; --seconds for no extension)")
+      ->check(CLI::Range(3.0, 10800.0));
   cmd->add_flag("--json", o->json, "Print the result as JSON on stdout");
   cmd->add_flag("--strict", o->strict,
                 "With a recording: refuse a damaged one (exit 2) instead of "
@@ -243,6 +251,11 @@ void RegisterCalibrateCommand(CLI::App& app) {
     o->server.token = *token;
     if (o->method != CalibrationMethod::kWand)
       fail(InvalidArgumentError("live calibration uses --method wand"));
+    const double max_wave_s = o->max_seconds.value_or(3 * o->seconds);
+    if (max_wave_s < o->seconds)
+      fail(InvalidArgumentError(
+          fmt::format("--max-seconds {:.0f} is shorter than --seconds {:.0f}",
+                      max_wave_s, o->seconds)));
     // Progress on stdout, redrawn in place on a terminal (a line a second
     // in a file); the server's log on stderr says what is not progress.
     Console console(o->json || o->quiet);
@@ -260,6 +273,8 @@ void RegisterCalibrateCommand(CLI::App& app) {
     CalibrationSessionOptions co;
     co.sensors = o->clients;
     co.wave_s = o->seconds;
+    co.max_wave_s = max_wave_s;
+    bool said_why_extended = false;
     co.fuse_after = false;
     using Kind = CalibrationSession::Event::Kind;
     CalibrationSession session(
@@ -282,6 +297,13 @@ void RegisterCalibrateCommand(CLI::App& app) {
                 line += fmt::format(
                     "  sensor {}: {} positions, {:.0f} % of its view", id,
                     p.wand_positions, 100 * p.view_coverage);
+              // Why the waving goes on, once; the progress line the rest.
+              if (e.kind == Kind::kExtended && !e.why_extended.empty() &&
+                  !said_why_extended) {
+                said_why_extended = true;
+                console.Step(fmt::format("waving on (up to {:.0f} s): {}",
+                                         co.max_wave_s, e.why_extended));
+              }
               console.Update(line);
               break;
             }

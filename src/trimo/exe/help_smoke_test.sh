@@ -34,6 +34,15 @@ if "$trimo" info --no-such-option >/dev/null 2>&1; then
   echo "trimo accepted an unknown option" >&2
   exit 1
 fi
+# A waving limit shorter than the waving: exit 2, both options named.
+set +e
+limit_out=$("$trimo" calibrate --port 0 --token t --seconds 10 --max-seconds 5 2>&1)
+limit_rc=$?
+set -e
+if [ "$limit_rc" -ne 2 ] || [[ "$limit_out" != *"--max-seconds 5 is shorter than --seconds 10"* ]]; then
+  echo "calibrate --max-seconds 5 --seconds 10: exit $limit_rc, printed: $limit_out" >&2
+  exit 1
+fi
 # A folder where a file is expected: exit 2 and a message that says so,
 # from every command that reads one.
 folder=$(mktemp -d)

@@ -76,6 +76,27 @@ double RangeCost(std::span<const Eigen::Vector3d> sensors,
 
 namespace {
 
+// The rows of eq. 3.14 of one set of views.
+struct LinearSystem {
+  Eigen::Matrix<double, kMaxViews, 3> a;
+  Eigen::Matrix<double, kMaxViews, 1> b;
+  int m = 0;
+};
+
+// Clears the summary and linearises; false (rank deficient: the caller
+// returns its reference) with fewer than two views.
+bool Prepare(std::span<const Eigen::Vector3d> sensors,
+             std::span<const double> ranges, TrilaterationSummary& s,
+             LinearSystem* system) {
+  s = TrilaterationSummary();
+  system->m = Linearize(sensors, ranges, &system->a, &system->b);
+  if (system->m < 1) {
+    s.rank_deficient = true;
+    return false;
+  }
+  return true;
+}
+
 // A closed-form estimate's summary: one step, converged, its cost.
 Eigen::Vector3d Closed(std::span<const Eigen::Vector3d> sensors,
                        std::span<const double> ranges, const Eigen::Vector3d& x,
@@ -94,14 +115,11 @@ Eigen::Vector3d TrilaterateLinear(std::span<const Eigen::Vector3d> sensors,
                                   TrilaterationSummary* summary) {
   TrilaterationSummary local;
   TrilaterationSummary& s = summary ? *summary : local;
-  s = TrilaterationSummary();
-  Eigen::Matrix<double, kMaxViews, 3> a;
-  Eigen::Matrix<double, kMaxViews, 1> b;
-  const int m = Linearize(sensors, ranges, &a, &b);
-  if (m < 1) {
-    s.rank_deficient = true;
-    return reference;
-  }
+  LinearSystem system;
+  if (!Prepare(sensors, ranges, s, &system)) return reference;
+  const auto& a = system.a;
+  const auto& b = system.b;
+  const int m = system.m;
   Eigen::Vector3d x;
   // Eq. 3.19-3.20 when A^T A is well conditioned.
   const Eigen::Matrix3d ata = a.topRows(m).transpose() * a.topRows(m);
@@ -124,14 +142,11 @@ Eigen::Vector3d TrilaterateGeometric(std::span<const Eigen::Vector3d> sensors,
                                      TrilaterationSummary* summary) {
   TrilaterationSummary local;
   TrilaterationSummary& s = summary ? *summary : local;
-  s = TrilaterationSummary();
-  Eigen::Matrix<double, kMaxViews, 3> a;
-  Eigen::Matrix<double, kMaxViews, 1> b;
-  const int m = Linearize(sensors, ranges, &a, &b);
-  if (m < 1) {
-    s.rank_deficient = true;
-    return reference;
-  }
+  LinearSystem system;
+  if (!Prepare(sensors, ranges, s, &system)) return reference;
+  const auto& a = system.a;
+  const auto& b = system.b;
+  const int m = system.m;
   if (m < 3) {
     return Closed(
         sensors, ranges,
