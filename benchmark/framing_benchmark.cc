@@ -16,7 +16,7 @@ BodyFrame MakeFrame(int bodies) {
   for (int b = 0; b < bodies; ++b) {
     f.bodies[static_cast<size_t>(b)].tracking_id = static_cast<uint64_t>(b);
     for (int j = 0; j < kJointCount; ++j) {
-      f.bodies[static_cast<size_t>(b)].joints[static_cast<size_t>(j)] = {
+      f.bodies[static_cast<size_t>(b)].joints[j] = {
           Eigen::Vector3d(0.1 * j, 0.2, 2.0 + 0.01 * b),
           TrackingState::kTracked};
     }

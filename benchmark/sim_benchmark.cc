@@ -98,6 +98,7 @@ void BM_DetectWand(benchmark::State& state) {
     detector.AddBackground({bg.width, bg.height, bg.depth_mm});
   }
   std::vector<DepthImage> frames;
+  frames.reserve(30);
   for (int i = 0; i < 30; ++i)
     frames.push_back(renderer.Render(scene, 2.0 + 0.2 * i, rng));
   size_t k = 0;

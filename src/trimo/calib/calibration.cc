@@ -10,6 +10,9 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <tuple>
+
+#include "trimo/util/option_check.h"
 
 namespace trimo {
 namespace {
@@ -336,8 +339,7 @@ StatusOr<Solution> SolvePoses(std::span<const PointSample> samples,
                               const CalibrationOptions& o, const char* what,
                               bool precision_weights) {
   if (sensors.empty()) return InvalidArgumentError("no sensors to calibrate");
-  if (!(o.grid_rate_hz > 0))
-    return InvalidArgumentError("grid rate must be > 0");
+  TRIMO_RETURN_IF_ERROR(o.Check());
   Solution s;
   for (const PointSample& p : samples) ++s.observations[p.sensor_id];
   for (const auto& [id, cam] : sensors) {
@@ -534,11 +536,9 @@ std::vector<std::pair<double, Eigen::Vector3d>> Trajectory(const Solution& s,
 void AppendSkeletonLandmarks(uint32_t sensor_id, double t_s, const Body& body,
                              std::vector<PointSample>* out) {
   auto tracked = [&](JointType j) {
-    return body.joints[static_cast<size_t>(j)].state == TrackingState::kTracked;
+    return body.joints[j].state == TrackingState::kTracked;
   };
-  auto at = [&](JointType j) {
-    return body.joints[static_cast<size_t>(j)].position_in_sensor;
-  };
+  auto at = [&](JointType j) { return body.joints[j].position_in_sensor; };
   for (JointType j :
        {JointType::kSpineBase, JointType::kSpineMid, JointType::kNeck,
         JointType::kHead, JointType::kSpineShoulder}) {
@@ -619,6 +619,26 @@ std::string_view WorldFrameName(WorldFrame frame) {
 }
 std::optional<WorldFrame> WorldFrameNamed(std::string_view name) {
   return NamedIn(kWorldFrameNames, name);
+}
+
+Status CalibrationOptions::Check() const {
+  const std::tuple<const char*, double, OptionRange> ranges[] = {
+      {"grid_rate_hz", grid_rate_hz, {0, 1000, true, false}},
+      {"max_gap_s", max_gap_s, {0, 10, true, false}},
+      {"min_samples", static_cast<double>(min_samples),
+       OptionRange::AtLeast(3)},
+      {"huber_m", huber_m, OptionRange::Positive()},
+      {"tip_radius_m", tip_radius_m, OptionRange::Positive()},
+      {"rest_min_s", rest_min_s, OptionRange::Positive()},
+      {"rest_radius_m", rest_radius_m, OptionRange::Positive()},
+      {"wand_sigma_at_1m_m", wand_sigma_at_1m_m, OptionRange::Positive()},
+      {"wand_sigma_exponent", wand_sigma_exponent, OptionRange::Within(0, 10)},
+  };
+  for (const auto& [name, value, range] : ranges)
+    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
+  if (!first_mark_in_world.allFinite())
+    return InvalidArgumentError("option first_mark_in_world is not finite");
+  return Status::Ok();
 }
 
 const SensorCalibration* Calibration::Find(uint32_t sensor_id) const {
@@ -775,6 +795,7 @@ StatusOr<Calibration> CalibrateTwoPosition(
     const std::map<uint32_t, PinholeCamera>& sensors,
     const CalibrationOptions& options) {
   if (sensors.empty()) return InvalidArgumentError("no sensors to calibrate");
+  TRIMO_RETURN_IF_ERROR(options.Check());
   Solution s;
   s.step = 1.0 / options.grid_rate_hz;
   s.instances = MatchByTime(samples, options, &s.t0, &s.duration_s);

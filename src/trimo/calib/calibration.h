@@ -102,6 +102,9 @@ struct CalibrationOptions {
   double wand_sigma_exponent = 2.3;
   // For tests: no Ceres refinement (the closed form only).
   bool refine = true;
+
+  // OK, or an error naming the first option out of its range.
+  Status Check() const;
 };
 
 // How much of a sensor's view the wand has been through, 0..1: the share

@@ -281,6 +281,20 @@ TEST(CalibrationTest, PlacementCheckSaysWhatTheSolveWouldSay) {
   }
 }
 
+TEST(CalibrationTest, AnOptionOutOfRangeIsNamed) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  const auto samples = WandSamples(rig, WavedWandWithMarks(), 5, 1);
+  CalibrationOptions o;
+  o.grid_rate_hz = 0;
+  auto c = CalibrateWithWand(samples, Cameras(rig), o);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().message(), "option grid_rate_hz is 0, not in (0, 1000]");
+  o = CalibrationOptions();
+  o.min_samples = 2;
+  EXPECT_EQ(CheckWandPlacement(samples, Cameras(rig), o).message(),
+            "option min_samples is 2, not in [3, inf)");
+}
+
 TEST(CalibrationTest, WandMovedAlongALineIsDegenerate) {
   const Rig rig = *MakeRigPreset("thesis4");
   WandSpec w;

@@ -287,10 +287,8 @@ void WandDetector::SetPeople(std::span<const Body> bodies) {
   person_bones_.clear();
   for (const Body& b : bodies) {
     for (const Bone& bone : Bones()) {
-      const JointObservation& a =
-          b.joints[static_cast<size_t>(Index(bone.parent))];
-      const JointObservation& c =
-          b.joints[static_cast<size_t>(Index(bone.child))];
+      const JointObservation& a = b.joints[bone.parent];
+      const JointObservation& c = b.joints[bone.child];
       if (a.state == TrackingState::kNotTracked ||
           c.state == TrackingState::kNotTracked)
         continue;
@@ -363,10 +361,9 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       for (int k = 0; k < 4; ++k) {
         if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
         const int32_t j = nv[k] * w + nu[k];
-        if (label_[static_cast<size_t>(j)] != -1) continue;
-        if (std::abs(depth.depth_mm[static_cast<size_t>(j)] - di) > step_mm)
-          continue;
-        label_[static_cast<size_t>(j)] = lab;
+        if (label_[j] != -1) continue;
+        if (std::abs(depth.depth_mm[j] - di) > step_mm) continue;
+        label_[j] = lab;
         stack_.push_back(j);
       }
     }

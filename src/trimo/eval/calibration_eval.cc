@@ -143,9 +143,9 @@ double FusedMae(const SimulatedSession& s,
     const FusedBody body = FuseBody(views, FusionOptions());
     const JointPositions truth = s.scene.PoseInWorld(0, t);
     for (int j = 0; j < kJointCount; ++j) {
-      const FusedJoint& fj = body.joints[static_cast<size_t>(j)];
+      const FusedJoint& fj = body.joints[j];
       if (!fj.valid) continue;
-      sum += (fj.position - truth[static_cast<size_t>(j)]).norm();
+      sum += (fj.position - truth[j]).norm();
       ++n;
     }
   });

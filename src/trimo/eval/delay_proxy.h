@@ -98,7 +98,7 @@ class DelayProxy {
     });
   }
 
-  void Read(std::shared_ptr<Link> link, Direction& d) {
+  void Read(const std::shared_ptr<Link>& link, Direction& d) {
     d.from->async_read_some(
         boost::asio::buffer(d.buffer),
         [this, link, &d](boost::system::error_code ec, size_t n) {
@@ -118,7 +118,7 @@ class DelayProxy {
         });
   }
 
-  void Pump(std::shared_ptr<Link> link, Direction& d) {
+  void Pump(const std::shared_ptr<Link>& link, Direction& d) {
     if (d.writing || d.queue.empty() || link->closed) return;
     d.writing = true;
     d.timer->expires_at(std::chrono::steady_clock::time_point(

@@ -63,23 +63,22 @@ StatusOr<EvalTable> EvalTracking(const EvalOptions& options) {
                                             "trimo, as captured", "trimo"};
   std::map<std::string, std::map<std::string, ErrorStats>> stats;
   const FusionOptions fo;
-  auto score =
-      [&](const std::string& method,
-          const std::array<std::optional<Eigen::Vector3d>, kJointCount>& joints,
-          const JointPositions& truth) {
-        for (const JointGroup& g : groups) {
-          for (J j : g.joints) {
-            if (joints[Index(j)])
-              stats[method][g.name].Add(
-                  (*joints[Index(j)] - truth[Index(j)]).norm());
-          }
-        }
-      };
+  auto score = [&](const std::string& method,
+                   const JointArray<std::optional<Eigen::Vector3d>>& joints,
+                   const JointPositions& truth) {
+    for (const JointGroup& g : groups) {
+      for (J j : g.joints) {
+        if (joints[Index(j)])
+          stats[method][g.name].Add(
+              (*joints[Index(j)] - truth[Index(j)]).norm());
+      }
+    }
+  };
   auto trimo = [&](const std::vector<BodyView>& views,
                    std::optional<JointPositions>* previous) {
     const FusedBody fused =
         FuseBody(views, fo, *previous ? &**previous : nullptr);
-    std::array<std::optional<Eigen::Vector3d>, kJointCount> out;
+    JointArray<std::optional<Eigen::Vector3d>> out;
     JointPositions now;
     for (size_t j = 0; j < static_cast<size_t>(kJointCount); ++j) {
       if (fused.joints[j].valid) out[j] = fused.joints[j].position;
@@ -227,61 +226,58 @@ StatusOr<EvalTable> EvalOcclusion(const EvalOptions& options) {
     plain.inferred_sigma_m = 0;  // inferred views count as tracked ones
     const FusionOptions ours;
     std::optional<JointPositions> prev_plain, prev_ours;
-    ForEachTick(
-        s, scenario.seconds,
-        [&](double tick, const std::vector<BodyView>& views) {
-          const JointPositions truth = s.scene.PoseInWorld(0, tick);
-          ThesisOptions to;
-          to.occlusion_compensation = false;
-          const auto nls_plain = FuseBodyThesis(views, to);
-          to.occlusion_compensation = true;
-          const auto nls_alg8 = FuseBodyThesis(views, to);
-          const FusedBody trimo_plain =
-              FuseBody(views, plain, prev_plain ? &*prev_plain : nullptr);
-          const FusedBody trimo_ours =
-              FuseBody(views, ours, prev_ours ? &*prev_ours : nullptr);
-          JointPositions a, b;
-          for (int j = 0; j < kJointCount; ++j) {
-            a[static_cast<size_t>(j)] =
-                trimo_plain.joints[static_cast<size_t>(j)].position;
-            b[static_cast<size_t>(j)] =
-                trimo_ours.joints[static_cast<size_t>(j)].position;
-          }
-          prev_plain = a;
-          prev_ours = b;
-          for (J j : e.joints) {
-            const size_t k = static_cast<size_t>(Index(j));
-            bool hidden = false;
-            for (size_t i = 0; i < views.size(); ++i) {
-              // The joint as fused, whatever label a swapped view gave it.
-              const JointType label =
-                  trimo_ours.swapped[i] ? MirrorJoint(j) : j;
-              hidden = hidden ||
-                       views[i].body->joints[static_cast<size_t>(Index(label))]
-                               .state == TrackingState::kInferred;
-            }
-            ++samples;
-            occluded_samples += hidden ? 1 : 0;
-            const std::pair<std::string, std::optional<Eigen::Vector3d>>
-                results[] = {
-                    {methods[0], nls_plain[k]},
-                    {methods[1], nls_alg8[k]},
-                    {methods[2],
-                     trimo_plain.joints[k].valid
-                         ? std::optional(trimo_plain.joints[k].position)
-                         : std::nullopt},
-                    {methods[3],
-                     trimo_ours.joints[k].valid
-                         ? std::optional(trimo_ours.joints[k].position)
-                         : std::nullopt}};
-            for (const auto& [m, p] : results) {
-              if (!p) continue;
-              const double err = (*p - truth[k]).norm();
-              all[m].Add(err);
-              if (hidden) occluded[m].Add(err);
-            }
-          }
-        });
+    ForEachTick(s, scenario.seconds,
+                [&](double tick, const std::vector<BodyView>& views) {
+                  const JointPositions truth = s.scene.PoseInWorld(0, tick);
+                  ThesisOptions to;
+                  to.occlusion_compensation = false;
+                  const auto nls_plain = FuseBodyThesis(views, to);
+                  to.occlusion_compensation = true;
+                  const auto nls_alg8 = FuseBodyThesis(views, to);
+                  const FusedBody trimo_plain = FuseBody(
+                      views, plain, prev_plain ? &*prev_plain : nullptr);
+                  const FusedBody trimo_ours =
+                      FuseBody(views, ours, prev_ours ? &*prev_ours : nullptr);
+                  JointPositions a, b;
+                  for (int j = 0; j < kJointCount; ++j) {
+                    a[j] = trimo_plain.joints[j].position;
+                    b[j] = trimo_ours.joints[j].position;
+                  }
+                  prev_plain = a;
+                  prev_ours = b;
+                  for (J j : e.joints) {
+                    const size_t k = static_cast<size_t>(Index(j));
+                    bool hidden = false;
+                    for (size_t i = 0; i < views.size(); ++i) {
+                      // The joint as fused, whatever label a swapped view gave
+                      // it.
+                      const JointType label =
+                          trimo_ours.swapped[i] ? MirrorJoint(j) : j;
+                      hidden = hidden || views[i].body->joints[label].state ==
+                                             TrackingState::kInferred;
+                    }
+                    ++samples;
+                    occluded_samples += hidden ? 1 : 0;
+                    const std::pair<std::string, std::optional<Eigen::Vector3d>>
+                        results[] = {
+                            {methods[0], nls_plain[k]},
+                            {methods[1], nls_alg8[k]},
+                            {methods[2],
+                             trimo_plain.joints[k].valid
+                                 ? std::optional(trimo_plain.joints[k].position)
+                                 : std::nullopt},
+                            {methods[3],
+                             trimo_ours.joints[k].valid
+                                 ? std::optional(trimo_ours.joints[k].position)
+                                 : std::nullopt}};
+                    for (const auto& [m, p] : results) {
+                      if (!p) continue;
+                      const double err = (*p - truth[k]).norm();
+                      all[m].Add(err);
+                      if (hidden) occluded[m].Add(err);
+                    }
+                  }
+                });
     for (const std::string& m : methods) {
       t.rows.push_back(
           {{"joints", e.joints_name},

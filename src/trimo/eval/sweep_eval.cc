@@ -57,14 +57,14 @@ void ScoreFusion(const SimulatedSession& s, double seconds, Run* run) {
     double as_is = 0, mirror = 0;
     int sided_n = 0;
     for (int j = 0; j < kJointCount; ++j) {
-      const FusedJoint& fj = p.body.joints[static_cast<size_t>(j)];
+      const FusedJoint& fj = p.body.joints[j];
       if (!fj.valid) continue;
-      sum += (fj.position - truth[static_cast<size_t>(j)]).norm();
+      sum += (fj.position - truth[j]).norm();
       ++n;
       const JointType m = MirrorJoint(JointAt(j));
       if (m == JointAt(j)) continue;
-      as_is += (fj.position - truth[static_cast<size_t>(j)]).norm();
-      mirror += (fj.position - truth[static_cast<size_t>(Index(m))]).norm();
+      as_is += (fj.position - truth[j]).norm();
+      mirror += (fj.position - truth[m]).norm();
       ++sided_n;
     }
     if (sided_n == 0) return;

@@ -182,7 +182,7 @@ int RunDemo(const DemoOptions& o) {
   // Ground truth of the capture, for the accuracy.
   struct Sample {
     double t_s;
-    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+    JointArray<std::optional<Eigen::Vector3d>> joints;
     double side_confidence = 0.5;
     uint32_t side_switches = 0;
   };
@@ -202,7 +202,7 @@ int RunDemo(const DemoOptions& o) {
     s.t_s = NanosToSeconds(f.t_server_ns() - server.session_start_ns());
     for (int j = 0; j < std::min(kJointCount, best->joints_size()); ++j)
       if (best->joints(j).valid())
-        s.joints[static_cast<size_t>(j)] = ToEigen(best->joints(j).position());
+        s.joints[j] = ToEigen(best->joints(j).position());
     s.side_confidence = best->side_confidence();
     s.side_switches = best->side_switches();
     fused.push_back(s);
@@ -331,23 +331,22 @@ int RunDemo(const DemoOptions& o) {
   }
 
   // Accuracy against the ground truth.
-  std::array<double, kJointCount> err_sum{};
-  std::array<int, kJointCount> err_n{};
+  JointArray<double> err_sum{};
+  JointArray<int> err_n{};
   for (const Sample& s : fused) {
     const JointPositions truth = scene->PoseInWorld(0, s.t_s);
     for (int j = 0; j < kJointCount; ++j) {
-      const auto& p = s.joints[static_cast<size_t>(j)];
+      const auto& p = s.joints[j];
       if (!p) continue;
-      err_sum[static_cast<size_t>(j)] +=
-          (*p - truth[static_cast<size_t>(j)]).norm();
-      ++err_n[static_cast<size_t>(j)];
+      err_sum[j] += (*p - truth[j]).norm();
+      ++err_n[j];
     }
   }
   double all_sum = 0;
   int all_n = 0;
   for (int j = 0; j < kJointCount; ++j) {
-    all_sum += err_sum[static_cast<size_t>(j)];
-    all_n += err_n[static_cast<size_t>(j)];
+    all_sum += err_sum[j];
+    all_n += err_n[j];
   }
   // Left and right: the sided joints against the truth as labelled and
   // mirrored; a frame closer to the mirror is a mirrored frame.
@@ -360,10 +359,10 @@ int RunDemo(const DemoOptions& o) {
     int n = 0;
     for (int j = 0; j < kJointCount; ++j) {
       const JointType m = MirrorJoint(JointAt(j));
-      const auto& p = s.joints[static_cast<size_t>(j)];
+      const auto& p = s.joints[j];
       if (m == JointAt(j) || !p) continue;
-      as_is += (*p - truth[static_cast<size_t>(j)]).norm();
-      mirrored += (*p - truth[static_cast<size_t>(Index(m))]).norm();
+      as_is += (*p - truth[j]).norm();
+      mirrored += (*p - truth[m]).norm();
       ++n;
     }
     if (n == 0) continue;

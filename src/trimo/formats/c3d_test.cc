@@ -21,9 +21,9 @@ UniformTrack SmallTrack() {
   UniformTrack t;
   t.rate_hz = 30;
   for (int f = 0; f < 3; ++f) {
-    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
-    std::array<double, kJointCount> sigma{};
-    std::array<int, kJointCount> views{};
+    JointArray<std::optional<Eigen::Vector3d>> joints;
+    JointArray<double> sigma{};
+    JointArray<int> views{};
     for (size_t j = 0; j < kJointCount; ++j) {
       joints[j] = Eigen::Vector3d(0.01 * j, 1 + 0.001 * f, 2);
       sigma[j] = 0.04;
@@ -194,7 +194,7 @@ TEST(C3d, TrimosOwnExportPlaysAsAMotion) {
   t.rate_hz = 30;
   const JointPositions pose = StandingPose();
   for (int f = 0; f < 60; ++f) {
-    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+    JointArray<std::optional<Eigen::Vector3d>> joints;
     for (size_t j = 0; j < kJointCount; ++j) joints[j] = pose[j];
     t.frames.push_back(joints);
     t.sigma_m.push_back({});

@@ -60,7 +60,7 @@ StatusOr<std::vector<ExportFrame>> FusedFramesOf(
       person.id = p.person_id();
       for (int j = 0; j < std::min(p.joints_size(), kJointCount); ++j) {
         const wire::FusedJointMsg& jm = p.joints(j);
-        ExportJoint& ej = person.joints[static_cast<size_t>(j)];
+        ExportJoint& ej = person.joints[j];
         ej.valid = jm.valid() && ToEigen(jm.position()).allFinite();
         ej.position = ToEigen(jm.position());
         ej.views = static_cast<int>(jm.views());
@@ -141,9 +141,9 @@ StatusOr<UniformTrack> ResampleTrack(const std::vector<ExportFrame>& frames,
     while (k + 1 < mine.size() &&
            std::abs(mine[k + 1].first - t) <= std::abs(mine[k].first - t))
       ++k;
-    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
-    std::array<double, kJointCount> sigma{};
-    std::array<int, kJointCount> views{};
+    JointArray<std::optional<Eigen::Vector3d>> joints;
+    JointArray<double> sigma{};
+    JointArray<int> views{};
     if (std::abs(mine[k].first - t) <= 0.5 * period + 1e-9) {
       for (size_t j = 0; j < kJointCount; ++j) {
         const ExportJoint& ej = mine[k].second->joints[j];
@@ -202,7 +202,7 @@ Status WriteCsv(const std::vector<ExportFrame>& frames,
   for (const ExportFrame& f : frames) {
     for (const ExportPerson& p : f.people) {
       for (int j = 0; j < kJointCount; ++j) {
-        const ExportJoint& ej = p.joints[static_cast<size_t>(j)];
+        const ExportJoint& ej = p.joints[j];
         if (ej.valid) {
           out << fmt::format("{:.6f},{},{},{:.5f},{:.5f},{:.5f},1,{},{:.5f}\n",
                              f.t_s, p.id, JointName(JointAt(j)),
@@ -371,10 +371,10 @@ std::optional<Eigen::Matrix3d> FrameFrom(const Eigen::Vector3d& left,
 Status WriteBvh(const UniformTrack& track, const std::filesystem::path& path) {
   if (track.frames.empty()) return InvalidArgumentError("no frames to write");
   auto at = [&](size_t f, J j) -> const std::optional<Eigen::Vector3d>& {
-    return track.frames[f][static_cast<size_t>(j)];
+    return track.frames[f][j];
   };
   // Median bone lengths.
-  std::array<double, kJointCount> length{};
+  JointArray<double> length{};
   for (const Bone& b : Bones()) {
     std::vector<double> l;
     for (size_t f = 0; f < track.frames.size(); ++f)
@@ -386,11 +386,10 @@ Status WriteBvh(const UniformTrack& track, const std::filesystem::path& path) {
                        l.end());
       m = l[l.size() / 2];
     }
-    length[static_cast<size_t>(Index(b.child))] = m;
+    length[b.child] = m;
   }
   auto offset = [&](J j) {
-    return Eigen::Vector3d(RestDirection(j).normalized() *
-                           length[static_cast<size_t>(Index(j))]);
+    return Eigen::Vector3d(RestDirection(j).normalized() * length[j]);
   };
   // Depth-first order of the hierarchy, as written.
   std::vector<J> order;
@@ -435,11 +434,11 @@ Status WriteBvh(const UniformTrack& track, const std::filesystem::path& path) {
   out << "Frames: " << track.frames.size() << "\n";
   out << fmt::format("Frame Time: {:.6f}\n", 1.0 / track.rate_hz);
 
-  std::array<Eigen::Matrix3d, kJointCount> local;
+  JointArray<Eigen::Matrix3d> local;
   for (auto& m : local) m.setIdentity();
   Eigen::Vector3d root_position = Eigen::Vector3d::Zero();
   for (size_t f = 0; f < track.frames.size(); ++f) {
-    std::array<Eigen::Matrix3d, kJointCount> world;
+    JointArray<Eigen::Matrix3d> world;
     for (J j : order) {
       const size_t ji = static_cast<size_t>(Index(j));
       const auto parent = ParentJoint(j);
@@ -476,9 +475,7 @@ Status WriteBvh(const UniformTrack& track, const std::filesystem::path& path) {
     std::string row = fmt::format("{:.5f} {:.5f} {:.5f}", root_position.x(),
                                   root_position.y(), root_position.z());
     for (J j : order) {
-      const Eigen::Vector3d zxy =
-          local[static_cast<size_t>(Index(j))].eulerAngles(2, 0, 1) * 180 /
-          M_PI;
+      const Eigen::Vector3d zxy = local[j].eulerAngles(2, 0, 1) * 180 / M_PI;
       row += fmt::format(" {:.4f} {:.4f} {:.4f}", zxy[0], zxy[1], zxy[2]);
     }
     out << row << "\n";

@@ -23,7 +23,7 @@ struct ExportJoint {
 };
 struct ExportPerson {
   uint64_t id = 0;
-  std::array<ExportJoint, kJointCount> joints{};
+  JointArray<ExportJoint> joints{};
 };
 struct ExportFrame {
   double t_s = 0;  // server time, seconds
@@ -42,11 +42,11 @@ struct UniformTrack {
   double rate_hz = 30;
   double t0_s = 0;
   uint64_t person_id = 0;
-  std::vector<std::array<std::optional<Eigen::Vector3d>, kJointCount>> frames;
+  std::vector<JointArray<std::optional<Eigen::Vector3d>>> frames;
   // Per frame and joint, where the joint is present: its fused sigma and
   // how many views it had.
-  std::vector<std::array<double, kJointCount>> sigma_m;
-  std::vector<std::array<int, kJointCount>> views;
+  std::vector<JointArray<double>> sigma_m;
+  std::vector<JointArray<int>> views;
 };
 // `person_id` 0: in each frame the person with most valid joints (one
 // subject, whose id may change where tracking was lost).

@@ -32,8 +32,7 @@ class ExportTest : public ::testing::Test {
       p.id = 4;
       const JointPositions pose = scene_.PoseInWorld(0, f.t_s);
       for (int j = 0; j < kJointCount; ++j) {
-        p.joints[static_cast<size_t>(j)] = {true, pose[static_cast<size_t>(j)],
-                                            3, 0.01};
+        p.joints[j] = {true, pose[j], 3, 0.01};
       }
       // One joint missing in one frame.
       if (i == 5) p.joints[6].valid = false;
@@ -68,15 +67,12 @@ TEST_F(ExportTest, TrcReadsBackAsOpenSimsOwnFileDoes) {
   EXPECT_NEAR(ours->times_s[89], 89 / 30.0, 1e-6);
   for (size_t i = 0; i < 90; ++i) {
     for (int j = 0; j < kJointCount; ++j) {
-      const Eigen::Vector3d& got = ours->positions_m[i][static_cast<size_t>(j)];
+      const Eigen::Vector3d& got = ours->positions_m[i][j];
       if (i == 5 && j == 6) {
         EXPECT_TRUE(std::isnan(got.x()));
         continue;
       }
-      EXPECT_LT(
-          (got - frames_[i].people[0].joints[static_cast<size_t>(j)].position)
-              .norm(),
-          1e-6);
+      EXPECT_LT((got - frames_[i].people[0].joints[j].position).norm(), 1e-6);
     }
   }
   // Header lines laid out as OpenSim's (line 3 holds the numbers).
@@ -150,9 +146,7 @@ TEST_F(ExportTest, BvhReproducesTheBonesItWasMadeFrom) {
       const Eigen::Vector3d got =
           (points[index(b)] - points[index(a)]).normalized();
       const Eigen::Vector3d want =
-          (truth[static_cast<size_t>(Index(b))].position -
-           truth[static_cast<size_t>(Index(a))].position)
-              .normalized();
+          (truth[b].position - truth[a].position).normalized();
       EXPECT_LT(std::acos(std::clamp(got.dot(want), -1.0, 1.0)) * 180 / M_PI,
                 1.0)
           << JointName(a) << "-" << JointName(b) << " frame " << f;

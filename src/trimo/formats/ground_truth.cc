@@ -34,7 +34,7 @@ std::vector<JointPositions> GroundTruthTrack::At(double t_s) const {
       const Eigen::Vector3d jb = ToEigen(pb.joints(j));
       const Eigen::Vector3d ja =
           pa && pa->joints_size() == kJointCount ? ToEigen(pa->joints(j)) : jb;
-      p[static_cast<size_t>(j)] = (1 - u) * ja + u * jb;
+      p[j] = (1 - u) * ja + u * jb;
     }
     out.push_back(p);
   }

@@ -162,6 +162,7 @@ const std::vector<MappingProfile>& BuiltInMappingProfiles() {
 StatusOr<KinectMapper> KinectMapper::ForSkeleton(
     const std::vector<std::string>& point_names) {
   std::vector<std::string> lower;
+  lower.reserve(point_names.size());
   for (const auto& n : point_names) lower.push_back(Lower(n));
   std::string tried;
   for (const MappingProfile& p : BuiltInMappingProfiles()) {
@@ -182,7 +183,7 @@ StatusOr<KinectMapper> KinectMapper::FromProfile(
     const std::vector<std::string>& point_names) {
   KinectMapper mapper;
   mapper.profile_name_ = profile.name;
-  std::array<bool, kJointCount> made{};
+  JointArray<bool> made{};
   auto resolve = [&](const std::string& name, Ref* ref) {
     if (name.rfind("kinect:", 0) == 0) {
       const auto joint = JointFromName(name.substr(7));

@@ -146,9 +146,8 @@ StatusOr<NtuRecording> ParseNtuSkeleton(const TextFile& file,
               "joint {} ({}) tracking state is '{}', expected 0, 1 or 2", j,
               JointName(JointAt(j)), v[11]));
         }
-        body.joints[static_cast<size_t>(j)] = {
-            Eigen::Vector3d(xyz[0], xyz[1], xyz[2]),
-            *TrackingStateFromInt(static_cast<int>(state))};
+        body.joints[j] = {Eigen::Vector3d(xyz[0], xyz[1], xyz[2]),
+                          *TrackingStateFromInt(static_cast<int>(state))};
       }
       frame.bodies.push_back(body);
     }

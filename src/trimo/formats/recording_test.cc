@@ -35,7 +35,7 @@ class RecordingTest : public ::testing::Test {
   // Two sensors, 10 body frames each, 1 s apart in server time, one depth
   // frame and one time sync reply.
   std::filesystem::path WriteSample() {
-    const auto path = dir_ / "sample.trec";
+    auto path = dir_ / "sample.trec";
     auto writer = RecordingWriter::Create(path, "unit test");
     EXPECT_TRUE(writer.ok()) << writer.status().ToString();
     for (uint64_t i = 0; i < 10; ++i) {

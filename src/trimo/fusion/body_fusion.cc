@@ -17,8 +17,7 @@ constexpr std::array<JointType, 12> kSided = {
     JointType::kHipRight,      JointType::kKneeRight,  JointType::kAnkleRight};
 
 bool Reported(const Body& b, JointType j) {
-  return b.joints[static_cast<size_t>(Index(j))].state !=
-         TrackingState::kNotTracked;
+  return b.joints[j].state != TrackingState::kNotTracked;
 }
 
 // Robust squared distance: a wild joint cannot outweigh the rest.
@@ -34,8 +33,7 @@ double PairCost(const BodyView& a, const JointPositions& pa, bool swap_a,
     const JointType ja = swap_a ? MirrorJoint(j) : j;
     const JointType jb = swap_b ? MirrorJoint(j) : j;
     if (!Reported(*a.body, ja) || !Reported(*b.body, jb)) continue;
-    cost += Rho(pa[static_cast<size_t>(Index(ja))],
-                pb[static_cast<size_t>(Index(jb))]);
+    cost += Rho(pa[ja], pb[jb]);
   }
   return cost;
 }
@@ -46,10 +44,8 @@ JointPositions ViewJointsInWorld(const BodyView& view, bool swap_sides) {
   JointPositions p;
   for (int j = 0; j < kJointCount; ++j) {
     const JointType source = swap_sides ? MirrorJoint(JointAt(j)) : JointAt(j);
-    p[static_cast<size_t>(j)] =
-        view.world_from_sensor *
-        view.body->joints[static_cast<size_t>(Index(source))]
-            .position_in_sensor;
+    p[j] =
+        view.world_from_sensor * view.body->joints[source].position_in_sensor;
   }
   return p;
 }
@@ -131,8 +127,7 @@ std::array<bool, kMaxViews> DetectSwappedViews(
           {JointType::kFootRight, JointType::kAnkleRight}}) {
       // Feet are not mirrored by the labels: use the view's raw joints.
       if (Reported(*views[i].body, foot) && Reported(*views[i].body, ankle)) {
-        feet += world[i][static_cast<size_t>(Index(foot))] -
-                world[i][static_cast<size_t>(Index(ankle))];
+        feet += world[i][foot] - world[i][ankle];
       }
     }
   }
@@ -156,7 +151,7 @@ std::array<bool, kMaxViews> DetectSwappedViews(
 double SideEvidence(std::span<const BodyView> views, const FusedBody& body,
                     const Eigen::Vector3d& pelvis_velocity_mps) {
   const auto fused = [&](JointType j) -> const FusedJoint& {
-    return body.joints[static_cast<size_t>(Index(j))];
+    return body.joints[j];
   };
   const auto horizontal = [](Eigen::Vector3d v) {
     v.y() = 0;
@@ -185,8 +180,8 @@ double SideEvidence(std::span<const BodyView> views, const FusedBody& body,
           {JointType::kFootRight, JointType::kAnkleRight}}) {
       if (!Reported(b, foot) || !Reported(b, ankle)) continue;
       feet += views[i].world_from_sensor.rotation *
-              (b.joints[static_cast<size_t>(Index(foot))].position_in_sensor -
-               b.joints[static_cast<size_t>(Index(ankle))].position_in_sensor);
+              (b.joints[foot].position_in_sensor -
+               b.joints[ankle].position_in_sensor);
       ++feet_n;
     }
   }
@@ -240,8 +235,7 @@ void MirrorLabels(FusedBody* body) {
   for (int j = 0; j < kJointCount; ++j) {
     const int m = Index(MirrorJoint(JointAt(j)));
     if (m > j) {
-      std::swap(body->joints[static_cast<size_t>(j)],
-                body->joints[static_cast<size_t>(m)]);
+      std::swap(body->joints[j], body->joints[static_cast<size_t>(m)]);
     }
   }
   for (size_t i = 0; i < static_cast<size_t>(body->views); ++i)
@@ -260,39 +254,35 @@ FusedBody FuseBody(std::span<const BodyView> views,
     for (size_t i = 0; i < n; ++i) {
       const JointType source =
           out.swapped[i] ? MirrorJoint(JointAt(j)) : JointAt(j);
-      const JointObservation& o =
-          views[i].body->joints[static_cast<size_t>(Index(source))];
+      const JointObservation& o = views[i].body->joints[source];
       joint_views[i] = {views[i].world_from_sensor * o.position_in_sensor,
                         views[i].world_from_sensor.translation, o.state};
     }
-    out.joints[static_cast<size_t>(j)] = FuseJoint(
+    out.joints[j] = FuseJoint(
         JointAt(j), std::span<const JointView>(joint_views.data(), n), options);
   }
   return out;
 }
 
-std::array<std::optional<Eigen::Vector3d>, kJointCount> FuseBodyThesis(
+JointArray<std::optional<Eigen::Vector3d>> FuseBodyThesis(
     std::span<const BodyView> views, const ThesisOptions& options) {
-  std::array<std::optional<Eigen::Vector3d>, kJointCount> out;
+  JointArray<std::optional<Eigen::Vector3d>> out;
   const size_t n = std::min<size_t>(views.size(), kMaxViews);
-  std::array<std::array<int, kJointCount>, kMaxViews> shade;
+  std::array<JointArray<int>, kMaxViews> shade;
   for (size_t i = 0; i < n; ++i) {
     if (options.occlusion_compensation) {
       shade[i] = OcclusionCounts(*views[i].body, views[i].camera);
     } else {
       for (int j = 0; j < kJointCount; ++j) {
-        shade[i][static_cast<size_t>(j)] =
-            views[i].body->joints[static_cast<size_t>(j)].state ==
-                    TrackingState::kNotTracked
-                ? 1000
-                : 0;
+        shade[i][j] =
+            views[i].body->joints[j].state == TrackingState::kNotTracked ? 1000
+                                                                         : 0;
       }
     }
   }
   for (int j = 0; j < kJointCount; ++j) {
     std::array<int, kMaxViews> joint_shade{};
-    for (size_t i = 0; i < n; ++i)
-      joint_shade[i] = shade[i][static_cast<size_t>(j)];
+    for (size_t i = 0; i < n; ++i) joint_shade[i] = shade[i][j];
     std::vector<int> keep =
         SelectViewsByOcclusion(std::span<const int>(joint_shade.data(), n));
     std::array<Eigen::Vector3d, kMaxViews> sensors;
@@ -301,7 +291,7 @@ std::array<std::optional<Eigen::Vector3d>, kJointCount> FuseBodyThesis(
     int m = 0;
     for (int i : keep) {
       const BodyView& v = views[static_cast<size_t>(i)];
-      const JointObservation& o = v.body->joints[static_cast<size_t>(j)];
+      const JointObservation& o = v.body->joints[j];
       if (o.state == TrackingState::kNotTracked) continue;
       sensors[static_cast<size_t>(m)] = v.world_from_sensor.translation;
       // The thesis reduces each view to its range (section 3.5.1).
@@ -315,19 +305,18 @@ std::array<std::optional<Eigen::Vector3d>, kJointCount> FuseBodyThesis(
                                              static_cast<size_t>(m));
     const std::span<const double> r(ranges.data(), static_cast<size_t>(m));
     if (m == 1) {
-      out[static_cast<size_t>(j)] = reference;
+      out[j] = reference;
       continue;
     }
     switch (options.method) {
       case ThesisMethod::kGeometric:
-        out[static_cast<size_t>(j)] = TrilaterateGeometric(s, r, reference);
+        out[j] = TrilaterateGeometric(s, r, reference);
         break;
       case ThesisMethod::kLinear:
-        out[static_cast<size_t>(j)] = TrilaterateLinear(s, r, reference);
+        out[j] = TrilaterateLinear(s, r, reference);
         break;
       case ThesisMethod::kNls:
-        out[static_cast<size_t>(j)] =
-            TrilaterateNls(s, r, reference, options.nls);
+        out[j] = TrilaterateNls(s, r, reference, options.nls);
         break;
     }
   }

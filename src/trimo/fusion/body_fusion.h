@@ -40,7 +40,7 @@ std::array<bool, kMaxViews> DetectSwappedViews(std::span<const BodyView> views,
 
 // The fused skeleton of one person.
 struct FusedBody {
-  std::array<FusedJoint, kJointCount> joints{};
+  JointArray<FusedJoint> joints{};
   std::array<bool, kMaxViews> swapped{};
   int views = 0;
 };
@@ -81,7 +81,7 @@ struct ThesisOptions {
   bool occlusion_compensation = true;
   NlsOptions nls;
 };
-std::array<std::optional<Eigen::Vector3d>, kJointCount> FuseBodyThesis(
+JointArray<std::optional<Eigen::Vector3d>> FuseBodyThesis(
     std::span<const BodyView> views, const ThesisOptions& options);
 
 }  // namespace trimo

@@ -5,22 +5,32 @@
 #include <algorithm>
 #include <cmath>
 
+#include "trimo/util/option_check.h"
+
 namespace trimo {
 
-std::string FusionOptions::Check() const {
+Status FusionOptions::Check() const {
   for (size_t c = 0; c < 3; ++c) {
-    if (!(sigma_across_m[c] > 0 && sigma_along_m[c] > 0))
-      return "sigmas must be positive";
-    if (!(depth_bias_m[c] >= 0 && depth_bias_m[c] < 0.5))
-      return "depth_bias_m must be in [0, 0.5)";
+    TRIMO_RETURN_IF_ERROR(CheckOption(fmt::format("sigma_across_m[{}]", c),
+                                      sigma_across_m[c],
+                                      OptionRange::Positive()));
+    TRIMO_RETURN_IF_ERROR(CheckOption(fmt::format("sigma_along_m[{}]", c),
+                                      sigma_along_m[c],
+                                      OptionRange::Positive()));
+    TRIMO_RETURN_IF_ERROR(CheckOption(fmt::format("depth_bias_m[{}]", c),
+                                      depth_bias_m[c], {0, 0.5, false, true}));
   }
-  if (!(reference_distance_m > 0))
-    return "reference_distance_m must be positive";
-  if (!(inferred_sigma_m >= 0)) return "inferred_sigma_m must be non-negative";
-  if (!(huber_k > 0 && gate > huber_k)) return "need 0 < huber_k < gate";
-  if (max_iterations < 1 || max_iterations > 100)
-    return "max_iterations must be 1 to 100";
-  return "";
+  TRIMO_RETURN_IF_ERROR(CheckOption(
+      "reference_distance_m", reference_distance_m, OptionRange::Positive()));
+  TRIMO_RETURN_IF_ERROR(CheckOption("inferred_sigma_m", inferred_sigma_m,
+                                    OptionRange::NotNegative()));
+  TRIMO_RETURN_IF_ERROR(
+      CheckOption("huber_k", huber_k, OptionRange::Positive()));
+  TRIMO_RETURN_IF_ERROR(
+      CheckOption("gate", gate, {huber_k, OptionRange::kInf, true, false}));
+  TRIMO_RETURN_IF_ERROR(CheckOption("max_iterations", max_iterations,
+                                    OptionRange::Within(1, 100)));
+  return Status::Ok();
 }
 
 ViewModel ModelView(JointType joint, const JointView& view,

@@ -7,6 +7,7 @@
 #include "trimo/fusion/trilateration.h"
 #include "trimo/geometry/rigid3.h"
 #include "trimo/skeleton/body_frame.h"
+#include "trimo/util/status.h"
 
 namespace trimo {
 
@@ -41,8 +42,8 @@ struct FusionOptions {
   int max_iterations = 8;
   double convergence_m = 1e-4;  // stop when a step moves less than this
 
-  // Empty if valid, else what is wrong.
-  std::string Check() const;
+  // OK, or an error naming the first option out of its range.
+  Status Check() const;
 };
 
 // One view of one joint, in world coordinates.

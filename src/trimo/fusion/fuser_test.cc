@@ -150,10 +150,16 @@ TEST(Fuser, BadInputGivesNoEstimateNotACrash) {
       {{NAN, 0, 0}, {0, 1, 2}, TrackingState::kTracked}};
   EXPECT_FALSE(FuseJoint(JointType::kHead, views, o).valid);
   EXPECT_FALSE(FuseJoint(JointType::kHead, {}, o).valid);
-  EXPECT_EQ(o.Check(), "");
+  EXPECT_TRUE(o.Check().ok());
   FusionOptions bad;
-  bad.gate = 1;
-  EXPECT_NE(bad.Check(), "");
+  bad.huber_k = 3;
+  bad.gate = 3;  // the gate must lie beyond the Huber threshold
+  EXPECT_EQ(bad.Check().message(), "option gate is 3, not in (3, inf)");
+  bad = FusionOptions();
+  bad.sigma_along_m[2] = NAN;
+  EXPECT_NE(bad.Check().message().find("option sigma_along_m[2] is nan"),
+            std::string::npos)
+      << bad.Check().message();
 }
 
 }  // namespace

@@ -26,21 +26,20 @@ bool SegmentsCross(const Eigen::Vector2d& p1, const Eigen::Vector2d& p2,
   return true;
 }
 
-std::array<int, kJointCount> OcclusionCounts(const Body& body,
-                                             const PinholeCamera& camera) {
-  std::array<int, kJointCount> shade{};
-  std::array<Eigen::Vector2d, kJointCount> px;
-  std::array<bool, kJointCount> ok{};
+JointArray<int> OcclusionCounts(const Body& body, const PinholeCamera& camera) {
+  JointArray<int> shade{};
+  JointArray<Eigen::Vector2d> px;
+  JointArray<bool> ok{};
   for (int j = 0; j < kJointCount; ++j) {
-    const JointObservation& o = body.joints[static_cast<size_t>(j)];
+    const JointObservation& o = body.joints[j];
     if (o.state == TrackingState::kNotTracked) {
-      shade[static_cast<size_t>(j)] = kNotTrackedShade;
+      shade[j] = kNotTrackedShade;
       continue;
     }
-    if (o.state == TrackingState::kInferred) ++shade[static_cast<size_t>(j)];
+    if (o.state == TrackingState::kInferred) ++shade[j];
     if (auto p = camera.Project(o.position_in_sensor)) {
-      px[static_cast<size_t>(j)] = *p;
-      ok[static_cast<size_t>(j)] = true;
+      px[j] = *p;
+      ok[j] = true;
     }
   }
   const auto& bones = Bones();
@@ -66,7 +65,7 @@ std::array<int, kJointCount> OcclusionCounts(const Body& body,
       const double t = (qp.x() * s.y() - qp.y() * s.x()) / denom;
       const double w = (qp.x() * r.y() - qp.y() * r.x()) / denom;
       const auto z = [&](int j) {
-        return body.joints[static_cast<size_t>(j)].position_in_sensor.z();
+        return body.joints[j].position_in_sensor.z();
       };
       const double zu = z(u0) + t * (z(u1) - z(u0));
       const double zv = z(v0) + w * (z(v1) - z(v0));

@@ -23,8 +23,8 @@ bool SegmentsCross(const Eigen::Vector2d& p1, const Eigen::Vector2d& p2,
 // projection and share no joint, the bone farther from the sensor at the
 // crossing has both its joints' counts raised. A joint the tracker reports
 // as Inferred counts once more; a NotTracked joint gets a large count.
-std::array<int, kJointCount> OcclusionCounts(const Body& body_in_sensor,
-                                             const PinholeCamera& camera);
+JointArray<int> OcclusionCounts(const Body& body_in_sensor,
+                                const PinholeCamera& camera);
 
 // Algorithm 8, as the thesis intends it: sort a joint's views by their
 // occlusion count; keep every view with count 0, but at least floor(n/2)

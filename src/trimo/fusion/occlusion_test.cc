@@ -33,8 +33,7 @@ Body FacingBody() {
       0.03,  -0.23, -0.3, -0.16, -0.59, -1.01, -1.07, -0.16, -0.59,
       -1.01, -1.07, 0.35, -0.39, -0.27, -0.39, -0.27};
   for (int j = 0; j < kJointCount; ++j) {
-    b.joints[static_cast<size_t>(j)] = {Eigen::Vector3d(xs[j], ys[j], 2.5),
-                                        TrackingState::kTracked};
+    b.joints[j] = {Eigen::Vector3d(xs[j], ys[j], 2.5), TrackingState::kTracked};
   }
   return b;
 }
@@ -44,7 +43,7 @@ TEST(OcclusionCounts, ArmAcrossTheChestHidesTheTorso) {
   const PinholeCamera cam;
   const auto open = OcclusionCounts(b, cam);
   for (int j = 0; j < kJointCount; ++j)
-    EXPECT_EQ(open[static_cast<size_t>(j)], 0) << JointName(JointAt(j));
+    EXPECT_EQ(open[j], 0) << JointName(JointAt(j));
   // Right forearm swung across the chest, in front of it.
   b.joints[Index(JointType::kElbowRight)].position_in_sensor = {0.25, 0.05,
                                                                 2.3};

@@ -5,7 +5,26 @@
 #include <limits>
 #include <set>
 
+#include "trimo/util/option_check.h"
+
 namespace trimo {
+
+Status PeopleTracker::Options::Check() const {
+  TRIMO_RETURN_IF_ERROR(fusion.Check());
+  TRIMO_RETURN_IF_ERROR(CheckOption("gate_m", gate_m, OptionRange::Positive()));
+  TRIMO_RETURN_IF_ERROR(CheckOption("forget_after_s", forget_after_s,
+                                    OptionRange::NotNegative()));
+  TRIMO_RETURN_IF_ERROR(
+      CheckOption("gap_gate_mps", gap_gate_mps, OptionRange::NotNegative()));
+  TRIMO_RETURN_IF_ERROR(
+      CheckOption("merge_m", merge_m, OptionRange::Within(0, gate_m)));
+  TRIMO_RETURN_IF_ERROR(CheckOption("same_id_bonus_m", same_id_bonus_m,
+                                    OptionRange::NotNegative()));
+  TRIMO_RETURN_IF_ERROR(CheckOption(
+      "side_time_constant_s", side_time_constant_s, OptionRange::Positive()));
+  return CheckOption("side_switch_evidence", side_switch_evidence,
+                     OptionRange::Positive());
+}
 
 std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double max_cost) {
   const int rows = static_cast<int>(cost.rows()),
@@ -39,24 +58,23 @@ std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double max_cost) {
       double delta = std::numeric_limits<double>::infinity();
       int j1 = 0;
       for (int j = 1; j <= n; ++j) {
-        if (used[static_cast<size_t>(j)]) continue;
-        const double cur = c(i0 - 1, j - 1) - u[static_cast<size_t>(i0)] -
-                           v[static_cast<size_t>(j)];
-        if (cur < minv[static_cast<size_t>(j)]) {
-          minv[static_cast<size_t>(j)] = cur;
-          way[static_cast<size_t>(j)] = j0;
+        if (used[j]) continue;
+        const double cur = c(i0 - 1, j - 1) - u[static_cast<size_t>(i0)] - v[j];
+        if (cur < minv[j]) {
+          minv[j] = cur;
+          way[j] = j0;
         }
-        if (minv[static_cast<size_t>(j)] < delta) {
-          delta = minv[static_cast<size_t>(j)];
+        if (minv[j] < delta) {
+          delta = minv[j];
           j1 = j;
         }
       }
       for (int j = 0; j <= n; ++j) {
-        if (used[static_cast<size_t>(j)]) {
-          u[static_cast<size_t>(p[static_cast<size_t>(j)])] += delta;
-          v[static_cast<size_t>(j)] -= delta;
+        if (used[j]) {
+          u[static_cast<size_t>(p[j])] += delta;
+          v[j] -= delta;
         } else {
-          minv[static_cast<size_t>(j)] -= delta;
+          minv[j] -= delta;
         }
       }
       j0 = j1;
@@ -68,7 +86,7 @@ std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double max_cost) {
     } while (j0 != 0);
   }
   for (int j = 1; j <= n; ++j) {
-    const int i = p[static_cast<size_t>(j)] - 1;
+    const int i = p[j] - 1;
     if (i < rows && j - 1 < cols && cost(i, j - 1) <= max_cost)
       result[static_cast<size_t>(i)] = j - 1;
   }
@@ -86,7 +104,7 @@ Eigen::Vector3d Pelvis(const BodyView& b) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int n = 0;
   for (JointType j : kTrunk) {
-    const JointObservation& o = b.body->joints[static_cast<size_t>(Index(j))];
+    const JointObservation& o = b.body->joints[j];
     if (o.state == TrackingState::kNotTracked) continue;
     sum += o.position_in_sensor;
     ++n;
@@ -108,9 +126,7 @@ bool HasTrunk(const BodyView& b) {
   for (JointType j :
        {JointType::kSpineBase, JointType::kSpineMid, JointType::kSpineShoulder,
         JointType::kHipLeft, JointType::kHipRight}) {
-    if (b.body->joints[static_cast<size_t>(Index(j))].state !=
-        TrackingState::kNotTracked)
-      return true;
+    if (b.body->joints[j].state != TrackingState::kNotTracked) return true;
   }
   return false;
 }
@@ -211,9 +227,8 @@ std::vector<FusedPerson> PeopleTracker::Update(
     person.side_confidence = 1.0 / (1.0 + std::exp(-track.side_evidence / 5.0));
     person.side_switches = track.side_switches;
     for (int j = 0; j < kJointCount; ++j) {
-      if (person.body.joints[static_cast<size_t>(j)].valid) {
-        track.pose[static_cast<size_t>(j)] =
-            person.body.joints[static_cast<size_t>(j)].position;
+      if (person.body.joints[j].valid) {
+        track.pose[j] = person.body.joints[j].position;
       }
     }
     if (!fresh && dt > 1e-3 && dt < 0.5) {

@@ -69,6 +69,10 @@ class PeopleTracker {
     // About half a second of a walker's contrary evidence from an unsure
     // start; several seconds of it against a well-founded labelling.
     double side_switch_evidence = 10.0;
+
+    // OK, or an error naming the first option out of its range (the
+    // fusion's included).
+    Status Check() const;
   };
   PeopleTracker() = default;
   explicit PeopleTracker(Options options) : options_(options) {}

@@ -198,10 +198,10 @@ std::pair<double, double> SidedErrors(const FusedBody& body,
   int n = 0;
   for (int j = 0; j < kJointCount; ++j) {
     const JointType m = MirrorJoint(JointAt(j));
-    if (m == JointAt(j) || !body.joints[static_cast<size_t>(j)].valid) continue;
-    const Eigen::Vector3d& p = body.joints[static_cast<size_t>(j)].position;
-    as_is += (p - truth[static_cast<size_t>(j)]).norm();
-    mirrored += (p - truth[static_cast<size_t>(Index(m))]).norm();
+    if (m == JointAt(j) || !body.joints[j].valid) continue;
+    const Eigen::Vector3d& p = body.joints[j].position;
+    as_is += (p - truth[j]).norm();
+    mirrored += (p - truth[m]).norm();
     ++n;
   }
   return {as_is / n, mirrored / n};
@@ -230,15 +230,14 @@ SideRun WalkPastFourSensors(bool start_mirrored, double seconds) {
         for (Body& b : f.bodies) {
           const Body original = b;
           for (int j = 0; j < kJointCount; ++j) {
-            b.joints[static_cast<size_t>(j)] =
-                original.joints[static_cast<size_t>(
-                    Index(MirrorJoint(JointAt(j))))];
+            b.joints[j] = original.joints[static_cast<size_t>(
+                Index(MirrorJoint(JointAt(j))))];
           }
           for (auto [foot, ankle] :
                {std::pair{JointType::kFootLeft, JointType::kAnkleLeft},
                 {JointType::kFootRight, JointType::kAnkleRight}}) {
-            auto& fp = b.joints[static_cast<size_t>(Index(foot))];
-            const auto& ap = b.joints[static_cast<size_t>(Index(ankle))];
+            auto& fp = b.joints[foot];
+            const auto& ap = b.joints[ankle];
             fp.position_in_sensor =
                 2 * ap.position_in_sensor - fp.position_in_sensor;
           }

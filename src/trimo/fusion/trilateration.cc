@@ -214,7 +214,7 @@ Eigen::Vector3d TrilaterateNls(std::span<const Eigen::Vector3d> sensors,
     // SVD in the directions the ranges do determine.
     Eigen::Matrix3d inv;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(jtj);
-    const Eigen::Vector3d lambda = eig.eigenvalues();
+    const Eigen::Vector3d& lambda = eig.eigenvalues();
     Eigen::Vector3d step;
     if (lambda(0) > 1e-3 * lambda(2) && InverseByAdjugate(jtj, &inv)) {
       step = inv * jtf;

@@ -239,9 +239,9 @@ StatusOr<BodyDimensions> ScaleBody(std::span<const SkeletonSample> frames) {
   return b;
 }
 
-std::array<std::optional<Eigen::Vector3d>, kJointCount> ModelJoints(
-    const BodyDimensions& b, const Coordinates& q) {
-  std::array<std::optional<Eigen::Vector3d>, kJointCount> out;
+JointArray<std::optional<Eigen::Vector3d>> ModelJoints(const BodyDimensions& b,
+                                                       const Coordinates& q) {
+  JointArray<std::optional<Eigen::Vector3d>> out;
   const double* c = q.data();
   const auto pelvis =
       fk::Pelvis(c + Index(C::kPelvisTilt), c + Index(C::kPelvisTx));

@@ -91,7 +91,7 @@ struct JointSample {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world, metres
   double sigma_m = 0;  // the fusion's error estimate; 0: unknown
 };
-using SkeletonSample = std::array<JointSample, kJointCount>;
+using SkeletonSample = JointArray<JointSample>;
 
 // A subject's body model: segment lengths and where each Kinect joint sits
 // on its segment, in metres. Left and right are the same (a mirror).
@@ -131,7 +131,7 @@ StatusOr<BodyDimensions> ScaleBody(std::span<const SkeletonSample> frames);
 
 // Where the model puts each modelled joint for coordinates `q`; the other
 // joints are left empty.
-std::array<std::optional<Eigen::Vector3d>, kJointCount> ModelJoints(
+JointArray<std::optional<Eigen::Vector3d>> ModelJoints(
     const BodyDimensions& body, const Coordinates& q);
 
 // The angle at a hinge from three joint centres, model-free: 0 for a

@@ -34,9 +34,8 @@ BodyDimensions AdultBody() {
   return b;
 }
 
-Eigen::Vector3d At(
-    const std::array<std::optional<Eigen::Vector3d>, kJointCount>& joints,
-    J j) {
+Eigen::Vector3d At(const JointArray<std::optional<Eigen::Vector3d>>& joints,
+                   J j) {
   return *joints[Index(j)];
 }
 

@@ -74,7 +74,7 @@ struct WholeBodyCost {
     NUM_PARAMETERS = kCoordinateCount  // NOLINT(readability-identifier-naming)
   };
   const BodyDimensions* body;
-  const std::array<Target, kJointCount>* targets;
+  const JointArray<Target>* targets;
   const PriorWeights* priors;
   const Coordinates* previous;
   const bool* has_previous;
@@ -145,7 +145,7 @@ struct TrunkCost {
     NUM_PARAMETERS = 9   // NOLINT(readability-identifier-naming)
   };
   const BodyDimensions* body;
-  const std::array<Target, kJointCount>* targets;
+  const JointArray<Target>* targets;
   const PriorWeights* priors;
 
   template <typename T>
@@ -200,7 +200,7 @@ struct InverseKinematics::Problem {
   Coordinates q{};
   Coordinates previous{};
   bool has_previous = false;
-  std::array<Target, kJointCount> targets{};
+  JointArray<Target> targets{};
   PriorWeights priors;
   // The trunk stage's coordinates: the pelvis's six, the lumbar three.
   std::array<double, 9> trunk{};

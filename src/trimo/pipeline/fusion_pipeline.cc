@@ -8,6 +8,7 @@
 
 #include "trimo/fusion/body_fusion.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -81,21 +82,14 @@ std::string_view FusionMethodName(FusionMethod method) {
 }
 
 Status FusionPipelineOptions::Check() const {
-  if (!(rate_hz >= 0 && rate_hz <= 1000))
-    return InvalidArgumentError(
-        fmt::format("fusion rate {} Hz is not in [0, 1000]", rate_hz));
-  if (!(lag_s >= 0 && lag_s <= 2))
-    return InvalidArgumentError(
-        fmt::format("fusion lag {} s is not in [0, 2]", lag_s));
-  if (!(max_extrapolation_s > 0 && max_extrapolation_s <= 1))
-    return InvalidArgumentError(fmt::format(
-        "max extrapolation {} s is not in (0, 1]", max_extrapolation_s));
-  if (!(max_speed_mps > 0))
-    return InvalidArgumentError(
-        fmt::format("max joint speed {} m/s is not positive", max_speed_mps));
-  const std::string fusion = tracker.fusion.Check();
-  if (!fusion.empty()) return InvalidArgumentError(fusion);
-  return Status::Ok();
+  TRIMO_RETURN_IF_ERROR(
+      CheckOption("rate_hz", rate_hz, OptionRange::Within(0, 1000)));
+  TRIMO_RETURN_IF_ERROR(CheckOption("lag_s", lag_s, OptionRange::Within(0, 2)));
+  TRIMO_RETURN_IF_ERROR(CheckOption("max_extrapolation_s", max_extrapolation_s,
+                                    {0, 1, true, false}));
+  TRIMO_RETURN_IF_ERROR(
+      CheckOption("max_speed_mps", max_speed_mps, OptionRange::Positive()));
+  return tracker.Check();
 }
 
 void ViewAligner::SetSensor(uint32_t sensor_id, const Rigid3& world_from_sensor,

@@ -95,7 +95,7 @@ class ViewAligner {
   // (NotTracked joints left out), for the viewer.
   struct RawBody {
     uint32_t sensor_id;
-    std::array<std::optional<Eigen::Vector3d>, kJointCount> joints;
+    JointArray<std::optional<Eigen::Vector3d>> joints;
   };
   std::vector<RawBody> RawBodies() const;
 

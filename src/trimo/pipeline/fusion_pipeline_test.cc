@@ -236,8 +236,7 @@ TEST(FusionPipeline, ThesisMethodsFuseTheSameAlignedViews) {
     ++valid;
     const Eigen::Vector3d got(m.position().x(), m.position().y(),
                               m.position().z());
-    EXPECT_LT((got - truth[static_cast<size_t>(j)]).norm(), 1e-6)
-        << JointName(JointAt(j));
+    EXPECT_LT((got - truth[j]).norm(), 1e-6) << JointName(JointAt(j));
   }
   EXPECT_GE(valid, 10);
 }
@@ -245,10 +244,16 @@ TEST(FusionPipeline, ThesisMethodsFuseTheSameAlignedViews) {
 TEST(FusionPipeline, OptionsOutOfRangeAreNamed) {
   FusionPipelineOptions o;
   o.rate_hz = -1;
-  EXPECT_NE(o.Check().message().find("rate"), std::string::npos);
+  EXPECT_EQ(o.Check().message(), "option rate_hz is -1, not in [0, 1000]");
   o = {};
   o.lag_s = 5;
-  EXPECT_NE(o.Check().message().find("lag"), std::string::npos);
+  EXPECT_EQ(o.Check().message(), "option lag_s is 5, not in [0, 2]");
+  o = {};
+  o.tracker.merge_m = 1;  // merging people farther apart than the gate
+  EXPECT_EQ(o.Check().message(), "option merge_m is 1, not in [0, 0.6]");
+  o = {};
+  o.tracker.fusion.max_iterations = 0;
+  EXPECT_EQ(o.Check().message(), "option max_iterations is 0, not in [1, 100]");
   o = {};
   EXPECT_TRUE(o.Check().ok());
   EXPECT_FALSE(ParseFusionMethod("kalman").ok());

@@ -53,7 +53,7 @@ StatusOr<BodyFrame> FromWire(const wire::BodyFrame& frame) {
             frame.sequence(), b, JointName(JointAt(j)),
             static_cast<int>(joint.state())));
       }
-      body.joints[static_cast<size_t>(j)] = {
+      body.joints[j] = {
           Eigen::Vector3d(joint.position().x(), joint.position().y(),
                           joint.position().z()),
           *state};

@@ -16,7 +16,7 @@ BodyFrame MakeFrame() {
   for (size_t b = 0; b < 2; ++b) {
     f.bodies[b].tracking_id = 100 + b;
     for (int j = 0; j < kJointCount; ++j) {
-      f.bodies[b].joints[static_cast<size_t>(j)] = {
+      f.bodies[b].joints[j] = {
           Eigen::Vector3d(0.1 * j, -0.2 * static_cast<double>(b), 2.5),
           j % 3 == 0 ? TrackingState::kInferred : TrackingState::kTracked};
     }
@@ -37,8 +37,8 @@ TEST(Convert, BodyFrameRoundTrips) {
   for (size_t b = 0; b < 2; ++b) {
     EXPECT_EQ(back->bodies[b].tracking_id, f.bodies[b].tracking_id);
     for (int j = 0; j < kJointCount; ++j) {
-      const auto& a = back->bodies[b].joints[static_cast<size_t>(j)];
-      const auto& e = f.bodies[b].joints[static_cast<size_t>(j)];
+      const auto& a = back->bodies[b].joints[j];
+      const auto& e = f.bodies[b].joints[j];
       EXPECT_EQ(a.position_in_sensor, e.position_in_sensor);
       EXPECT_EQ(a.state, e.state);
     }

@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "trimo/calib/calibration_file.h"
 #include "trimo/net/token.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -31,9 +33,38 @@ CaptureServer::CaptureServer(boost::asio::io_context& io,
       fusion_(options_.pipeline),
       kinematics_(options_.kinematics) {}
 
+Status CaptureServerOptions::Check() const {
+  const std::tuple<const char*, double, OptionRange> ranges[] = {
+      {"sync_interval_s", sync_interval_s, {0, 10, true, false}},
+      {"sync_burst_interval_s", sync_burst_interval_s, {0, 10, true, false}},
+      {"sync_burst_s", sync_burst_s, OptionRange::NotNegative()},
+      {"handshake_timeout_s", handshake_timeout_s, OptionRange::Positive()},
+      {"heartbeat_s", heartbeat_s, OptionRange::Positive()},
+      {"timeout_s", timeout_s, {heartbeat_s, OptionRange::kInf, true, false}},
+      {"max_sync_bound_s", max_sync_bound_s, OptionRange::Positive()},
+      {"max_frame_ahead_s", max_frame_ahead_s, OptionRange::NotNegative()},
+      {"max_frame_age_s", max_frame_age_s, OptionRange::Positive()},
+      {"max_pending_connections", static_cast<double>(max_pending_connections),
+       OptionRange::AtLeast(1)},
+      {"max_handshake_bytes", static_cast<double>(max_handshake_bytes),
+       OptionRange::AtLeast(1024)},
+      {"max_sensors", static_cast<double>(max_sensors),
+       OptionRange::Within(1, 1024)},
+      {"wrong_token_delay_s", wrong_token_delay_s, OptionRange::Within(0, 60)},
+      {"stale_after_s", stale_after_s, OptionRange::Positive()},
+      {"max_body_rate_hz", max_body_rate_hz, OptionRange::Positive()},
+      {"max_depth_rate_hz", max_depth_rate_hz, OptionRange::Positive()},
+      {"rate_burst_s", rate_burst_s, OptionRange::Positive()},
+  };
+  for (const auto& [name, value, range] : ranges)
+    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
+  TRIMO_RETURN_IF_ERROR(pipeline.Check());
+  TRIMO_RETURN_IF_ERROR(kinematics.Check());
+  return calibration_options.Check();
+}
+
 Status CaptureServer::Start() {
-  TRIMO_RETURN_IF_ERROR(options_.pipeline.Check());
-  TRIMO_RETURN_IF_ERROR(options_.kinematics.Check());
+  TRIMO_RETURN_IF_ERROR(options_.Check());
   boost::system::error_code ec;
   const auto address = boost::asio::ip::make_address(options_.bind_address, ec);
   if (ec)

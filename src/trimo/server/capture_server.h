@@ -76,6 +76,10 @@ struct CaptureServerOptions {
   std::optional<Calibration> calibration;
   std::string calibration_out;  // where a new calibration is written
   CalibrationOptions calibration_options;
+
+  // OK, or an error naming the first option out of its range (the
+  // pipeline's, the angles' and the calibration's included).
+  Status Check() const;
 };
 
 // How long until the next time-sync exchange with a client whose clock

@@ -96,13 +96,10 @@ Scene::Snapshot Scene::At(double t_s) const {
     s.poses.push_back(PoseInWorld(i, t_s));
     const JointPositions before = PoseInWorld(i, t_s - kDt);
     const JointPositions after = PoseInWorld(i, t_s + kDt);
-    std::array<double, kJointCount> speed{};
+    JointArray<double> speed{};
     for (int j = 0; j < kJointCount; ++j) {
       // A loop's wrap-around jumps; cap the apparent speed there.
-      speed[static_cast<size_t>(j)] = std::min(
-          10.0, (after[static_cast<size_t>(j)] - before[static_cast<size_t>(j)])
-                        .norm() /
-                    (2 * kDt));
+      speed[j] = std::min(10.0, (after[j] - before[j]).norm() / (2 * kDt));
     }
     s.speeds_mps.push_back(speed);
     s.capsules.push_back(BodyCapsules(s.poses.back()));

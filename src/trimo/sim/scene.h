@@ -83,7 +83,7 @@ class Scene {
   struct Snapshot {
     std::vector<size_t> people;
     std::vector<JointPositions> poses;
-    std::vector<std::array<double, kJointCount>> speeds_mps;
+    std::vector<JointArray<double>> speeds_mps;
     std::vector<std::vector<Capsule>> capsules;
   };
   Snapshot At(double t_s) const;

@@ -123,7 +123,7 @@ void SensorSimulator::StartErrors(PersonState& state, double t_s) {
   state.body_drift.Start(e.body_drift_sigma_m, e.body_drift_time_constant_s,
                          period, rng_);
   for (int j = 0; j < kJointCount; ++j) {
-    JointState& js = state.joints[static_cast<size_t>(j)];
+    JointState& js = state.joints[j];
     js.drift.Start(
         e.joint_drift_sigma_m[static_cast<size_t>(ClassOf(JointAt(j)))],
         e.joint_drift_time_constant_s, period, rng_);
@@ -156,7 +156,7 @@ void SensorSimulator::AdvanceErrors(PersonState& state, double t_s,
   for (int k = 0; k < steps; ++k) {
     state.body_drift.Step(rng_);
     for (int j = 0; j < kJointCount; ++j) {
-      JointState& js = state.joints[static_cast<size_t>(j)];
+      JointState& js = state.joints[j];
       js.drift.Step(rng_);
       if (js.glitch_frames_left > 0) {
         --js.glitch_frames_left;
@@ -169,8 +169,7 @@ void SensorSimulator::AdvanceErrors(PersonState& state, double t_s,
         // The angle about the parent that moves the joint by the drawn
         // size (a half turn if the bone is too short for it), about an
         // axis across the bone: bone lengths stay as they are.
-        const Eigen::Vector3d bone =
-            pose[static_cast<size_t>(j)] - pose[Index(*parent)];
+        const Eigen::Vector3d bone = pose[j] - pose[Index(*parent)];
         const double length = bone.norm();
         const double moved = size(rng_);
         const double angle =
@@ -217,17 +216,15 @@ BodyFrame SensorSimulator::Measure(const Scene& scene, double t_s) {
   for (size_t k = 0; k < snap.people.size(); ++k) {
     const JointPositions& pose = snap.poses[k];
     PersonState& state = StateFor(snap.people[k]);
-    std::array<bool, kJointCount> in_view{};
+    JointArray<bool> in_view{};
     int visible = 0;
     for (int j = 0; j < kJointCount; ++j) {
-      const Eigen::Vector3d p =
-          sensor_from_world_ * pose[static_cast<size_t>(j)];
+      const Eigen::Vector3d p = sensor_from_world_ * pose[j];
       const double range = p.norm();
       const auto px = sensor_.camera.Project(p);
-      in_view[static_cast<size_t>(j)] = px && sensor_.camera.InImage(*px) &&
-                                        range >= sensor_.min_range_m &&
-                                        range <= sensor_.max_range_m;
-      visible += in_view[static_cast<size_t>(j)] ? 1 : 0;
+      in_view[j] = px && sensor_.camera.InImage(*px) &&
+                   range >= sensor_.min_range_m && range <= sensor_.max_range_m;
+      visible += in_view[j] ? 1 : 0;
     }
     if (visible < e.min_joints_in_view ||
         frame.bodies.size() >= static_cast<size_t>(kMaxBodies)) {
@@ -241,7 +238,7 @@ BodyFrame SensorSimulator::Measure(const Scene& scene, double t_s) {
     // everything that hangs off it; parents first, so bone lengths stay.
     JointPositions fitted = pose;
     {
-      std::array<Eigen::Matrix3d, kJointCount> glitch_turn;
+      JointArray<Eigen::Matrix3d> glitch_turn;
       for (JointType j : JointsParentsFirst()) {
         const size_t at = static_cast<size_t>(Index(j));
         const auto parent = ParentJoint(j);

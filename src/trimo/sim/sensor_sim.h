@@ -87,8 +87,8 @@ class SensorSimulator {
     uint64_t tracking_id = 0;  // 0 = not tracked now
     Eigen::Vector3d view_offset = Eigen::Vector3d::Zero();
     // Per joint: the fixed turn of the bone from its parent to it.
-    std::array<Eigen::Matrix3d, kJointCount> bone_bias;
-    std::array<JointState, kJointCount> joints;
+    JointArray<Eigen::Matrix3d> bone_bias;
+    JointArray<JointState> joints;
     SmoothDrift body_drift;
     bool drifting = false;  // the slow processes have been started
     double drift_t_s = 0;   // the time the slow processes stand at

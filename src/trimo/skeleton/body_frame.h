@@ -29,7 +29,7 @@ struct JointObservation {
 // own and means nothing to other sensors.
 struct Body {
   uint64_t tracking_id = 0;
-  std::array<JointObservation, kJointCount> joints{};
+  JointArray<JointObservation> joints{};
 };
 
 // Everything one sensor's body tracker reported at one capture instant.

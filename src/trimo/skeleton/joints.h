@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -67,6 +68,26 @@ struct Bone {
 
 constexpr int Index(JointType j) { return static_cast<int>(j); }
 constexpr JointType JointAt(int index) { return static_cast<JointType>(index); }
+
+// One value per Kinect joint, indexed by the joint or by its index 0..24
+// (as in a loop over all joints); otherwise a std::array.
+template <typename T>
+struct JointArray : std::array<T, kJointCount> {
+  using Base = std::array<T, kJointCount>;
+  using Base::operator[];
+  constexpr T& operator[](JointType j) {
+    return Base::operator[](static_cast<size_t>(j));
+  }
+  constexpr const T& operator[](JointType j) const {
+    return Base::operator[](static_cast<size_t>(j));
+  }
+  constexpr T& operator[](int i) {
+    return Base::operator[](static_cast<size_t>(i));
+  }
+  constexpr const T& operator[](int i) const {
+    return Base::operator[](static_cast<size_t>(i));
+  }
+};
 
 // The SDK's name ("SpineBase", "HandTipLeft").
 std::string_view JointName(JointType joint);

@@ -11,7 +11,7 @@ namespace trimo {
 
 // The 25 Kinect joint centres of one person at one instant, in a world
 // frame (metres, +y up).
-using JointPositions = std::array<Eigen::Vector3d, kJointCount>;
+using JointPositions = JointArray<Eigen::Vector3d>;
 
 // Ground-truth human motion: one person's Kinect joint centres over time,
 // sampled at a fixed rate. Readers of mocap files (BVH, ASF/AMC) produce

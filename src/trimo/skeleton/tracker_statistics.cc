@@ -28,7 +28,7 @@ double StandardDeviation(const std::vector<double>& v) {
 }
 
 bool Tracked(const Body& b, int joint) {
-  return b.joints[static_cast<size_t>(joint)].state == TrackingState::kTracked;
+  return b.joints[joint].state == TrackingState::kTracked;
 }
 
 }  // namespace
@@ -91,10 +91,8 @@ TrackerStatistics MeasureTrackerStream(const std::vector<BodyFrame>& frames) {
       if (!Tracked(body, Index(bone.parent)) ||
           !Tracked(body, Index(bone.child)))
         continue;
-      lengths.push_back((body.joints[static_cast<size_t>(Index(bone.parent))]
-                             .position_in_sensor -
-                         body.joints[static_cast<size_t>(Index(bone.child))]
-                             .position_in_sensor)
+      lengths.push_back((body.joints[bone.parent].position_in_sensor -
+                         body.joints[bone.child].position_in_sensor)
                             .norm());
     }
     if (lengths.size() >= 2) bone_std.push_back(StandardDeviation(lengths));

@@ -18,8 +18,7 @@ BodyFrame StillFrame(uint64_t sequence) {
   Body b;
   b.tracking_id = 7;
   for (int j = 0; j < kJointCount; ++j) {
-    b.joints[static_cast<size_t>(j)] = {Eigen::Vector3d(0.1 * j, 0, 3),
-                                        TrackingState::kTracked};
+    b.joints[j] = {Eigen::Vector3d(0.1 * j, 0, 3), TrackingState::kTracked};
   }
   f.bodies.push_back(b);
   return f;
@@ -36,7 +35,7 @@ TEST(TrackerStatistics, WhiteNoiseJitterIsItsSigma) {
     for (int j = 0; j < kJointCount; ++j) {
       std::normal_distribution<double> n(
           0.0, sigma[static_cast<size_t>(ClassOf(JointAt(j)))]);
-      f.bodies[0].joints[static_cast<size_t>(j)].position_in_sensor +=
+      f.bodies[0].joints[j].position_in_sensor +=
           Eigen::Vector3d(n(rng), n(rng), n(rng));
     }
     frames.push_back(f);
@@ -103,8 +102,7 @@ TEST(TrackerStatistics, BoneLengthStdIsTheMedianOverBones) {
   for (int k = 0; k < n; ++k) {
     BodyFrame f = StillFrame(static_cast<uint64_t>(k));
     for (int j = 0; j < kJointCount; ++j) {
-      f.bodies[0].joints[static_cast<size_t>(j)].position_in_sensor.x() +=
-          (k % 2) * 0.001 * j;
+      f.bodies[0].joints[j].position_in_sensor.x() += (k % 2) * 0.001 * j;
     }
     frames.push_back(f);
   }
