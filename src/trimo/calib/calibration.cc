@@ -62,7 +62,9 @@ std::vector<Instance> MatchByTime(std::span<const PointSample> samples,
     for (size_t i = 0; i + 1 < list.size(); ++i) {
       const PointSample& a = *list[i];
       const PointSample& b = *list[i + 1];
-      if (b.t_s - a.t_s > o.max_gap_s || b.t_s <= a.t_s) continue;
+      const bool still = (b.in_sensor - a.in_sensor).norm() <= o.rest_radius_m;
+      const double gap_limit = still ? o.max_still_gap_s : o.max_gap_s;
+      if (b.t_s - a.t_s > gap_limit || b.t_s <= a.t_s) continue;
       const auto k_begin = static_cast<int64_t>(std::ceil((a.t_s - t0) / step));
       for (int64_t k = k_begin; t0 + static_cast<double>(k) * step < b.t_s;
            ++k) {
@@ -625,6 +627,7 @@ Status CalibrationOptions::Check() const {
   const std::tuple<const char*, double, OptionRange> ranges[] = {
       {"grid_rate_hz", grid_rate_hz, {0, 1000, true, false}},
       {"max_gap_s", max_gap_s, {0, 10, true, false}},
+      {"max_still_gap_s", max_still_gap_s, {0, 10, true, false}},
       {"min_samples", static_cast<double>(min_samples),
        OptionRange::AtLeast(3)},
       {"huber_m", huber_m, OptionRange::Positive()},

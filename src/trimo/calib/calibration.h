@@ -81,6 +81,11 @@ struct CalibrationOptions {
   // times; neighbours further apart than this are not interpolated.
   double grid_rate_hz = 30;
   double max_gap_s = 0.15;
+  // Neighbours that agree within rest_radius_m (the wand held still) are
+  // interpolated across up to this long: a still tip is where it was, and
+  // a sensor that renders slowly (a loaded client) still shows each floor
+  // mark's rest, 0.5 s long, as one.
+  double max_still_gap_s = 1.0;
   int min_samples = 30;  // per sensor, shared with the others
   double huber_m = 0.01;
   double tip_radius_m = 0.04;

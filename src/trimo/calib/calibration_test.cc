@@ -181,6 +181,31 @@ TEST(CalibrationTest, MarksSeenByOneSensorEachStillGiveTheWorldFrame) {
   }
 }
 
+TEST(CalibrationTest, MarksSeenInFewFramesStillGiveTheWorldFrame) {
+  // A loaded client renders a few depth frames a second: while the tip
+  // rests on the marks (the first 5 s) each sensor gives one position in
+  // 8, 3.75 a second, further apart than moving positions are
+  // interpolated.
+  const Rig rig = *MakeRigPreset("thesis4");
+  const auto samples = WandSamples(rig, WavedWandWithMarks(), 20, 4);
+  std::vector<PointSample> sparse;
+  int n = 0;
+  for (const PointSample& p : samples)
+    if (p.t_s >= 5 || n++ % 8 == 0) sparse.push_back(p);
+  auto c = CalibrateWithWand(sparse, Cameras(rig));
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->world_frame, WorldFrame::kFloorMarks)
+      << c->world_frame_description;
+  ExpectEveryPoseWithinTargets(rig, *c);
+  // Interpolating a still tip only as far as a moving one, the rests
+  // break up and the marks are lost.
+  CalibrationOptions moving_only;
+  moving_only.max_still_gap_s = moving_only.max_gap_s;
+  auto lost = CalibrateWithWand(sparse, Cameras(rig), moving_only);
+  ASSERT_TRUE(lost.ok()) << lost.status().message();
+  EXPECT_EQ(lost->world_frame, WorldFrame::kReferenceSensor);
+}
+
 TEST(CalibrationTest, TwoPositionIsExactForUprightSensorsOnly) {
   // Held still at 1 m height (every sensor sees it there), at the origin
   // and 1 m along +x.
