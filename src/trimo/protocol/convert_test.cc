@@ -78,7 +78,7 @@ TEST(Convert, DepthFrameSizeMustMatch) {
   wire::DepthFrame d;
   d.set_width(512);
   d.set_height(424);
-  d.set_depth_mm(std::string(512 * 424 * 2, '\0'));
+  d.set_depth_mm(std::string(size_t{512} * 424 * 2, '\0'));
   EXPECT_TRUE(ValidateDepthFrame(d).ok());
   d.set_depth_mm(std::string(100, '\0'));
   const Status s = ValidateDepthFrame(d);
