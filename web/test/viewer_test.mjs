@@ -20,11 +20,13 @@ try {
   const errors = [];
   page.on('pageerror', (e) => errors.push(String(e)));
   await page.goto(url);
-  // Connected, every sensor listed, a person drawn.
+  // Connected, every sensor listed, a person drawn with most joints
+  // fused (a loaded machine's first frames may fuse fewer).
   await page.waitForFunction((n) => {
     const s = window.trimoState;
     return document.getElementById('status').textContent === 'live' && s &&
       s.sensors.length === n && s.people.length > 0 &&
+      s.people[0].joints.filter((j) => j).length >= 20 &&
       document.querySelectorAll('#sensors tbody tr').length === n;
   }, Number(sensorsWanted), { timeout: 20000 });
   // The spheres drawn for the first person against the message's joints.
