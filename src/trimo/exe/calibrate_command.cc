@@ -274,7 +274,6 @@ void RegisterCalibrateCommand(CLI::App& app) {
     co.sensors = o->clients;
     co.wave_s = o->seconds;
     co.max_wave_s = max_wave_s;
-    bool said_why_extended = false;
     co.fuse_after = false;
     using Kind = CalibrationSession::Event::Kind;
     CalibrationSession session(
@@ -297,13 +296,9 @@ void RegisterCalibrateCommand(CLI::App& app) {
                 line += fmt::format(
                     "  sensor {}: {} positions, {:.0f} % of its view", id,
                     p.wand_positions, 100 * p.view_coverage);
-              // Why the waving goes on, once; the progress line the rest.
-              if (e.kind == Kind::kExtended && !e.why_extended.empty() &&
-                  !said_why_extended) {
-                said_why_extended = true;
+              if (!e.why_extended.empty())
                 console.Step(fmt::format("waving on (up to {:.0f} s): {}",
                                          co.max_wave_s, e.why_extended));
-              }
               console.Update(line);
               break;
             }

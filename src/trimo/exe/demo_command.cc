@@ -240,7 +240,6 @@ int RunDemo(const DemoOptions& o) {
   co.progress_every_s = 5;
   using Kind = CalibrationSession::Event::Kind;
   int last_report = -1;
-  bool said_why_extended = false;
   std::function<void()> capture_step;
   CalibrationSession session(
       io, server, co, [&](const CalibrationSession::Event& e) {
@@ -267,13 +266,8 @@ int RunDemo(const DemoOptions& o) {
             console.Update(
                 fmt::format("  {:4.0f} s wand positions (view covered):{}",
                             e.elapsed_s, line));
-            // Why, once: the progress line shows how it goes on, and a
-            // failure at the limit says what was still missing.
-            if (e.kind == Kind::kExtended && !e.why_extended.empty() &&
-                !said_why_extended) {
-              said_why_extended = true;
+            if (!e.why_extended.empty())
               say(fmt::format("  waving on: {}", e.why_extended));
-            }
             break;
           case Kind::kSolving:
             console.EndUpdates();

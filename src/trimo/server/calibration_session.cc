@@ -16,8 +16,8 @@ namespace {
 constexpr auto kTick = std::chrono::milliseconds(100);
 // How often, while the waving is extended, the positions so far are
 // checked for placing every sensor: a closed-form solve takes a few
-// milliseconds (more under load), and half a second more of waving adds
-// about 15 positions per sensor.
+// milliseconds (more under load), and 2 s more of waving adds about 30
+// positions per sensor at 15 depth frames a second.
 constexpr double kPlacementCheckEveryS = 2;
 
 }  // namespace
@@ -65,6 +65,12 @@ void CalibrationSession::Finish(StatusOr<Calibration> result) {
   e.connected = server_.connected_sensors();
   e.result = &*result_;
   on_event_(e);
+}
+
+std::string CalibrationSession::WhyExtendedOnce(std::string why) {
+  if (why.empty() || told_why_extended_) return "";
+  told_why_extended_ = true;
+  return why;
 }
 
 void CalibrationSession::Step() {
@@ -131,7 +137,7 @@ void CalibrationSession::Step() {
           if (!placement_problem_.empty()) {
             last_progress_ns_ = now;
             e.kind = Event::Kind::kExtended;
-            e.why_extended = placement_problem_;
+            e.why_extended = WhyExtendedOnce(placement_problem_);
             on_event_(e);
           }
         }
@@ -151,10 +157,10 @@ void CalibrationSession::Step() {
         e.kind = in_stage >= options_.wave_s ? Event::Kind::kExtended
                                              : Event::Kind::kProgress;
         if (e.kind == Event::Kind::kExtended)
-          e.why_extended =
+          e.why_extended = WhyExtendedOnce(
               !enough ? fmt::format("a sensor has fewer than {} wand positions",
                                     options_.enough_positions)
-                      : placement_problem_;
+                      : placement_problem_);
         on_event_(e);
       }
       break;

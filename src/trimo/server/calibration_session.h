@@ -59,7 +59,8 @@ class CalibrationSession {
     double elapsed_s = 0;  // since the waving started
     std::map<uint32_t, CaptureServer::SensorProgress> progress;
     int fewest_positions = 0;
-    // kExtended: why the waving goes on.
+    // kExtended: why the waving goes on, in the first such event only
+    // (the progress tells how it goes on; a failure, what was missing).
     std::string why_extended;
     // kSolved: the calibration; kFailed: why (sensors missing, the solve).
     const StatusOr<Calibration>* result = nullptr;
@@ -81,6 +82,8 @@ class CalibrationSession {
   enum class Stage { kWaiting, kSettling, kWaving, kDone };
   void Step();
   void Finish(StatusOr<Calibration> result);
+  // `why` the first time there is one, then "".
+  std::string WhyExtendedOnce(std::string why);
 
   CaptureServer& server_;
   CalibrationSessionOptions options_;
@@ -93,6 +96,7 @@ class CalibrationSession {
   // The last placement check while extending, and what it found missing.
   int64_t last_placement_check_ns_ = 0;
   std::string placement_problem_;
+  bool told_why_extended_ = false;
   std::optional<StatusOr<Calibration>> result_;
   std::map<uint32_t, Rigid3> simulated_poses_;
 };
