@@ -228,6 +228,7 @@ class ClientRun {
         if (!connection_->Send(m)) return;
         if (m.has_body_frame()) ++summary_.frames_sent;
         if (m.has_wand_observation()) ++summary_.wand_observations;
+        if (m.has_depth_frame()) ++summary_.depth_frames_sent;
       }
     }
     if (source_.Done()) {

@@ -26,6 +26,7 @@ struct ClientSummary {
   uint32_t sensor_id = 0;
   uint64_t frames_sent = 0;
   uint64_t wand_observations = 0;
+  uint64_t depth_frames_sent = 0;
   uint64_t sync_replies = 0;
   uint64_t connections = 0;  // 1 + reconnections
   std::string ended_because;
@@ -72,8 +73,9 @@ class FrameSource {
 // as lost). A sensor id the server says is already connected is tried
 // again every 0.25 s for as long (the other connection is most likely
 // this client's own, dead, which the server replaces once it is silent);
-// any other refusal or error from the server ends it with that error. Ends when the source is done, on the server's SHUTDOWN
-// command or shutdown, or on SIGINT/SIGTERM (cleanly).
+// any other refusal or error from the server ends it with that error. Ends when
+// the source is done, on the server's SHUTDOWN command or shutdown, or on
+// SIGINT/SIGTERM (cleanly).
 StatusOr<ClientSummary> RunClient(const ClientOptions& options,
                                   FrameSource& source);
 

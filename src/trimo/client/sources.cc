@@ -2,15 +2,20 @@
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "trimo/formats/ntu_skeleton.h"
 #include "trimo/formats/recording.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/protocol/framing.h"
 #include "trimo/sim/simulation_writer.h"
+#include "trimo/util/logging.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -69,6 +74,8 @@ void SimSource::Describe(wire::Handshake* hello) const {
                           hello->mutable_sensor());
   DescribeSensorTruth(sensor_, sim_->clock(),
                       hello->mutable_sensor()->mutable_simulated_truth());
+  hello->set_detects_wand(options_.detects_wand);
+  hello->set_sends_depth(true);
 }
 
 int64_t SimSource::ClientNow(int64_t steady_ns) const {
@@ -161,7 +168,19 @@ void SimSource::TakeDue(int64_t steady_now_ns,
     const double t = NanosToSeconds(next_wand_ns_);
     const DepthImage img = renderer_->Render(scene_, t, depth_rng_);
     const DepthMapView view{img.width, img.height, img.depth_mm};
-    if (!scene_.WandPresent(t)) {
+    const int64_t t_client_ns =
+        sim_->clock().ToClient(next_wand_ns_) + JumpNs(next_wand_ns_);
+    if (send_depth_) {
+      wire::Envelope m;
+      wire::DepthFrame* d = m.mutable_depth_frame();
+      d->set_sensor_id(sensor_.id);
+      d->set_t_client_ns(t_client_ns);
+      d->set_sequence(++wand_sequence_);
+      d->set_width(static_cast<uint32_t>(img.width));
+      d->set_height(static_cast<uint32_t>(img.height));
+      d->set_depth_mm(DepthToWireBytes(img.depth_mm));
+      out->push_back(std::move(m));
+    } else if (!scene_.WandPresent(t)) {
       detector_->AddBackground(view);
     } else {
       // Where this sensor's body tracker last saw people: not the wand.
@@ -170,8 +189,7 @@ void SimSource::TakeDue(int64_t steady_now_ns,
       wire::Envelope m;
       wire::WandObservation* w = m.mutable_wand_observation();
       w->set_sensor_id(sensor_.id);
-      w->set_t_client_ns(sim_->clock().ToClient(next_wand_ns_) +
-                         JumpNs(next_wand_ns_));
+      w->set_t_client_ns(t_client_ns);
       w->set_sequence(++wand_sequence_);
       w->set_found(d.found);
       if (d.found) {
@@ -183,7 +201,7 @@ void SimSource::TakeDue(int64_t steady_now_ns,
       }
       out->push_back(std::move(m));
     }
-    next_wand_ns_ += SecondsToNanos(1.0 / options_.wand_rate_hz);
+    next_wand_ns_ += SecondsToNanos(1.0 / calibration_rate_hz_);
     // Behind (rendering is slow): skip, do not queue up.
     if (next_wand_ns_ < now_session) next_wand_ns_ = now_session;
     const std::optional<WandSpec>& wand = scene_.wand();
@@ -196,13 +214,14 @@ void SimSource::OnCommand(const wire::Command& c, int64_t steady_now_ns) {
   if (c.kind() == wire::Command::START_CALIBRATION) {
     const double t0 = NanosToSeconds(c.t_session_ns());
     const double duration = c.duration_s() > 0 ? c.duration_s() : 20;
+    const double background_s = c.background_s() > 0 ? c.background_s() : 1.0;
     // The simulated user: wand out of view for a second (the background),
     // the floor marks, then waving it through the volume.
     WandSpec wand;
     wand.waved = true;
     wand.tip_centre = {0, 1.1, 0};
-    wand.enter_s = t0 + 1.0;
-    wand.AddFloorMarks(t0 + 1.5);
+    wand.enter_s = t0 + background_s;
+    wand.AddFloorMarks(t0 + background_s + 0.5);
     wand.leave_s = t0 + duration;
     scene_.SetWand(wand);
     if (!renderer_) {
@@ -210,10 +229,24 @@ void SimSource::OnCommand(const wire::Command& c, int64_t steady_now_ns) {
           sensor_, RoomSpec::WithClutter(), scenario_.params.depth);
     }
     detector_ = std::make_unique<WandDetector>(sensor_.camera, WandGeometry());
+    send_depth_ = c.wand_input() == wire::DEPTH_FRAMES;
+    calibration_rate_hz_ =
+        send_depth_ && c.depth_rate_hz() > 0
+            ? std::min(c.depth_rate_hz(), scenario_.params.timing.frame_rate_hz)
+            : options_.wand_rate_hz;
+    if (c.wand_input() == wire::NO_WAND_INPUT) {
+      spdlog::warn("sensor {}: the server wants no wand input from it",
+                   sensor_.id);
+      return;
+    }
     calibrating_ = true;
     next_wand_ns_ =
         std::max(c.t_session_ns(), steady_now_ns - session_start_ns_);
-    spdlog::info("sensor {}: calibrating for {:.0f} s", sensor_.id, duration);
+    spdlog::info("sensor {}: calibrating for {:.0f} s ({})", sensor_.id,
+                 duration,
+                 send_depth_ ? fmt::format("sending depth frames at {:g} Hz",
+                                           calibration_rate_hz_)
+                             : "finding the wand");
   } else if (c.kind() == wire::Command::STOP_CALIBRATION) {
     calibrating_ = false;
   }
@@ -430,6 +463,259 @@ StatusOr<BodyFrame> StdinSource::ParseLine(const std::string& line,
   }
   TRIMO_RETURN_IF_ERROR(ValidateBodyFrame(f));
   return f;
+}
+
+// ---- PipeSource ----
+
+namespace {
+
+constexpr int64_t kMaxStampOffsetNs = int64_t{5} * kNanosPerSecond;
+
+// This client's sensor id and a capture time on its clock for one message
+// off the pipe; ok, or why the message is rejected.
+Status AdmitPipeMessage(wire::Envelope& m, uint32_t sensor_id, int64_t now_ns,
+                        bool* restamped) {
+  auto stamp = [&](int64_t t) {
+    if (t == 0) return now_ns;
+    if (t > now_ns + kMaxStampOffsetNs || t < now_ns - kMaxStampOffsetNs) {
+      *restamped = true;
+      return now_ns;
+    }
+    return t;
+  };
+  switch (m.kind_case()) {
+    case wire::Envelope::kBodyFrame: {
+      wire::BodyFrame* f = m.mutable_body_frame();
+      f->set_sensor_id(sensor_id);
+      f->set_t_client_ns(stamp(f->t_client_ns()));
+      return FromWire(*f).status();
+    }
+    case wire::Envelope::kDepthFrame: {
+      wire::DepthFrame* f = m.mutable_depth_frame();
+      f->set_sensor_id(sensor_id);
+      f->set_t_client_ns(stamp(f->t_client_ns()));
+      return ValidateDepthFrame(*f);
+    }
+    case wire::Envelope::kWandObservation: {
+      wire::WandObservation* w = m.mutable_wand_observation();
+      w->set_sensor_id(sensor_id);
+      w->set_t_client_ns(stamp(w->t_client_ns()));
+      if (w->found() && !ToEigen(w->tip_in_sensor()).allFinite())
+        return InvalidArgumentError("a wand observation's tip is not finite");
+      return Status::Ok();
+    }
+    case wire::Envelope::kHandshake:
+      return InvalidArgumentError(
+          "a second handshake (the first one describes the sensor for the "
+          "whole session)");
+    default:
+      return InvalidArgumentError(fmt::format(
+          "a {} message; the pipe carries body_frame, depth_frame and "
+          "wand_observation messages after the handshake",
+          MessageKindName(m)));
+  }
+}
+
+}  // namespace
+
+StatusOr<std::unique_ptr<PipeSource>> PipeSource::Create(int fd,
+                                                         uint32_t sensor_id) {
+  auto decoder = std::make_shared<FrameDecoder>();
+  std::vector<uint8_t> buffer(size_t{64} * 1024);
+  wire::Envelope first;
+  while (true) {
+    auto got = decoder->Next(&first);
+    if (!got.ok())
+      return InvalidArgumentError("the pipe's first message: " +
+                                  got.status().message());
+    if (*got) break;
+    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+    if (n == 0)
+      return InvalidArgumentError(
+          "the pipe ended before its first message (a Handshake describing "
+          "the sensor; docs/bridges.md)");
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return UnavailableError(std::string("reading the pipe: ") +
+                              std::strerror(errno));
+    }
+    decoder->Feed(
+        std::span<const uint8_t>(buffer.data(), static_cast<size_t>(n)));
+  }
+  if (!first.has_handshake())
+    return InvalidArgumentError(fmt::format(
+        "the pipe's first message is a {}, not a handshake (the sensor's "
+        "description comes first; docs/bridges.md)",
+        MessageKindName(first)));
+  auto source = std::unique_ptr<PipeSource>(
+      new PipeSource(sensor_id, std::move(*first.mutable_handshake())));
+  auto shared = source->shared_;
+  std::thread([fd, decoder, shared, sensor_id]() {
+    std::vector<uint8_t> chunk(size_t{256} * 1024);
+    bool said_restamped = false;
+    Status ended = Status::Ok();
+    while (true) {
+      wire::Envelope m;
+      auto got = decoder->Next(&m);
+      if (!got.ok()) {
+        ended = InvalidArgumentError(
+            "the pipe's framing is broken, nothing more is read: " +
+            got.status().message());
+        break;
+      }
+      if (!*got) {
+        const ssize_t n = ::read(fd, chunk.data(), chunk.size());
+        if (n == 0) break;
+        if (n < 0) {
+          if (errno == EINTR) continue;
+          ended = UnavailableError(std::string("reading the pipe: ") +
+                                   std::strerror(errno));
+          break;
+        }
+        decoder->Feed(
+            std::span<const uint8_t>(chunk.data(), static_cast<size_t>(n)));
+        continue;
+      }
+      const uint64_t number = decoder->messages_decoded();
+      bool restamped = false;
+      const Status ok =
+          AdmitPipeMessage(m, sensor_id, SteadyNowNanos(), &restamped);
+      if (restamped && !said_restamped) {
+        spdlog::warn(
+            "pipe message {}: its time stamp is more than 5 s from this "
+            "machine's CLOCK_MONOTONIC; it and every other such message is "
+            "stamped on arrival instead (docs/bridges.md)",
+            number);
+        said_restamped = true;
+      }
+      std::lock_guard<std::mutex> lock(shared->mutex);
+      ++shared->read;
+      if (!ok.ok()) {
+        ++shared->rejected;
+        if (WorthLogging(shared->rejected, 100))
+          spdlog::error("pipe message {}: {} (skipped; {} so far)", number,
+                        ok.message(), shared->rejected);
+        continue;
+      }
+      // Waiting for a connection: the oldest frames make room.
+      const bool body = m.has_body_frame(), depth = m.has_depth_frame();
+      size_t& queued = body ? shared->body_frames : shared->depth_frames;
+      const size_t cap = body ? kMaxQueuedBodyFrames : kMaxQueuedDepthFrames;
+      if ((body || depth) && queued >= cap) {
+        for (auto it = shared->queue.begin(); it != shared->queue.end(); ++it) {
+          if (it->kind_case() != m.kind_case()) continue;
+          shared->queue.erase(it);
+          --queued;
+          ++shared->unwanted;
+          break;
+        }
+      }
+      if (body || depth) ++queued;
+      shared->queue.push_back(std::move(m));
+      if (shared->wake) shared->wake();
+    }
+    if (!ended.ok()) spdlog::error("{}", ended.message());
+    std::lock_guard<std::mutex> lock(shared->mutex);
+    shared->eof = true;
+    shared->error = ended;
+    if (shared->wake) shared->wake();
+  }).detach();
+  return source;
+}
+
+PipeSource::PipeSource(uint32_t sensor_id, wire::Handshake hello)
+    : sensor_id_(sensor_id),
+      hello_(std::move(hello)),
+      shared_(std::make_shared<Shared>()) {}
+
+void PipeSource::Describe(wire::Handshake* hello) const {
+  hello->set_client_name(hello_.client_name().empty()
+                             ? fmt::format("pipe-{}", sensor_id_)
+                             : hello_.client_name());
+  *hello->mutable_sensor() = hello_.sensor();
+  hello->set_detects_wand(hello_.detects_wand());
+  hello->set_sends_depth(hello_.sends_depth());
+}
+
+std::optional<int64_t> PipeSource::NextDue() {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  if (shared_->queue.empty()) return std::nullopt;
+  return 0;  // now
+}
+
+void PipeSource::TakeDue(int64_t, std::vector<wire::Envelope>* out) {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  while (!shared_->queue.empty()) {
+    wire::Envelope m = std::move(shared_->queue.front());
+    shared_->queue.pop_front();
+    if (m.has_body_frame()) --shared_->body_frames;
+    if (m.has_depth_frame()) {
+      --shared_->depth_frames;
+      const int64_t t = m.depth_frame().t_client_ns();
+      // A little under the period: frames that come at the asked rate
+      // with some jitter all go.
+      const bool wanted = calibrating_ && wand_input_ == wire::DEPTH_FRAMES &&
+                          depth_rate_hz_ > 0 &&
+                          t - last_depth_sent_ns_ >=
+                              static_cast<int64_t>(0.9e9 / depth_rate_hz_);
+      if (!wanted) {
+        ++shared_->unwanted;
+        continue;
+      }
+      last_depth_sent_ns_ = t;
+    }
+    if (m.has_wand_observation() && !calibrating_) {
+      ++shared_->unwanted;
+      continue;
+    }
+    out->push_back(std::move(m));
+  }
+}
+
+void PipeSource::OnCommand(const wire::Command& c, int64_t) {
+  if (c.kind() == wire::Command::START_CALIBRATION) {
+    calibrating_ = true;
+    wand_input_ = c.wand_input();
+    depth_rate_hz_ = c.depth_rate_hz();
+    last_depth_sent_ns_ = 0;
+    spdlog::info("sensor {}: calibrating ({})", sensor_id_,
+                 wand_input_ == wire::DEPTH_FRAMES
+                     ? fmt::format("the bridge's depth frames at {:g} a second",
+                                   depth_rate_hz_)
+                     : std::string("the bridge's wand observations"));
+  } else if (c.kind() == wire::Command::STOP_CALIBRATION) {
+    calibrating_ = false;
+  }
+}
+
+bool PipeSource::Done() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->eof && shared_->queue.empty();
+}
+
+void PipeSource::SetWake(const std::function<void()>& wake) {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  shared_->wake = wake;
+}
+
+Status PipeSource::error() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->error;
+}
+
+uint64_t PipeSource::messages_read() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->read;
+}
+
+uint64_t PipeSource::messages_rejected() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->rejected;
+}
+
+uint64_t PipeSource::messages_unwanted() const {
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  return shared_->unwanted;
 }
 
 }  // namespace trimo

@@ -23,6 +23,9 @@ struct SimSourceOptions {
   int people = 1;            // more: copies of the motion around a 1.5 m circle
   double seconds = 10;       // how long to stream, from the first connection
   double wand_rate_hz = 15;  // depth frames searched for the wand
+  // The client finds the wand itself (else it can only send depth frames,
+  // as a bridge from a vendor's SDK does, and the server finds it).
+  bool detects_wand = true;
   // The simulated client clock's spread (negative: the simulator's
   // defaults, +-3 s and 20 ppm).
   double clock_max_offset_s = -1;
@@ -41,7 +44,9 @@ struct SimSourceOptions {
 // START_CALIBRATION the simulated user waves the wand (docs/calibration.md:
 // out of view for 1 s, the three floor marks, then waved until the planned
 // duration ends) and the client renders its depth frames, finds the wand
-// with trimo's detector and sends a WandObservation per frame.
+// with trimo's detector and sends a WandObservation per frame, or sends
+// the depth frames themselves when the server asks for them
+// (DEPTH_FRAMES) at the rate it asks.
 class SimSource : public FrameSource {
  public:
   static StatusOr<std::unique_ptr<SimSource>> Create(
@@ -79,6 +84,8 @@ class SimSource : public FrameSource {
   std::unique_ptr<DepthRenderer> renderer_;
   std::unique_ptr<WandDetector> detector_;
   bool calibrating_ = false;
+  bool send_depth_ = false;  // this calibration: depth frames, not tips
+  double calibration_rate_hz_ = 15;
   int64_t next_wand_ns_ = 0;  // session time
   uint64_t wand_sequence_ = 0;
   std::mt19937_64 depth_rng_;
@@ -145,6 +152,75 @@ class StdinSource : public FrameSource {
   };
   uint32_t sensor_id_;
   std::shared_ptr<Shared> shared_;
+};
+
+// A bridge's messages on a pipe (standard input): Envelopes in the wire's
+// own framing (a 4-byte little-endian length, then the serialized
+// Envelope; protocol/framing.h), so that a program in any language that
+// reads a vendor's SDK writes messages and this client does the
+// connection, clock sync, heartbeats and reconnections (docs/bridges.md).
+// The first message must be a Handshake: its client name, its sensor
+// description (for depth frames, the intrinsics and image size the server
+// finds the wand with) and what it sends (detects_wand, sends_depth);
+// the rest are BodyFrame, DepthFrame and WandObservation messages. Their
+// sensor ids are this client's; a time stamp of 0 means "now" (stamped on
+// arrival), any other must be of this machine's CLOCK_MONOTONIC in
+// nanoseconds (Python: time.monotonic_ns()); one off by more than 5 s is
+// restamped on arrival, with a warning. Depth frames go to the server
+// only while it calibrates and asks for them, at most at the rate it
+// asks; wand observations only while it calibrates. A bad message is
+// reported on stderr with its number and skipped; a broken framing ends
+// the pipe (error()). Frames wait for a connection at most 300 body
+// frames and 2 depth frames deep (the oldest go first).
+class PipeSource : public FrameSource {
+ public:
+  // Reads the pipe's handshake from `fd` (blocking), then the rest on a
+  // thread of its own.
+  static StatusOr<std::unique_ptr<PipeSource>> Create(int fd,
+                                                      uint32_t sensor_id);
+
+  uint32_t sensor_id() const override { return sensor_id_; }
+  void Describe(wire::Handshake* hello) const override;
+  void OnConnected(int64_t, int64_t) override {}
+  std::optional<int64_t> NextDue() override;
+  void TakeDue(int64_t steady_now_ns,
+               std::vector<wire::Envelope>* out) override;
+  void OnCommand(const wire::Command& command, int64_t steady_now_ns) override;
+  bool Done() const override;
+  void SetWake(const std::function<void()>& wake) override;
+
+  // Why the pipe ended early (its framing broken, a read error), or ok.
+  Status error() const;
+  // Messages read; of those, rejected (bad) and not sent because the
+  // server did not want them when they came (depth frames outside a
+  // calibration, or beyond the rate it asked for).
+  uint64_t messages_read() const;
+  uint64_t messages_rejected() const;
+  uint64_t messages_unwanted() const;
+
+  static constexpr size_t kMaxQueuedBodyFrames = 300;
+  static constexpr size_t kMaxQueuedDepthFrames = 2;
+
+ private:
+  struct Shared {
+    std::mutex mutex;
+    std::deque<wire::Envelope> queue;
+    size_t body_frames = 0, depth_frames = 0;  // in the queue
+    bool eof = false;
+    Status error = Status::Ok();
+    uint64_t read = 0, rejected = 0, unwanted = 0;
+    std::function<void()> wake;
+  };
+  PipeSource(uint32_t sensor_id, wire::Handshake hello);
+
+  uint32_t sensor_id_;
+  wire::Handshake hello_;
+  std::shared_ptr<Shared> shared_;
+  // The server's last calibration command.
+  bool calibrating_ = false;
+  wire::WandInput wand_input_ = wire::WAND_OBSERVATIONS;
+  double depth_rate_hz_ = 0;
+  int64_t last_depth_sent_ns_ = 0;  // client time of the last one sent
 };
 
 }  // namespace trimo

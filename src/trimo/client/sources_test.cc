@@ -1,9 +1,13 @@
 #include "trimo/client/sources.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
+#include "trimo/protocol/framing.h"
 #include "trimo/sim/simulation_writer.h"
 #include "trimo/util/time.h"
 
@@ -119,6 +123,200 @@ TEST(SimSourceTest, StreamsFramesAndFindsTheWandWhenCalibrating) {
   // 30 Hz body frames; 15 Hz depth frames, the wand in view from 1 s.
   EXPECT_GT(bodies, 90);
   EXPECT_GT(found, 20);
+}
+
+// ---- PipeSource ----
+
+// A pipe whose write end the test plays the bridge on.
+class BridgePipe {
+ public:
+  BridgePipe() {
+    int fds[2];
+    EXPECT_EQ(::pipe(fds), 0);
+    read_fd_ = fds[0];
+    write_fd_ = fds[1];
+  }
+  ~BridgePipe() {
+    CloseWriteEnd();
+    ::close(read_fd_);
+  }
+  int read_fd() const { return read_fd_; }
+  void Write(const wire::Envelope& m) {
+    std::string bytes;
+    ASSERT_TRUE(EncodeFrame(m, &bytes).ok());
+    WriteBytes(bytes);
+  }
+  void WriteBytes(const std::string& bytes) {
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n =
+          ::write(write_fd_, bytes.data() + done, bytes.size() - done);
+      ASSERT_GT(n, 0);
+      done += static_cast<size_t>(n);
+    }
+  }
+  void CloseWriteEnd() {
+    if (write_fd_ >= 0) ::close(write_fd_);
+    write_fd_ = -1;
+  }
+
+ private:
+  int read_fd_ = -1, write_fd_ = -1;
+};
+
+wire::Envelope BridgeHello() {
+  wire::Envelope m;
+  wire::Handshake* h = m.mutable_handshake();
+  h->set_client_name("k4a-bridge");
+  h->set_sends_depth(true);
+  h->mutable_sensor()->set_model("azure_kinect");
+  h->mutable_sensor()->set_depth_width(4);
+  h->mutable_sensor()->set_depth_height(2);
+  return m;
+}
+
+wire::Envelope BodyAt(int64_t t_ns) {
+  wire::Envelope m;
+  wire::BodyFrame* f = m.mutable_body_frame();
+  f->set_sensor_id(99);  // the bridge's idea: the client's own id wins
+  f->set_t_client_ns(t_ns);
+  wire::Body* b = f->add_bodies();
+  b->set_tracking_id(1);
+  for (int k = 0; k < kJointCount; ++k) {
+    wire::Joint* j = b->add_joints();
+    j->mutable_position()->set_z(2.0);
+    j->mutable_position()->set_y(0.05 * k);
+    j->set_state(wire::TRACKED);
+  }
+  return m;
+}
+
+wire::Envelope DepthAt(int64_t t_ns) {
+  wire::Envelope m;
+  wire::DepthFrame* d = m.mutable_depth_frame();
+  d->set_t_client_ns(t_ns);
+  d->set_width(4);
+  d->set_height(2);
+  d->set_depth_mm(std::string(16, '\x01'));
+  return m;
+}
+
+// Everything the source has queued once `n` messages have been read.
+std::vector<wire::Envelope> TakeAfter(PipeSource& source, uint64_t n) {
+  for (int i = 0; i < 500 && source.messages_read() < n; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(source.messages_read(), n);
+  std::vector<wire::Envelope> out;
+  source.TakeDue(SteadyNowNanos(), &out);
+  return out;
+}
+
+TEST(PipeSourceTest, DescribesTheBridgesSensorAndStampsItsFrames) {
+  BridgePipe pipe;
+  pipe.Write(BridgeHello());
+  auto source = PipeSource::Create(pipe.read_fd(), 5);
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  wire::Handshake hello;
+  (*source)->Describe(&hello);
+  EXPECT_EQ(hello.client_name(), "k4a-bridge");
+  EXPECT_EQ(hello.sensor().model(), "azure_kinect");
+  EXPECT_TRUE(hello.sends_depth());
+  EXPECT_FALSE(hello.detects_wand());
+  const int64_t now = SteadyNowNanos();
+  pipe.Write(BodyAt(now - 20'000'000));  // its own stamp, 20 ms ago
+  pipe.Write(BodyAt(0));                 // stamped on arrival
+  pipe.Write(BodyAt(1'000'000'000));     // not this machine's monotonic
+  const std::vector<wire::Envelope> out = TakeAfter(**source, 3);
+  ASSERT_EQ(out.size(), 3u);
+  for (const wire::Envelope& m : out) EXPECT_EQ(m.body_frame().sensor_id(), 5u);
+  EXPECT_EQ(out[0].body_frame().t_client_ns(), now - 20'000'000);
+  EXPECT_GE(out[1].body_frame().t_client_ns(), now);
+  EXPECT_GE(out[2].body_frame().t_client_ns(), now);
+  EXPECT_LT(out[2].body_frame().t_client_ns(), SteadyNowNanos());
+  EXPECT_FALSE((*source)->Done());
+  pipe.CloseWriteEnd();
+  for (int i = 0; i < 500 && !(*source)->Done(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_TRUE((*source)->Done());
+  EXPECT_TRUE((*source)->error().ok());
+}
+
+TEST(PipeSourceTest, SendsDepthOnlyWhileAskedAndAtTheRateAsked) {
+  BridgePipe pipe;
+  pipe.Write(BridgeHello());
+  auto source = PipeSource::Create(pipe.read_fd(), 2);
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  const int64_t t0 = SteadyNowNanos();
+  // Not calibrating: depth frames are not sent.
+  pipe.Write(DepthAt(t0));
+  EXPECT_TRUE(TakeAfter(**source, 1).empty());
+  EXPECT_EQ((*source)->messages_unwanted(), 1u);
+  wire::Command start;
+  start.set_kind(wire::Command::START_CALIBRATION);
+  start.set_wand_input(wire::DEPTH_FRAMES);
+  start.set_depth_rate_hz(10);
+  (*source)->OnCommand(start, t0);
+  // 30 Hz from the bridge, 10 Hz asked: every third goes. Written two at
+  // a time (at most two wait), taken after each pair.
+  int sent = 0;
+  for (int i = 0; i < 30; i += 2) {
+    pipe.Write(DepthAt(t0 + i * 33'333'333LL));
+    pipe.Write(DepthAt(t0 + (i + 1) * 33'333'333LL));
+    sent += static_cast<int>(
+        TakeAfter(**source, static_cast<uint64_t>(1 + i + 2)).size());
+  }
+  EXPECT_EQ(sent, 10);
+  wire::Command stop;
+  stop.set_kind(wire::Command::STOP_CALIBRATION);
+  (*source)->OnCommand(stop, t0);
+  pipe.Write(DepthAt(t0 + 2'000'000'000LL));
+  EXPECT_TRUE(TakeAfter(**source, 32).empty());
+}
+
+TEST(PipeSourceTest, SkipsABadMessageAndEndsOnABrokenFraming) {
+  BridgePipe pipe;
+  pipe.Write(BridgeHello());
+  auto source = PipeSource::Create(pipe.read_fd(), 1);
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  wire::Envelope short_depth = DepthAt(0);
+  short_depth.mutable_depth_frame()->set_depth_mm("xyz");  // not 4 x 2 x 2
+  pipe.Write(short_depth);
+  pipe.Write(BridgeHello());  // a second handshake
+  wire::Envelope sync;
+  sync.mutable_time_sync_reply()->set_sequence(1);
+  pipe.Write(sync);
+  pipe.Write(BodyAt(0));
+  const std::vector<wire::Envelope> out = TakeAfter(**source, 4);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_TRUE(out[0].has_body_frame());
+  EXPECT_EQ((*source)->messages_rejected(), 3u);
+  // A length past the largest message: the framing is lost.
+  pipe.WriteBytes(std::string("\xff\xff\xff\x7f", 4));
+  for (int i = 0; i < 500 && !(*source)->Done(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_TRUE((*source)->Done());
+  EXPECT_NE((*source)->error().message().find("framing"), std::string::npos)
+      << (*source)->error().message();
+}
+
+TEST(PipeSourceTest, RefusesAPipeThatDoesNotBeginWithAHandshake) {
+  {
+    BridgePipe pipe;
+    pipe.Write(BodyAt(0));
+    auto source = PipeSource::Create(pipe.read_fd(), 1);
+    ASSERT_FALSE(source.ok());
+    EXPECT_NE(source.status().message().find("body_frame, not a handshake"),
+              std::string::npos)
+        << source.status().message();
+  }
+  {
+    BridgePipe pipe;
+    pipe.CloseWriteEnd();
+    auto source = PipeSource::Create(pipe.read_fd(), 1);
+    ASSERT_FALSE(source.ok());
+    EXPECT_NE(source.status().message().find("ended before"),
+              std::string::npos);
+  }
 }
 
 }  // namespace

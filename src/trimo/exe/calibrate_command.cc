@@ -212,6 +212,8 @@ void RegisterCalibrateCommand(CLI::App& app) {
                   "positions do not place every sensor, up to this long "
                   "(default 3 x --seconds; --seconds for no extension)")
       ->check(CLI::Range(3.0, 10800.0));
+  AddWandDetectionOptions(cmd, &o->server.wand_detection,
+                          &o->server.depth_rate_hz);
   cmd->add_flag("--json", o->json, "Print the result as JSON on stdout");
   cmd->add_flag("--strict", o->strict,
                 "With a recording: refuse a damaged one (exit 2) instead of "

@@ -11,6 +11,7 @@
 
 #include "trimo/calib/calibration_file.h"
 #include "trimo/formats/recording.h"
+#include "trimo/server/capture_server.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -71,6 +72,27 @@ inline void AddTokenOptions(CLI::App* cmd, std::optional<std::string>* token,
                   what +
                       " (on the command line, every user of this machine "
                       "can read it: prefer --token-file or TRIMO_TOKEN)");
+}
+
+// --wand-detection, --depth-rate: who finds the wand during a live
+// calibration, and how often clients that send depth frames send them.
+inline void AddWandDetectionOptions(CLI::App* cmd, WandDetectionSite* site,
+                                    double* depth_rate_hz) {
+  cmd->add_option("--wand-detection", *site,
+                  "Who finds the wand while calibrating: auto (each client "
+                  "that can, the server in the depth frames of those that "
+                  "cannot), server (the server, for every client that sends "
+                  "depth frames) or client (default auto)")
+      ->transform(
+          CLI::CheckedTransformer(std::map<std::string, WandDetectionSite>{
+              {"auto", WandDetectionSite::kAuto},
+              {"server", WandDetectionSite::kServer},
+              {"client", WandDetectionSite::kClient}}));
+  cmd->add_option("--depth-rate", *depth_rate_hz,
+                  "Depth frames a second each client is asked for while the "
+                  "server finds the wand in them (default 5; 434 kB each at "
+                  "512 x 424)")
+      ->check(CLI::Range(0.5, 30.0));
 }
 
 // A damaged recording (its end cut or corrupt, as after a crash) is used

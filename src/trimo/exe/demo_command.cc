@@ -50,6 +50,10 @@ struct DemoOptions {
   bool quiet = false;
   bool triggered = false;  // the sensors capture together (a reference)
   bool align = true;       // the live fusion's time alignment
+  // Who finds the wand (server: the clients send depth frames, as
+  // bridges from vendors' SDKs do).
+  WandDetectionSite wand_detection = WandDetectionSite::kAuto;
+  double depth_rate_hz = 5;
 };
 
 // Wand positions each sensor should have before the demo solves.
@@ -136,6 +140,8 @@ int RunDemo(const DemoOptions& o) {
   so.calibration_out = (out / "calibration.json").string();
   so.fuse = false;  // until calibrated
   so.pipeline.align = o.align;
+  so.wand_detection = o.wand_detection;
+  so.depth_rate_hz = o.depth_rate_hz;
   CaptureServer server(io, so);
   if (Status s = server.Start(); !s.ok()) {
     std::cerr << "trimo demo: " << PrintableText(s.message()) << "\n";
@@ -550,6 +556,7 @@ void RegisterDemoCommand(CLI::App& app) {
   cmd->add_flag("!--no-align", o->align,
                 "Fuse each sensor's newest frame as captured, not brought to "
                 "the fused instant (the thesis's way)");
+  AddWandDetectionOptions(cmd, &o->wand_detection, &o->depth_rate_hz);
   cmd->add_flag("--quiet", o->quiet,
                 "No progress, and only warnings and errors in the log: "
                 "the summary alone");

@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -97,6 +98,8 @@ void RegisterServerCommand(CLI::App& app) {
   cmd->add_option("--osc", o->osc,
                   "Stream fused skeletons as OSC to HOST:PORT (UDP, 30 Hz; "
                   "addresses in docs/protocol.md)");
+  AddWandDetectionOptions(cmd, &o->server.wand_detection,
+                          &o->server.depth_rate_hz);
   cmd->add_option("--max-frame-rate", o->server.max_body_rate_hz,
                   "Body frames a second one sensor may send, with 10 s "
                   "of them as a burst; those beyond are dropped and counted "
@@ -234,7 +237,8 @@ void RegisterClientCommand(CLI::App& app) {
       "and seed sees the same people; it also finds the wand when the server "
       "calibrates); 'replay', one sensor of a recording; 'ntu', an NTU RGB+D "
       ".skeleton file; 'stdin', one JSON body frame per line "
-      "(docs/protocol.md).");
+      "(docs/protocol.md); 'pipe', a bridge's length-prefixed protobuf "
+      "messages (docs/bridges.md).");
   struct Options {
     ClientOptions client;
     SimSourceOptions sim;
@@ -251,9 +255,9 @@ void RegisterClientCommand(CLI::App& app) {
                   "HOST:PORT of the server (default 127.0.0.1:7300)");
   AddTokenOptions(cmd, &o->token, &o->token_file, "The server's token");
   cmd->add_option("--source", o->source,
-                  "Where frames come from: sim, replay, ntu or stdin "
+                  "Where frames come from: sim, replay, ntu, stdin or pipe "
                   "(default sim)")
-      ->check(CLI::IsMember({"sim", "replay", "ntu", "stdin"}));
+      ->check(CLI::IsMember({"sim", "replay", "ntu", "stdin", "pipe"}));
   cmd->add_option("--rig", o->sim.rig,
                   "sim: rig preset or file (default thesis4)");
   cmd->add_option("--sensor", o->sim.sensor_index,
@@ -266,6 +270,9 @@ void RegisterClientCommand(CLI::App& app) {
                   "sim: people in the scene, 1-6 (default 1; more walk the "
                   "same motion around a 1.5 m circle)")
       ->check(CLI::Range(1, 6));
+  cmd->add_flag("!--no-wand-detection", o->sim.detects_wand,
+                "sim: find no wand in its own depth frames; send them for the "
+                "server to search, as a bridge from a vendor's SDK does");
   cmd->add_flag("--triggered", o->sim.triggered,
                 "sim: capture at the same instants as every other sensor "
                 "(as if triggered together; by default each has its own "
@@ -275,8 +282,8 @@ void RegisterClientCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_option("--file", o->file, "replay, ntu: the file to send");
   cmd->add_option("--sensor-id", o->sensor_id,
-                  "replay: which sensor of the recording; ntu, stdin: the "
-                  "sensor id to announce (default 1)");
+                  "replay: which sensor of the recording; ntu, stdin, pipe: "
+                  "the sensor id to announce (default 1)");
   cmd->add_option("--speed", o->speed,
                   "replay, ntu: this many times faster than recorded "
                   "(default 1)")
@@ -332,15 +339,25 @@ void RegisterClientCommand(CLI::App& app) {
       auto s = FileSource::FromNtu(o->file, o->sensor_id, o->speed);
       if (!s.ok()) fail(s.status());
       source = std::move(*s);
+    } else if (o->source == "pipe") {
+      auto s = PipeSource::Create(STDIN_FILENO, o->sensor_id);
+      if (!s.ok()) fail(s.status());
+      source = std::move(*s);
     } else {
       source = std::make_unique<StdinSource>(o->sensor_id);
     }
     auto s = RunClient(o->client, *source);
     if (!s.ok()) fail(s.status());
+    // A bridge whose pipe broke: what it sent went out, but the session
+    // did not end as it should have.
+    if (const auto* pipe = dynamic_cast<const PipeSource*>(source.get());
+        pipe != nullptr && !pipe->error().ok())
+      fail(pipe->error());
     if (o->json) {
       std::cout << nlohmann::json{{"sensor_id", s->sensor_id},
                                   {"frames_sent", s->frames_sent},
                                   {"wand_observations", s->wand_observations},
+                                  {"depth_frames_sent", s->depth_frames_sent},
                                   {"sync_replies", s->sync_replies},
                                   {"connections", s->connections},
                                   {"ended_because", s->ended_because}}
@@ -348,10 +365,11 @@ void RegisterClientCommand(CLI::App& app) {
                 << "\n";
     } else {
       fmt::print(
-          "sensor {}: sent {} body frames and {} wand observations, answered "
-          "{} clock syncs, {} connection(s); {}\n",
-          s->sensor_id, s->frames_sent, s->wand_observations, s->sync_replies,
-          s->connections, s->ended_because);
+          "sensor {}: sent {} body frames, {} wand observations and {} depth "
+          "frames, answered {} clock syncs, {} connection(s); {}\n",
+          s->sensor_id, s->frames_sent, s->wand_observations,
+          s->depth_frames_sent, s->sync_replies, s->connections,
+          s->ended_because);
     }
     std::exit(kExitOk);
   });

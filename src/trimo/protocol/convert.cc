@@ -81,6 +81,25 @@ Status ValidateDepthFrame(const wire::DepthFrame& frame) {
   return Status::Ok();
 }
 
+std::string DepthToWireBytes(std::span<const uint16_t> depth_mm) {
+  std::string bytes(depth_mm.size() * 2, '\0');
+  for (size_t i = 0; i < depth_mm.size(); ++i) {
+    bytes[2 * i] = static_cast<char>(depth_mm[i] & 0xff);
+    bytes[2 * i + 1] = static_cast<char>(depth_mm[i] >> 8);
+  }
+  return bytes;
+}
+
+std::vector<uint16_t> DepthFromWireBytes(const std::string& bytes) {
+  std::vector<uint16_t> depth(bytes.size() / 2);
+  for (size_t i = 0; i < depth.size(); ++i) {
+    depth[i] = static_cast<uint16_t>(
+        static_cast<uint8_t>(bytes[2 * i]) |
+        (static_cast<uint16_t>(static_cast<uint8_t>(bytes[2 * i + 1])) << 8));
+  }
+  return depth;
+}
+
 void SetVec3(const Eigen::Vector3d& v, wire::Vec3* out) {
   out->set_x(v.x());
   out->set_y(v.y());

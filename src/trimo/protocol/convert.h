@@ -1,6 +1,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "trimo/geometry/camera.h"
 #include "trimo/geometry/rigid3.h"
@@ -37,5 +40,9 @@ int64_t TrueTimeOfSimulatedStamp(const wire::SensorTruth& truth,
 
 // Checks a depth frame's size against its declared width and height.
 Status ValidateDepthFrame(const wire::DepthFrame& frame);
+// A depth image's millimetres as the wire carries them (little-endian
+// uint16), and back (`bytes` holds an even number of them).
+std::string DepthToWireBytes(std::span<const uint16_t> depth_mm);
+std::vector<uint16_t> DepthFromWireBytes(const std::string& bytes);
 
 }  // namespace trimo

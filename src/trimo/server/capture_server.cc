@@ -10,19 +10,11 @@
 #include "trimo/calib/calibration_file.h"
 #include "trimo/net/token.h"
 #include "trimo/protocol/convert.h"
+#include "trimo/util/logging.h"
 #include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
-namespace {
-
-// A problem that repeats is logged the first time and every `every`th.
-bool WorthLogging(uint64_t count, uint64_t every) {
-  return count == 1 || count % every == 0;
-}
-
-}  // namespace
-
 CaptureServer::CaptureServer(boost::asio::io_context& io,
                              CaptureServerOptions options)
     : io_(io),
@@ -55,6 +47,8 @@ Status CaptureServerOptions::Check() const {
       {"max_body_rate_hz", max_body_rate_hz, OptionRange::Positive()},
       {"max_depth_rate_hz", max_depth_rate_hz, OptionRange::Positive()},
       {"rate_burst_s", rate_burst_s, OptionRange::Positive()},
+      {"depth_rate_hz", depth_rate_hz, {0, 30, true, false}},
+      {"background_s", background_s, OptionRange::Within(0, 10)},
   };
   for (const auto& [name, value, range] : ranges)
     TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
@@ -62,6 +56,51 @@ Status CaptureServerOptions::Check() const {
   TRIMO_RETURN_IF_ERROR(kinematics.Check());
   return calibration_options.Check();
 }
+
+std::string WandDetectionSiteName(WandDetectionSite site) {
+  switch (site) {
+    case WandDetectionSite::kAuto:
+      return "auto";
+    case WandDetectionSite::kServer:
+      return "server";
+    case WandDetectionSite::kClient:
+      return "client";
+  }
+  return "?";
+}
+
+wire::WandInput ChooseWandInput(WandDetectionSite site,
+                                const wire::Handshake& hello) {
+  // A client that says neither comes from before the fields existed: it
+  // finds the wand itself.
+  const bool detects = hello.detects_wand() || !hello.sends_depth();
+  const bool depth = hello.sends_depth();
+  switch (site) {
+    case WandDetectionSite::kAuto:
+      break;
+    case WandDetectionSite::kServer:
+      if (depth) return wire::DEPTH_FRAMES;
+      break;
+    case WandDetectionSite::kClient:
+      return detects ? wire::WAND_OBSERVATIONS : wire::NO_WAND_INPUT;
+  }
+  return detects ? wire::WAND_OBSERVATIONS
+         : depth ? wire::DEPTH_FRAMES
+                 : wire::NO_WAND_INPUT;
+}
+
+namespace {
+std::string WandInputName(wire::WandInput input) {
+  switch (input) {
+    case wire::WAND_OBSERVATIONS:
+      return "client";
+    case wire::DEPTH_FRAMES:
+      return "server";
+    default:
+      return "none";
+  }
+}
+}  // namespace
 
 Status CaptureServer::Start() {
   TRIMO_RETURN_IF_ERROR(options_.Check());
@@ -103,6 +142,7 @@ Status CaptureServer::Start() {
 }
 
 void CaptureServer::Stop() {
+  if (depth_wand_finder_) depth_wand_finder_->End();
   boost::system::error_code ec;
   acceptor_.close(ec);
   heartbeat_timer_.cancel();
@@ -334,6 +374,8 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   c.report.sensor_id = h.sensor_id();
   c.report.name = h.client_name();
   c.sensor = h.sensor();
+  c.wand_input = ChooseWandInput(options_.wand_detection, h);
+  c.report.wand_input = WandInputName(c.wand_input);
   PlaceSensor(c);
   wire::Envelope reply;
   wire::HandshakeReply* r = reply.mutable_handshake_reply();
@@ -341,6 +383,9 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   r->set_protocol_version(kProtocolVersion);
   r->set_sensor_id(h.sensor_id());
   r->set_session_start_server_ns(session_start_ns_);
+  r->set_wand_input(c.wand_input);
+  if (c.wand_input == wire::DEPTH_FRAMES)
+    r->set_depth_rate_hz(options_.depth_rate_hz);
   c.connection->Send(reply);
   wire::Envelope hello;
   *hello.mutable_handshake() = h;
@@ -348,6 +393,28 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
   Record(c, hello);
   spdlog::info("client {} from {} is sensor {} ({})", c.key, c.report.peer,
                h.sensor_id(), PrintableText(h.client_name()));
+  if (c.wand_input == wire::DEPTH_FRAMES) {
+    spdlog::info(
+        "sensor {}: the server finds the wand in its depth frames ({:g} a "
+        "second while calibrating)",
+        h.sensor_id(), options_.depth_rate_hz);
+    if (!h.sensor().has_depth_intrinsics() ||
+        !(h.sensor().depth_intrinsics().fx() > 0) ||
+        h.sensor().depth_width() == 0 || h.sensor().depth_height() == 0)
+      spdlog::warn(
+          "sensor {}: its handshake gives no depth intrinsics or image size; "
+          "Kinect v2's are assumed, and its wand positions are only as good "
+          "as that guess",
+          h.sensor_id());
+  } else if (c.wand_input == wire::NO_WAND_INPUT) {
+    spdlog::warn(
+        "sensor {}: its client neither finds the wand nor sends depth "
+        "frames{}; a wand calibration cannot place it",
+        h.sensor_id(),
+        options_.wand_detection == WandDetectionSite::kClient
+            ? " the server wants (--wand-detection client)"
+            : "");
+  }
   c.timer->cancel();
   ScheduleSync(c.key);
 }
@@ -469,6 +536,8 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
         }
       }
       Record(c, m, t_capture.value_or(0));
+      if (calibrating_ && c.wand_input == wire::DEPTH_FRAMES)
+        c.last_bodies = frame->bodies;
       OnBodyFrame(c, std::move(*frame), c.last_heard_ns, t_capture);
       return;
     }
@@ -481,25 +550,16 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       if (!TakeAllowance(c, true, c.last_heard_ns)) return;
       ++c.report.depth_frames;
       Record(c, m);
+      FindWandInDepth(c, m.depth_frame());
       return;
     }
     case wire::Envelope::kWandObservation: {
       const wire::WandObservation& w = m.wand_observation();
       ++c.report.wand_observations;
       Record(c, m);
-      if (!w.found()) return;
-      const Eigen::Vector3d tip = ToEigen(w.tip_in_sensor());
-      if (!tip.allFinite() || !c.sync.ready() ||
-          c.sync.ErrorBoundNs() > SecondsToNanos(options_.max_sync_bound_s))
-        return;
-      ++c.report.wand_found;
-      if (calibrating_) {
-        wand_samples_.push_back(
-            {c.report.sensor_id,
-             NanosToSeconds(c.sync.ClientToServer(w.t_client_ns()) -
-                            session_start_ns_),
-             0, tip, std::clamp(w.quality(), 0.05, 1.0)});
-      }
+      if (w.found())
+        AddWandPosition(c, w.t_client_ns(), ToEigen(w.tip_in_sensor()),
+                        w.quality());
       return;
     }
     case wire::Envelope::kClientStatus:
@@ -764,6 +824,79 @@ std::map<uint32_t, Rigid3> CaptureServer::SimulatedPoses() const {
   return out;
 }
 
+void CaptureServer::AddWandPosition(Client& c, int64_t t_client_ns,
+                                    const Eigen::Vector3d& tip,
+                                    double quality) {
+  if (!tip.allFinite() || !ClockKnown(c)) return;
+  ++c.report.wand_found;
+  if (calibrating_) {
+    wand_samples_.push_back(
+        {c.report.sensor_id,
+         NanosToSeconds(c.sync.ClientToServer(t_client_ns) - session_start_ns_),
+         0, tip,
+         std::clamp(std::isfinite(quality) ? quality : 0.0, 0.05, 1.0)});
+  }
+}
+
+void CaptureServer::FindWandInDepth(Client& c, const wire::DepthFrame& frame) {
+  if (!calibrating_ || c.wand_input != wire::DEPTH_FRAMES ||
+      !depth_wand_finder_ || !ClockKnown(c))
+    return;
+  DepthWandJob job;
+  job.sensor_id = c.report.sensor_id;
+  job.camera = CameraFromWire(c.sensor);
+  job.t_client_ns = frame.t_client_ns();
+  job.t_server_ns = c.sync.ClientToServer(frame.t_client_ns());
+  job.sequence = frame.sequence();
+  job.width = static_cast<int>(frame.width());
+  job.height = static_cast<int>(frame.height());
+  job.depth_mm = frame.depth_mm();
+  job.people = c.last_bodies;
+  depth_wand_finder_->Submit(std::move(job));
+}
+
+void CaptureServer::OnDepthWandResult(const DepthWandResult& r) {
+  if (!calibrating_ || r.calibration != depth_wand_calibration_) return;
+  Client* c = nullptr;
+  for (auto& [key, client] : clients_)
+    if (client->handshaken && client->report.sensor_id == r.sensor_id)
+      c = client.get();
+  if (c == nullptr) return;  // gone meanwhile
+  if (!r.unusable.empty()) {
+    if (!c->said_unusable_depth)
+      spdlog::warn("sensor {}: {}; its depth frames are not searched",
+                   r.sensor_id, r.unusable);
+    c->said_unusable_depth = true;
+    return;
+  }
+  if (r.background) return;
+  // Recorded as the client's would be, so that `trimo calibrate` on the
+  // recording solves again from the same positions.
+  wire::Envelope m;
+  wire::WandObservation* w = m.mutable_wand_observation();
+  w->set_sensor_id(r.sensor_id);
+  w->set_t_client_ns(r.t_client_ns);
+  w->set_sequence(r.sequence);
+  w->set_found(r.detection.found);
+  if (r.detection.found) {
+    SetVec3(r.detection.tip_in_sensor, w->mutable_tip_in_sensor());
+    w->set_quality(r.detection.quality);
+    w->set_pixel_count(static_cast<uint32_t>(r.detection.pixel_count));
+    w->set_pixel_u(r.detection.pixel_u);
+    w->set_pixel_v(r.detection.pixel_v);
+  }
+  ++c->report.wand_observations;
+  Record(*c, m);
+  if (r.detection.found)
+    AddWandPosition(*c, r.t_client_ns, r.detection.tip_in_sensor,
+                    r.detection.quality);
+}
+
+DepthWandFinder::Stats CaptureServer::depth_wand_stats() const {
+  return depth_wand_finder_ ? depth_wand_finder_->stats()
+                            : DepthWandFinder::Stats{};
+}
+
 void CaptureServer::SendToAll(const wire::Envelope& m) {
   for (auto& [key, c] : clients_)
     if (c->handshaken) c->connection->Send(m);
@@ -772,12 +905,41 @@ void CaptureServer::SendToAll(const wire::Envelope& m) {
 void CaptureServer::StartCalibration(double planned_s) {
   calibrating_ = true;
   wand_samples_.clear();
+  const int64_t now = SteadyNowNanos();
+  bool depth = false;
+  for (auto& [key, c] : clients_) {
+    c->said_unusable_depth = false;
+    c->last_bodies.clear();
+    depth = depth || (c->handshaken && c->wand_input == wire::DEPTH_FRAMES);
+  }
+  if (depth && !depth_wand_finder_) {
+    std::weak_ptr<int> alive = alive_;
+    DepthWandFinder::Options fo;
+    depth_wand_finder_ = std::make_unique<DepthWandFinder>(
+        fo, [this, alive](const DepthWandResult& r) {
+          // On the finder's thread: the server is touched on its own.
+          boost::asio::post(io_, [this, alive, r]() {
+            if (alive.lock()) OnDepthWandResult(r);
+          });
+        });
+  }
+  if (depth_wand_finder_)
+    depth_wand_calibration_ =
+        depth_wand_finder_->Begin(now + SecondsToNanos(options_.background_s));
   wire::Envelope m;
-  m.mutable_command()->set_kind(wire::Command::START_CALIBRATION);
-  m.mutable_command()->set_command_id(next_command_++);
-  m.mutable_command()->set_t_session_ns(SteadyNowNanos() - session_start_ns_);
-  m.mutable_command()->set_duration_s(planned_s);
-  SendToAll(m);
+  wire::Command* command = m.mutable_command();
+  command->set_kind(wire::Command::START_CALIBRATION);
+  command->set_command_id(next_command_++);
+  command->set_t_session_ns(now - session_start_ns_);
+  command->set_duration_s(planned_s);
+  command->set_background_s(options_.background_s);
+  for (auto& [key, c] : clients_) {
+    if (!c->handshaken) continue;
+    command->set_wand_input(c->wand_input);
+    command->set_depth_rate_hz(
+        c->wand_input == wire::DEPTH_FRAMES ? options_.depth_rate_hz : 0);
+    c->connection->Send(m);
+  }
   spdlog::info("calibration started with {} sensors (for at most {:.0f} s)",
                connected_sensors(), planned_s);
 }
@@ -806,6 +968,7 @@ Status CaptureServer::CheckCalibrationPlacement() const {
 
 StatusOr<Calibration> CaptureServer::FinishCalibration() {
   calibrating_ = false;
+  if (depth_wand_finder_) depth_wand_finder_->End();
   wire::Envelope m;
   m.mutable_command()->set_kind(wire::Command::STOP_CALIBRATION);
   m.mutable_command()->set_command_id(next_command_++);

@@ -15,10 +15,30 @@
 #include "trimo/kinematics/live_kinematics.h"
 #include "trimo/net/connection.h"
 #include "trimo/pipeline/fusion_pipeline.h"
+#include "trimo/server/depth_wand_finder.h"
 #include "trimo/sync/clock_sync.h"
 #include "trimo/util/histogram.h"
 
 namespace trimo {
+
+// Who finds the wand in a client's depth frames during a calibration.
+enum class WandDetectionSite {
+  // The client, if its handshake says it can; else the server, if the
+  // client sends depth frames.
+  kAuto,
+  // The server, for every client that can send depth frames (the others
+  // find it themselves, if they can).
+  kServer,
+  // The clients only: a client that cannot find the wand is not
+  // calibrated.
+  kClient,
+};
+std::string WandDetectionSiteName(WandDetectionSite site);
+
+// What a client is asked to send while the server calibrates, from what
+// its handshake says it can do.
+wire::WandInput ChooseWandInput(WandDetectionSite site,
+                                const wire::Handshake& hello);
 
 struct CaptureServerOptions {
   std::string bind_address = "0.0.0.0";
@@ -76,6 +96,13 @@ struct CaptureServerOptions {
   std::optional<Calibration> calibration;
   std::string calibration_out;  // where a new calibration is written
   CalibrationOptions calibration_options;
+  // Who finds the wand, and for clients that send depth frames instead:
+  // how many a second each is asked for (each 434 kB at 512 x 424), and
+  // how long after a calibration starts their frames are the room without
+  // the wand (the background).
+  WandDetectionSite wand_detection = WandDetectionSite::kAuto;
+  double depth_rate_hz = 5;
+  double background_s = 1.0;
 
   // OK, or an error naming the first option out of its range (the
   // pipeline's, the angles' and the calibration's included).
@@ -93,8 +120,11 @@ struct ClientReport {
   uint32_t sensor_id = 0;
   uint64_t body_frames = 0;
   uint64_t depth_frames = 0;
-  uint64_t wand_observations = 0;
+  uint64_t wand_observations = 0;  // the client's, or the server's
   uint64_t wand_found = 0;
+  // Where its wand positions come from: "client", "server" (in its depth
+  // frames) or "none".
+  std::string wand_input;
   uint64_t dropped_frames = 0;  // by the fusion's time check
   // Body frames stamped after their own arrival or long before it (by
   // the client's clock as known then): recorded, never fused.
@@ -208,6 +238,9 @@ class CaptureServer {
   const std::optional<Calibration>& calibration() const {
     return options_.calibration;
   }
+  // The server's own wand finding (nothing before a calibration asked a
+  // client for depth frames).
+  DepthWandFinder::Stats depth_wand_stats() const;
 
  private:
   struct Client {
@@ -232,7 +265,18 @@ class CaptureServer {
     // Rate limits: frames this client may still send now.
     double body_allowance = 0, depth_allowance = 0;
     int64_t allowance_at_ns = 0;
+    wire::WandInput wand_input = wire::WAND_OBSERVATIONS;
+    // The newest body frame's bodies: where the wand finder must not look.
+    std::vector<Body> last_bodies;
+    bool said_unusable_depth = false;  // in this calibration
   };
+  // Hands a depth frame to the wand finder, while calibrating.
+  void FindWandInDepth(Client& c, const wire::DepthFrame& frame);
+  void OnDepthWandResult(const DepthWandResult& r);
+  // A wand position found by a client or by the server (wand_found counted
+  // and, while calibrating, a calibration sample).
+  void AddWandPosition(Client& c, int64_t t_client_ns,
+                       const Eigen::Vector3d& tip, double quality);
   // Takes one frame from a client's allowance (refilled at `rate_hz` since
   // it was last looked at); false if there is none left.
   bool TakeAllowance(Client& c, bool depth, int64_t now_ns);
@@ -295,6 +339,10 @@ class CaptureServer {
   LatencyStats latency_;
   bool calibrating_ = false;
   std::vector<PointSample> wand_samples_;
+  std::unique_ptr<DepthWandFinder> depth_wand_finder_;
+  uint64_t depth_wand_calibration_ = 0;  // the finder's, for this one
+  // Results the finder posts check it before touching the server.
+  std::shared_ptr<int> alive_ = std::make_shared<int>(0);
   uint64_t next_command_ = 1;
 };
 

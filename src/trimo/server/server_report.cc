@@ -12,6 +12,8 @@ nlohmann::json ClientReportJson(const ClientReport& r) {
           {"clock_drift", r.clock_drift},
           {"sync_bound_s", r.sync_bound_s},
           {"wand_observations", r.wand_observations},
+          {"wand_found", r.wand_found},
+          {"wand_input", r.wand_input},
           {"dropped_frames", r.dropped_frames},
           {"untimely_frames", r.untimely_frames},
           {"backwards_frames", r.backwards_frames},

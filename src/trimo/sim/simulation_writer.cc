@@ -132,12 +132,7 @@ StatusOr<SimulationSummary> WriteSimulation(
           df->set_sequence(f.frame.sequence);
           df->set_width(static_cast<uint32_t>(img.width));
           df->set_height(static_cast<uint32_t>(img.height));
-          std::string bytes(img.depth_mm.size() * 2, '\0');
-          for (size_t i = 0; i < img.depth_mm.size(); ++i) {
-            bytes[2 * i] = static_cast<char>(img.depth_mm[i] & 0xff);
-            bytes[2 * i + 1] = static_cast<char>(img.depth_mm[i] >> 8);
-          }
-          df->set_depth_mm(std::move(bytes));
+          df->set_depth_mm(DepthToWireBytes(img.depth_mm));
           pending.push_back(std::move(d));
           ++summary.depth_frames_by_sensor[id];
         }

@@ -1,0 +1,148 @@
+#include "trimo/server/depth_wand_finder.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "trimo/protocol/convert.h"
+
+namespace trimo {
+
+DepthWandFinder::DepthWandFinder(Options options, ResultHandler on_result)
+    : options_(std::move(options)), on_result_(std::move(on_result)) {
+  thread_ = std::thread([this]() { Run(); });
+}
+
+DepthWandFinder::~DepthWandFinder() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+    queue_.clear();
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+uint64_t DepthWandFinder::Begin(int64_t background_until_ns) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++calibration_;
+  active_ = true;
+  background_until_ns_ = background_until_ns;
+  stats_.dropped += queue_.size();
+  queue_.clear();
+  queued_.clear();
+  return calibration_;
+}
+
+void DepthWandFinder::End() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  active_ = false;
+  stats_.dropped += queue_.size();
+  queue_.clear();
+  queued_.clear();
+}
+
+bool DepthWandFinder::Submit(DepthWandJob job) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!active_ || stopping_) return false;
+    int& queued = queued_[job.sensor_id];
+    if (queued >= options_.max_queued_per_sensor) {
+      // The oldest of this sensor's frames makes room: the wand has moved
+      // on since, and the newest frames say where it is now.
+      for (auto it = queue_.begin(); it != queue_.end(); ++it) {
+        if (it->sensor_id != job.sensor_id) continue;
+        queue_.erase(it);
+        --queued;
+        ++stats_.dropped;
+        break;
+      }
+    }
+    ++queued;
+    queue_.push_back(std::move(job));
+  }
+  wake_.notify_one();
+  return true;
+}
+
+DepthWandFinder::Stats DepthWandFinder::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+void DepthWandFinder::Run() {
+  while (true) {
+    DepthWandJob job;
+    uint64_t calibration = 0;
+    int64_t background_until_ns = 0;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [this]() { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      job = std::move(queue_.front());
+      queue_.pop_front();
+      --queued_[job.sensor_id];
+      calibration = calibration_;
+      background_until_ns = background_until_ns_;
+    }
+    if (sensors_calibration_ != calibration) {
+      sensors_.clear();
+      sensors_calibration_ = calibration;
+    }
+    Sensor& sensor = sensors_[job.sensor_id];
+    const auto start = std::chrono::steady_clock::now();
+    const DepthWandResult result =
+        Process(job, sensor, calibration, background_until_ns);
+    const double busy_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stats_.busy_s += busy_s;
+      if (result.background) {
+        ++stats_.background;
+      } else if (!result.unusable.empty()) {
+        ++stats_.mismatched;
+      } else {
+        ++stats_.searched;
+        if (result.detection.found) ++stats_.found;
+      }
+    }
+    on_result_(result);
+  }
+}
+
+DepthWandResult DepthWandFinder::Process(const DepthWandJob& job,
+                                         Sensor& sensor, uint64_t calibration,
+                                         int64_t background_until_ns) {
+  DepthWandResult r;
+  r.sensor_id = job.sensor_id;
+  r.calibration = calibration;
+  r.t_server_ns = job.t_server_ns;
+  r.t_client_ns = job.t_client_ns;
+  r.sequence = job.sequence;
+  if (job.width != job.camera.width || job.height != job.camera.height) {
+    r.unusable = fmt::format(
+        "depth frame of {} x {} pixels, but the sensor's handshake says "
+        "{} x {}",
+        job.width, job.height, job.camera.width, job.camera.height);
+    return r;
+  }
+  if (!sensor.detector) {
+    sensor.camera = job.camera;
+    sensor.detector = std::make_unique<WandDetector>(job.camera, options_.wand,
+                                                     options_.detector);
+  }
+  const std::vector<uint16_t> depth = DepthFromWireBytes(job.depth_mm);
+  const DepthMapView view{job.width, job.height, depth};
+  if (job.t_server_ns < background_until_ns) {
+    sensor.detector->AddBackground(view);
+    r.background = true;
+    return r;
+  }
+  sensor.detector->SetPeople(job.people);
+  r.detection = sensor.detector->Detect(view);
+  return r;
+}
+
+}  // namespace trimo
