@@ -63,7 +63,12 @@ std::vector<Instance> MatchByTime(std::span<const PointSample> samples,
       const PointSample& a = *list[i];
       const PointSample& b = *list[i + 1];
       const bool still = (b.in_sensor - a.in_sensor).norm() <= o.rest_radius_m;
-      const double gap_limit = still ? o.max_still_gap_s : o.max_gap_s;
+      const auto sensor_gap = o.sensor_max_gap_s.find(key.first);
+      const double moving_gap = sensor_gap != o.sensor_max_gap_s.end()
+                                    ? sensor_gap->second
+                                    : o.max_gap_s;
+      const double gap_limit =
+          still ? std::max(o.max_still_gap_s, moving_gap) : moving_gap;
       if (b.t_s - a.t_s > gap_limit || b.t_s <= a.t_s) continue;
       const auto k_begin = static_cast<int64_t>(std::ceil((a.t_s - t0) / step));
       for (int64_t k = k_begin; t0 + static_cast<double>(k) * step < b.t_s;
@@ -641,6 +646,10 @@ Status CalibrationOptions::Check() const {
     TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
   if (!first_mark_in_world.allFinite())
     return InvalidArgumentError("option first_mark_in_world is not finite");
+  for (const auto& [sensor, gap] : sensor_max_gap_s)
+    TRIMO_RETURN_IF_ERROR(
+        CheckOption(fmt::format("sensor_max_gap_s of sensor {}", sensor), gap,
+                    {0, 10, true, false}));
   return Status::Ok();
 }
 

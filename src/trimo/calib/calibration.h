@@ -86,6 +86,10 @@ struct CalibrationOptions {
   // a sensor that renders slowly (a loaded client) still shows each floor
   // mark's rest, 0.5 s long, as one.
   double max_still_gap_s = 1.0;
+  // Sensors whose wand positions come further apart (depth frames sent a
+  // few a second, at the same instants for every sensor): interpolated
+  // across up to this long instead of max_gap_s.
+  std::map<uint32_t, double> sensor_max_gap_s;
   int min_samples = 30;  // per sensor, shared with the others
   double huber_m = 0.01;
   double tip_radius_m = 0.04;

@@ -652,17 +652,22 @@ void PipeSource::TakeDue(int64_t, std::vector<wire::Envelope>* out) {
     if (m.has_depth_frame()) {
       --shared_->depth_frames;
       const int64_t t = m.depth_frame().t_client_ns();
-      // A little under the period: frames that come at the asked rate
-      // with some jitter all go.
       const bool wanted = calibrating_ && wand_input_ == wire::DEPTH_FRAMES &&
-                          depth_rate_hz_ > 0 &&
-                          t - last_depth_sent_ns_ >=
-                              static_cast<int64_t>(0.9e9 / depth_rate_hz_);
-      if (!wanted) {
+                          depth_rate_hz_ > 0;
+      if (wanted && depth_grid_origin_ns_ == 0) {
+        // No instants given: this client's own, from its first frame.
+        depth_grid_origin_ns_ = next_depth_slot_ns_ = t;
+      }
+      if (!wanted || t < next_depth_slot_ns_ - depth_tolerance_ns_) {
         ++shared_->unwanted;
         continue;
       }
-      last_depth_sent_ns_ = t;
+      const double period_ns = 1e9 / depth_rate_hz_;
+      const double slot = std::floor(
+          static_cast<double>(t - depth_grid_origin_ns_ + depth_tolerance_ns_) /
+          period_ns);
+      next_depth_slot_ns_ =
+          depth_grid_origin_ns_ + static_cast<int64_t>((slot + 1) * period_ns);
     }
     if (m.has_wand_observation() && !calibrating_) {
       ++shared_->unwanted;
@@ -677,7 +682,11 @@ void PipeSource::OnCommand(const wire::Command& c, int64_t) {
     calibrating_ = true;
     wand_input_ = c.wand_input();
     depth_rate_hz_ = c.depth_rate_hz();
-    last_depth_sent_ns_ = 0;
+    depth_grid_origin_ns_ = next_depth_slot_ns_ = c.depth_grid_client_ns();
+    const double frame_rate_hz = hello_.sensor().frame_rate_hz() > 0
+                                     ? hello_.sensor().frame_rate_hz()
+                                     : 30.0;
+    depth_tolerance_ns_ = static_cast<int64_t>(0.5e9 / frame_rate_hz);
     spdlog::info("sensor {}: calibrating ({})", sensor_id_,
                  wand_input_ == wire::DEPTH_FRAMES
                      ? fmt::format("the bridge's depth frames at {:g} a second",

@@ -167,8 +167,10 @@ class StdinSource : public FrameSource {
 // arrival), any other must be of this machine's CLOCK_MONOTONIC in
 // nanoseconds (Python: time.monotonic_ns()); one off by more than 5 s is
 // restamped on arrival, with a warning. Depth frames go to the server
-// only while it calibrates and asks for them, at most at the rate it
-// asks; wand observations only while it calibrates. A bad message is
+// only while it calibrates and asks for them: for each instant it asks
+// for, the first frame within half a frame period of it (the bridge
+// sends every frame its sensor captures); wand observations only while
+// it calibrates. A bad message is
 // reported on stderr with its number and skipped; a broken framing ends
 // the pipe (error()). Frames wait for a connection at most 300 body
 // frames and 2 depth frames deep (the oldest go first).
@@ -220,7 +222,12 @@ class PipeSource : public FrameSource {
   bool calibrating_ = false;
   wire::WandInput wand_input_ = wire::WAND_OBSERVATIONS;
   double depth_rate_hz_ = 0;
-  int64_t last_depth_sent_ns_ = 0;  // client time of the last one sent
+  // The server's instants for depth frames (Command.depth_grid_client_ns
+  // + k / depth_rate_hz_, on this client's clock): the next one due, and
+  // how far from it a frame may be (half the sensor's frame period).
+  int64_t depth_grid_origin_ns_ = 0;
+  int64_t next_depth_slot_ns_ = 0;
+  int64_t depth_tolerance_ns_ = 0;
 };
 
 }  // namespace trimo

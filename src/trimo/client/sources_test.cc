@@ -255,17 +255,25 @@ TEST(PipeSourceTest, SendsDepthOnlyWhileAskedAndAtTheRateAsked) {
   start.set_kind(wire::Command::START_CALIBRATION);
   start.set_wand_input(wire::DEPTH_FRAMES);
   start.set_depth_rate_hz(10);
+  // The server's instants: 45 ms after the bridge's first frame, then
+  // every 100 ms.
+  start.set_depth_grid_client_ns(t0 + 45'000'000);
   (*source)->OnCommand(start, t0);
-  // 30 Hz from the bridge, 10 Hz asked: every third goes. Written two at
-  // a time (at most two wait), taken after each pair.
-  int sent = 0;
+  // 30 Hz from the bridge (frame i at 33.3 i ms), 10 Hz asked: for each
+  // instant the first frame within half a frame period (16.7 ms) of it,
+  // frames 1, 4, 7, ... 28. Written two at a time (at most two wait),
+  // taken after each pair.
+  std::vector<int64_t> sent;
   for (int i = 0; i < 30; i += 2) {
     pipe.Write(DepthAt(t0 + i * 33'333'333LL));
     pipe.Write(DepthAt(t0 + (i + 1) * 33'333'333LL));
-    sent += static_cast<int>(
-        TakeAfter(**source, static_cast<uint64_t>(1 + i + 2)).size());
+    for (const wire::Envelope& m :
+         TakeAfter(**source, static_cast<uint64_t>(1 + i + 2)))
+      sent.push_back(m.depth_frame().t_client_ns());
   }
-  EXPECT_EQ(sent, 10);
+  ASSERT_EQ(sent.size(), 10u);
+  for (size_t k = 0; k < sent.size(); ++k)
+    EXPECT_EQ(sent[k], t0 + static_cast<int64_t>(1 + 3 * k) * 33'333'333LL);
   wire::Command stop;
   stop.set_kind(wire::Command::STOP_CALIBRATION);
   (*source)->OnCommand(stop, t0);

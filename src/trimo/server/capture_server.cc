@@ -936,8 +936,12 @@ void CaptureServer::StartCalibration(double planned_s) {
   for (auto& [key, c] : clients_) {
     if (!c->handshaken) continue;
     command->set_wand_input(c->wand_input);
-    command->set_depth_rate_hz(
-        c->wand_input == wire::DEPTH_FRAMES ? options_.depth_rate_hz : 0);
+    const bool depth_client = c->wand_input == wire::DEPTH_FRAMES;
+    command->set_depth_rate_hz(depth_client ? options_.depth_rate_hz : 0);
+    // The same server instants for every client, on its own clock (as
+    // well as it is known by now: the calibration waits for it).
+    command->set_depth_grid_client_ns(
+        depth_client && c->sync.ready() ? c->sync.ServerToClient(now) : 0);
     c->connection->Send(m);
   }
   spdlog::info("calibration started with {} sensors (for at most {:.0f} s)",
@@ -961,9 +965,21 @@ CaptureServer::CalibrationProgress() const {
   return out;
 }
 
+CalibrationOptions CaptureServer::WandSolveOptions() const {
+  CalibrationOptions o = options_.calibration_options;
+  // Depth frames a few a second, at the same instants for every sensor:
+  // a tip is interpolated from one to the next (the sensors' views of the
+  // chord between two instants are the same world chord).
+  const double depth_gap_s =
+      std::max(o.max_gap_s, 1.5 / options_.depth_rate_hz);
+  for (const auto& [key, c] : clients_)
+    if (c->handshaken && c->wand_input == wire::DEPTH_FRAMES)
+      o.sensor_max_gap_s.emplace(c->report.sensor_id, depth_gap_s);
+  return o;
+}
+
 Status CaptureServer::CheckCalibrationPlacement() const {
-  return CheckWandPlacement(wand_samples_, Cameras(),
-                            options_.calibration_options);
+  return CheckWandPlacement(wand_samples_, Cameras(), WandSolveOptions());
 }
 
 StatusOr<Calibration> CaptureServer::FinishCalibration() {
@@ -974,9 +990,9 @@ StatusOr<Calibration> CaptureServer::FinishCalibration() {
   m.mutable_command()->set_command_id(next_command_++);
   m.mutable_command()->set_t_session_ns(SteadyNowNanos() - session_start_ns_);
   SendToAll(m);
-  TRIMO_ASSIGN_OR_RETURN(Calibration c,
-                         CalibrateWithWand(wand_samples_, Cameras(),
-                                           options_.calibration_options));
+  TRIMO_ASSIGN_OR_RETURN(
+      Calibration c,
+      CalibrateWithWand(wand_samples_, Cameras(), WandSolveOptions()));
   if (!options_.calibration_out.empty())
     TRIMO_RETURN_IF_ERROR(WriteCalibrationFile(c, options_.calibration_out));
   options_.calibration = c;

@@ -270,6 +270,9 @@ class CaptureServer {
     std::vector<Body> last_bodies;
     bool said_unusable_depth = false;  // in this calibration
   };
+  // The calibration's options with the gaps of the sensors whose depth
+  // frames the server searches.
+  CalibrationOptions WandSolveOptions() const;
   // Hands a depth frame to the wand finder, while calibrating.
   void FindWandInDepth(Client& c, const wire::DepthFrame& frame);
   void OnDepthWandResult(const DepthWandResult& r);

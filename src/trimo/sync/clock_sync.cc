@@ -171,4 +171,10 @@ int64_t ClockSync::ClientToServer(int64_t t_client_ns) const {
   return t_ref_ + static_cast<int64_t>(std::llround(d / (1 + slope_)));
 }
 
+int64_t ClockSync::ServerToClient(int64_t t_server_ns) const {
+  const double d =
+      static_cast<double>(t_server_ns - t_ref_) * (1 + slope_) + intercept_;
+  return base_ + t_ref_ + static_cast<int64_t>(std::llround(d));
+}
+
 }  // namespace trimo

@@ -81,6 +81,8 @@ class ClockSync {
   bool ready() const { return !samples_.empty(); }
   // Server time of a client time stamp.
   int64_t ClientToServer(int64_t t_client_ns) const;
+  // The client's clock at server time `t_server_ns` (the inverse).
+  int64_t ServerToClient(int64_t t_server_ns) const;
   // Client clock minus server clock at server time t, and the drift
   // (dimensionless: 2e-5 = 20 ppm).
   double OffsetAt(int64_t t_server_ns) const;

@@ -59,6 +59,15 @@ TEST(ClockSync, BeatsTheLatestExchangeAndFindsTheDrift) {
   EXPECT_LT(ours_worst, 0.5e6);
   EXPECT_NEAR(ours.drift(), 25e-6, 1e-6);
   EXPECT_EQ(ours.jumps_detected(), 0);
+  // The other way: a server instant on the client's clock, as the clock
+  // truly reads then, within the same bound.
+  const int64_t t_server = 600 * kNanosPerSecond;
+  EXPECT_LT(std::abs(static_cast<double>(ours.ServerToClient(t_server) -
+                                         clock.ToClient(t_server))),
+            0.5e6);
+  EXPECT_LE(
+      std::abs(ours.ClientToServer(ours.ServerToClient(t_server)) - t_server),
+      1);
 }
 
 TEST(ClockSync, NoticesAJumpAndReconverges) {
