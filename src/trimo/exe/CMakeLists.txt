@@ -51,6 +51,13 @@ if(TRIMO_BUILD_TESTS)
   # positions to calibrate from in 20 s.
   set_tests_properties(trimo_calibrate_live_test PROPERTIES RUN_SERIAL TRUE)
 endif()
+trimo_add_script_test(NAME trimo_bridge_calibration_test SCRIPT bridge_calibration_test.sh
+  ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 300)
+if(TRIMO_BUILD_TESTS)
+  # Four bridges replaying 5 Hz depth in real time while the server finds
+  # the wand in it: the sanitizer suite's other tests would starve it.
+  set_tests_properties(trimo_bridge_calibration_test PROPERTIES RUN_SERIAL TRUE)
+endif()
 trimo_add_script_test(NAME trimo_viewer_browser_test SCRIPT viewer_browser_test.sh
   ARGS ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-artifacts TIMEOUT 120)
 trimo_add_script_test(NAME trimo_osc_test SCRIPT osc_test.sh TIMEOUT 60)

@@ -274,6 +274,10 @@ void RegisterCalibrateCommand(CLI::App& app) {
               << std::flush;
     CalibrationSessionOptions co;
     co.sensors = o->clients;
+    // The clients' clocks converge first: a wand position is only used
+    // once its sensor's clock is known, and the room's depth for the
+    // server's own wand finding is taken in the first second.
+    co.settle_s = 2;
     co.wave_s = o->seconds;
     co.max_wave_s = max_wave_s;
     co.fuse_after = false;
