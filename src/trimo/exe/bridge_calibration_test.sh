@@ -2,8 +2,9 @@
 # End to end: a wand calibration through bridges, as a lab with sensors
 # trimo does not drive runs one. A simulated scene (the wand out of view,
 # the floor marks, then waved; a person walking) is recorded with depth
-# frames at 5 Hz, every sensor capturing at the same instants (as
-# the server asks for frames at the same instants of its clock); each of
+# frames at 5 Hz (the server asks for as many), every sensor capturing at
+# the same instants (as the server asks for frames at the same instants of
+# its clock); each of
 # its sensors is replayed live, once through examples/pipe_bridge.py into
 # `trimo client --source pipe`, once through examples/python_client.py,
 # neither of which finds the wand: `trimo calibrate` finds it in their
@@ -36,7 +37,7 @@ run_bridges() {
   local bridge="$1" out="$dir/$1"
   mkdir -p "$out"
   timeout 120 "$trimo" calibrate --port 0 --bind 127.0.0.1 --token bridge \
-    --clients "$count" --seconds 20 --out "$out/calibration.json" \
+    --clients "$count" --seconds 20 --depth-rate 5 --out "$out/calibration.json" \
     > "$out/calibrate.out" 2> "$out/calibrate.err" &
   server_pid=$!
   local port=""

@@ -90,7 +90,7 @@ inline void AddWandDetectionOptions(CLI::App* cmd, WandDetectionSite* site,
               {"client", WandDetectionSite::kClient}}));
   cmd->add_option("--depth-rate", *depth_rate_hz,
                   "Depth frames a second each client is asked for while the "
-                  "server finds the wand in them (default 5; 434 kB each at "
+                  "server finds the wand in them (default 10; 434 kB each at "
                   "512 x 424)")
       ->check(CLI::Range(0.5, 30.0));
 }

@@ -53,7 +53,7 @@ struct DemoOptions {
   // Who finds the wand (server: the clients send depth frames, as
   // bridges from vendors' SDKs do).
   WandDetectionSite wand_detection = WandDetectionSite::kAuto;
-  double depth_rate_hz = 5;
+  double depth_rate_hz = 10;
 };
 
 // Wand positions each sensor should have before the demo solves.

@@ -104,6 +104,13 @@ void RegisterEvalCommand(CLI::App& app) {
        "client clock jumping +-1 h; frames sent, recorded and lost, fused "
        "frames, peak memory, time to recover; about 2 min plus 1 s a kill",
        &EvalFaults},
+      {"depth-calibration",
+       "Wand calibration with the wand found by the clients and by the "
+       "server in their depth frames (5 and 10 Hz), live on loopback with "
+       "a person walking: pose errors, the server's CPU while the wand is "
+       "waved, how late body frames arrive meanwhile; thesis4 and ring8 "
+       "(--rig for one), --seconds the waving (default 20); about 4 min",
+       &EvalDepthCalibration},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);

@@ -551,6 +551,8 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       ++c.report.depth_frames;
       Record(c, m);
       FindWandInDepth(c, m.depth_frame());
+      latency_.depth_io_s.Add(
+          NanosToSeconds(SteadyNowNanos() - c.last_heard_ns));
       return;
     }
     case wire::Envelope::kWandObservation: {
@@ -747,6 +749,8 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
   // Mapped once: by FusionTime when the frame goes to fusion.
   const int64_t t_capture =
       t_capture_ns ? *t_capture_ns : c.sync.ClientToServer(frame.t_client_ns);
+  latency_.capture_to_arrival_s.Add(
+      std::max(0.0, NanosToSeconds(arrival_ns - t_capture)));
   if (c.first_frame_ns == 0) c.first_frame_ns = arrival_ns;
   if (arrival_ns > c.first_frame_ns) {
     c.report.frame_rate_hz = static_cast<double>(c.report.body_frames - 1) /
@@ -857,6 +861,12 @@ void CaptureServer::FindWandInDepth(Client& c, const wire::DepthFrame& frame) {
 
 void CaptureServer::OnDepthWandResult(const DepthWandResult& r) {
   if (!calibrating_ || r.calibration != depth_wand_calibration_) return;
+  const int64_t start = SteadyNowNanos();
+  struct Timed {
+    LogHistogram& h;
+    int64_t start;
+    ~Timed() { h.Add(NanosToSeconds(SteadyNowNanos() - start)); }
+  } timed{latency_.depth_io_s, start};
   Client* c = nullptr;
   for (auto& [key, client] : clients_)
     if (client->handshaken && client->report.sensor_id == r.sensor_id)

@@ -101,7 +101,7 @@ struct CaptureServerOptions {
   // how long after a calibration starts their frames are the room without
   // the wand (the background).
   WandDetectionSite wand_detection = WandDetectionSite::kAuto;
-  double depth_rate_hz = 5;
+  double depth_rate_hz = 10;
   double background_s = 1.0;
 
   // OK, or an error naming the first option out of its range (the
@@ -168,6 +168,13 @@ struct LatencyStats {
   LogHistogram arrival_to_handoff_s;  // frame arrives -> in fusion
   LogHistogram arrival_to_fused_s;    // frame arrives -> fused frame
   LogHistogram capture_to_fused_s;    // newest capture used -> fused frame
+  // A body frame's capture (its client's clock known) -> its arrival: the
+  // client, the network, and the io thread's backlog.
+  LogHistogram capture_to_arrival_s;
+  // The io thread's time on each depth frame (checked, recorded, handed
+  // to the wand finder) and on each of the finder's results: what a body
+  // frame arriving meanwhile waits at most.
+  LogHistogram depth_io_s;
 };
 
 // The server side of a capture session over TCP: accepts clients, checks

@@ -1,10 +1,11 @@
 #include "trimo/server/depth_wand_finder.h"
 
 #include <fmt/format.h>
-
-#include <chrono>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include "trimo/protocol/convert.h"
+#include "trimo/util/time.h"
 
 namespace trimo {
 
@@ -71,6 +72,10 @@ DepthWandFinder::Stats DepthWandFinder::stats() const {
 }
 
 void DepthWandFinder::Run() {
+  // Below the io thread: on a machine whose cores are all busy, the
+  // scheduler runs a body frame's handling before a wand search, never
+  // after it. Failing to lower it costs nothing but that preference.
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 10);
   while (true) {
     DepthWandJob job;
     uint64_t calibration = 0;
@@ -90,15 +95,13 @@ void DepthWandFinder::Run() {
       sensors_calibration_ = calibration;
     }
     Sensor& sensor = sensors_[job.sensor_id];
-    const auto start = std::chrono::steady_clock::now();
+    const double cpu_before_s = ThreadCpuSeconds();
     const DepthWandResult result =
         Process(job, sensor, calibration, background_until_ns);
-    const double busy_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-            .count();
+    const double cpu_s = ThreadCpuSeconds() - cpu_before_s;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      stats_.busy_s += busy_s;
+      stats_.cpu_s += cpu_s;
       if (result.background) {
         ++stats_.background;
       } else if (!result.unusable.empty()) {

@@ -53,7 +53,8 @@ struct DepthWandResult {
 // docs/calibration.md asks) are each sensor's background; those after are
 // searched. A sensor whose frames come faster than they are searched
 // keeps only its newest `max_queued_per_sensor`: the older ones are
-// dropped and counted, never queued without bound.
+// dropped and counted, never queued without bound. The thread runs at a
+// lower priority (nice 10) than the server's io thread.
 //
 // Submit, Begin and Stats are thread-safe; the handler runs on the
 // finder's thread.
@@ -70,7 +71,7 @@ class DepthWandFinder {
     uint64_t background = 0;  // frames taken as background
     uint64_t dropped = 0;     // frames dropped behind newer ones
     uint64_t mismatched = 0;  // frames whose size is not the camera's
-    double busy_s = 0;        // the thread's time spent on frames
+    double cpu_s = 0;         // the thread's CPU time on frames
   };
   using ResultHandler = std::function<void(const DepthWandResult&)>;
 

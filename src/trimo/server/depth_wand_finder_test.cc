@@ -102,7 +102,7 @@ TEST(DepthWandFinderTest, FindsTheWandAfterTheBackgroundSecond) {
   EXPECT_EQ(stats.searched, 10u);
   EXPECT_EQ(stats.found, 10u);
   EXPECT_EQ(stats.dropped, 0u);
-  EXPECT_GT(stats.busy_s, 0);
+  EXPECT_GT(stats.cpu_s, 0);
 }
 
 TEST(DepthWandFinderTest, KeepsOnlyTheNewestFramesOfASensorThatFloods) {

@@ -1,0 +1,256 @@
+// Wand calibration with the server finding the wand in clients' depth
+// frames (as for bridges from vendors' SDKs) against clients finding it
+// themselves: a live session over TCP on loopback, the capture server and
+// one simulated client per sensor in this process, the same scene and
+// seed for every way; per way the sensors' pose errors, the server's CPU
+// while the wand is waved (its io thread and the wand finder's thread),
+// and how late body frames reach the server meanwhile.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <thread>
+
+#include "trimo/client/sources.h"
+#include "trimo/eval/evals.h"
+#include "trimo/server/calibration_session.h"
+#include "trimo/server/capture_server.h"
+#include "trimo/sim/rig.h"
+#include "trimo/util/histogram.h"
+#include "trimo/util/time.h"
+
+namespace trimo {
+namespace {
+
+struct Way {
+  std::string name;
+  WandDetectionSite site;
+  double depth_rate_hz;  // server: frames asked for; client: searched
+};
+
+struct WayResult {
+  double worst_mm = 0, worst_deg = 0, mean_positions = 0;
+  double server_cores = 0;  // CPU seconds a second, while waving
+  double finder_ms_per_frame = 0;
+  uint64_t finder_dropped = 0;
+  double arrival_p99_ms = 0, arrival_max_ms = 0;
+  double depth_io_p99_ms = 0, depth_io_max_ms = 0;
+  double io_wait_p99_ms = 0, io_wait_max_ms = 0;
+};
+
+// How long a message arriving at a random moment waits for the io thread:
+// a timer due every millisecond, and how late each of its runs is, while
+// the wand is waved.
+class IoWaitProbe {
+ public:
+  explicit IoWaitProbe(boost::asio::io_context& io) : timer_(io) {}
+  void Start() {
+    on_ = true;
+    Arm(SteadyNowNanos());
+  }
+  void Stop() {
+    on_ = false;
+    timer_.cancel();
+  }
+  const LogHistogram& lateness_s() const { return lateness_s_; }
+
+ private:
+  void Arm(int64_t now) {
+    due_ns_ = now + kNanosPerMilli;
+    timer_.expires_after(std::chrono::milliseconds(1));
+    timer_.async_wait([this](boost::system::error_code ec) {
+      if (ec || !on_) return;
+      const int64_t t = SteadyNowNanos();
+      lateness_s_.Add(std::max(0.0, NanosToSeconds(t - due_ns_)));
+      Arm(t);
+    });
+  }
+  boost::asio::steady_timer timer_;
+  bool on_ = false;
+  int64_t due_ns_ = 0;
+  LogHistogram lateness_s_;
+};
+
+StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
+                           int sensors, const Way& way, double wave_s) {
+  boost::asio::io_context io;
+  CaptureServerOptions so;
+  so.bind_address = "127.0.0.1";
+  so.port = 0;
+  so.token = "depth-calibration-eval";
+  so.fuse = false;
+  so.wand_detection = way.site;
+  so.depth_rate_hz = way.depth_rate_hz;
+  CaptureServer server(io, so);
+  TRIMO_RETURN_IF_ERROR(server.Start());
+  std::vector<std::thread> clients;
+  std::vector<Status> results(static_cast<size_t>(sensors), Status::Ok());
+  for (int i = 0; i < sensors; ++i) {
+    clients.emplace_back([&, i]() {
+      SimSourceOptions sim;
+      sim.rig = rig;
+      sim.sensor_index = i;
+      sim.seed = options.seed;
+      sim.motion = options.motion.empty() ? "walk_arm_swing" : options.motion;
+      sim.seconds = wave_s + 60;  // until the server ends the session
+      sim.wand_rate_hz =
+          way.site == WandDetectionSite::kClient ? way.depth_rate_hz : 15;
+      auto source = SimSource::Create(sim);
+      if (!source.ok()) {
+        results[static_cast<size_t>(i)] = source.status();
+        return;
+      }
+      ClientOptions co;
+      co.port = server.port();
+      co.token = so.token;
+      co.reconnect = false;
+      auto r = RunClient(co, **source);
+      if (!r.ok()) results[static_cast<size_t>(i)] = r.status();
+    });
+  }
+  CalibrationSessionOptions co;
+  co.sensors = sensors;
+  co.settle_s = 2;
+  co.wave_s = wave_s;
+  co.connect_timeout_s = 30;
+  co.fuse_after = false;
+  double cpu_at_start = 0, finder_at_start = 0;
+  int64_t wall_at_start = 0;
+  WayResult out;
+  IoWaitProbe probe(io);
+  CalibrationSession session(
+      io, server, co, [&](const CalibrationSession::Event& e) {
+        using Kind = CalibrationSession::Event::Kind;
+        if (e.kind == Kind::kStarted) {
+          cpu_at_start = ThreadCpuSeconds();
+          finder_at_start = server.depth_wand_stats().cpu_s;
+          wall_at_start = SteadyNowNanos();
+          probe.Start();
+        } else if (e.kind == Kind::kSolving) {
+          probe.Stop();
+          const double wall = NanosToSeconds(SteadyNowNanos() - wall_at_start);
+          const DepthWandFinder::Stats f = server.depth_wand_stats();
+          out.server_cores =
+              (ThreadCpuSeconds() - cpu_at_start + f.cpu_s - finder_at_start) /
+              std::max(wall, 1e-9);
+          const uint64_t frames = f.searched + f.background + f.mismatched;
+          out.finder_ms_per_frame =
+              frames > 0 ? 1000 * f.cpu_s / static_cast<double>(frames) : 0;
+          out.finder_dropped = f.dropped;
+          int positions = 0;
+          for (const auto& [id, p] : e.progress) positions += p.wand_positions;
+          out.mean_positions =
+              static_cast<double>(positions) /
+              static_cast<double>(std::max<size_t>(1, e.progress.size()));
+        } else if (e.kind == Kind::kSolved || e.kind == Kind::kFailed) {
+          server.Stop();
+          boost::asio::post(io, [&]() { io.stop(); });
+        }
+      });
+  session.Start();
+  io.run();
+  for (auto& t : clients) t.join();
+  for (const Status& s : results) TRIMO_RETURN_IF_ERROR(s);
+  if (!session.result()) return InternalError("the session never ended");
+  TRIMO_ASSIGN_OR_RETURN(const Calibration c, *session.result());
+  for (const SensorCalibration& s : c.sensors) {
+    const auto truth = session.simulated_poses().find(s.sensor_id);
+    if (truth == session.simulated_poses().end()) continue;
+    out.worst_mm = std::max(
+        out.worst_mm,
+        1000 * (s.world_from_sensor.translation - truth->second.translation)
+                   .norm());
+    out.worst_deg = std::max(
+        out.worst_deg,
+        RotationAngleBetween(s.world_from_sensor, truth->second) * 180 / M_PI);
+  }
+  const LatencyStats& l = server.latency();
+  out.arrival_p99_ms = 1000 * l.capture_to_arrival_s.Quantile(0.99);
+  out.arrival_max_ms = 1000 * l.capture_to_arrival_s.max();
+  out.depth_io_p99_ms = 1000 * l.depth_io_s.Quantile(0.99);
+  out.depth_io_max_ms = 1000 * l.depth_io_s.max();
+  out.io_wait_p99_ms = 1000 * probe.lateness_s().Quantile(0.99);
+  out.io_wait_max_ms = 1000 * probe.lateness_s().max();
+  return out;
+}
+
+}  // namespace
+
+StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
+  EvalTable t;
+  t.name = "depth-calibration";
+  t.title =
+      "Wand calibration with the wand found by the clients and by the server "
+      "in their depth frames (live, TCP on loopback)";
+  t.columns = {{"rig", "rig"},
+               {"way", "wand found by"},
+               {"worst_mm", "worst pose mm", 1, 1},
+               {"worst_deg", "worst deg", 1, 3},
+               {"positions", "positions/sensor", 1, 0},
+               {"server_cores", "server cores", 1, 2},
+               {"finder_ms", "finder ms/frame", 1, 1},
+               {"finder_dropped", "frames dropped", 1, 0},
+               {"io_wait_p99_ms", "io wait p99 ms", 1, 2},
+               {"io_wait_max_ms", "io wait max ms", 1, 2},
+               {"depth_io_p99_ms", "io/depth p99 ms", 1, 2},
+               {"depth_io_max_ms", "io/depth max ms", 1, 2},
+               {"arrival_p99_ms", "body late p99 ms", 1, 1},
+               {"arrival_max_ms", "body late max ms", 1, 1}};
+  const double wave_s = options.seconds > 0 ? options.seconds : 20;
+  const std::vector<std::string> rigs =
+      options.rig.empty() ? std::vector<std::string>{"thesis4", "ring8"}
+                          : std::vector<std::string>{options.rig};
+  const std::vector<Way> ways = {
+      {"client (15 Hz)", WandDetectionSite::kClient, 15},
+      {"server, depth 5 Hz", WandDetectionSite::kServer, 5},
+      {"server, depth 10 Hz", WandDetectionSite::kServer, 10}};
+  size_t done = 0;
+  for (const std::string& rig_name : rigs) {
+    TRIMO_ASSIGN_OR_RETURN(const Rig rig, LoadRig(rig_name));
+    for (const Way& way : ways) {
+      if (options.progress)
+        options.progress(static_cast<double>(done++) /
+                         static_cast<double>(rigs.size() * ways.size()));
+      TRIMO_ASSIGN_OR_RETURN(
+          const WayResult r,
+          RunWay(options, rig_name, static_cast<int>(rig.sensors.size()), way,
+                 wave_s));
+      t.rows.push_back({{"rig", rig_name},
+                        {"way", way.name},
+                        {"worst_mm", r.worst_mm},
+                        {"worst_deg", r.worst_deg},
+                        {"positions", r.mean_positions},
+                        {"server_cores", r.server_cores},
+                        {"finder_ms", r.finder_ms_per_frame},
+                        {"finder_dropped", r.finder_dropped},
+                        {"io_wait_p99_ms", r.io_wait_p99_ms},
+                        {"io_wait_max_ms", r.io_wait_max_ms},
+                        {"depth_io_p99_ms", r.depth_io_p99_ms},
+                        {"depth_io_max_ms", r.depth_io_max_ms},
+                        {"arrival_p99_ms", r.arrival_p99_ms},
+                        {"arrival_max_ms", r.arrival_max_ms}});
+    }
+  }
+  t.notes = {
+      "Every way runs the same scene (seed, motion: a person walking in the "
+      "room) with the simulated clients in this process; the wand is waved "
+      "for --seconds (default 20) after the clocks settle, without "
+      "extension.",
+      "server cores: CPU seconds a second of the server's io thread and its "
+      "wand finder's thread while the wand is waved (the clients' rendering "
+      "and detection are theirs, not counted).",
+      "io wait: how late a timer due every millisecond on the server's io "
+      "thread runs while the wand is waved: how long a body frame arriving "
+      "then waits before the server reads it (on a 2-core machine shared "
+      "with the clients, preemption included). io/depth: the io thread's "
+      "time on one depth frame or one of the finder's results.",
+      "body late: a body frame's capture to its arrival at the server, "
+      "over the whole session; here mostly the simulated clients' own "
+      "rendering on the shared cores, not the server.",
+      "Targets: every sensor within 5 mm and 0.3 deg; with depth at 5 Hz "
+      "from 4 sensors at most one core, and no body frame delayed by more "
+      "than 5 ms by it."};
+  return t;
+}
+
+}  // namespace trimo
