@@ -29,6 +29,7 @@ struct Way {
 };
 
 struct WayResult {
+  bool floor_marks = false;  // the world frame from the floor marks
   double worst_mm = 0, worst_deg = 0, mean_positions = 0;
   double server_cores = 0;  // CPU seconds a second, while waving
   double finder_ms_per_frame = 0;
@@ -153,16 +154,24 @@ StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
   for (const Status& s : results) TRIMO_RETURN_IF_ERROR(s);
   if (!session.result()) return InternalError("the session never ended");
   TRIMO_ASSIGN_OR_RETURN(const Calibration c, *session.result());
+  const std::map<uint32_t, Rigid3>& truth = session.simulated_poses();
+  // Without the floor marks the poses are in the first sensor's frame:
+  // they are compared with the truth relative to that sensor, so that the
+  // row still says how well the sensors are placed relative to each other.
+  out.floor_marks = c.world_frame == WorldFrame::kFloorMarks;
+  Rigid3 truth_from_calibrated;
+  if (!out.floor_marks && !c.sensors.empty() &&
+      truth.count(c.sensors[0].sensor_id) > 0)
+    truth_from_calibrated = truth.at(c.sensors[0].sensor_id) *
+                            c.sensors[0].world_from_sensor.Inverse();
   for (const SensorCalibration& s : c.sensors) {
-    const auto truth = session.simulated_poses().find(s.sensor_id);
-    if (truth == session.simulated_poses().end()) continue;
+    const auto t = truth.find(s.sensor_id);
+    if (t == truth.end()) continue;
+    const Rigid3 pose = truth_from_calibrated * s.world_from_sensor;
     out.worst_mm = std::max(
-        out.worst_mm,
-        1000 * (s.world_from_sensor.translation - truth->second.translation)
-                   .norm());
+        out.worst_mm, 1000 * (pose.translation - t->second.translation).norm());
     out.worst_deg = std::max(
-        out.worst_deg,
-        RotationAngleBetween(s.world_from_sensor, truth->second) * 180 / M_PI);
+        out.worst_deg, RotationAngleBetween(pose, t->second) * 180 / M_PI);
   }
   const LatencyStats& l = server.latency();
   out.arrival_p99_ms = 1000 * l.capture_to_arrival_s.Quantile(0.99);
@@ -184,6 +193,7 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
       "in their depth frames (live, TCP on loopback)";
   t.columns = {{"rig", "rig"},
                {"way", "wand found by"},
+               {"world", "world frame"},
                {"worst_mm", "worst pose mm", 1, 1},
                {"worst_deg", "worst deg", 1, 3},
                {"positions", "positions/sensor", 1, 0},
@@ -217,6 +227,8 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
                  wave_s));
       t.rows.push_back({{"rig", rig_name},
                         {"way", way.name},
+                        {"world", r.floor_marks ? "floor marks"
+                                                : "a sensor's (marks missed)"},
                         {"worst_mm", r.worst_mm},
                         {"worst_deg", r.worst_deg},
                         {"positions", r.mean_positions},
@@ -235,7 +247,8 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
       "Every way runs the same scene (seed, motion: a person walking in the "
       "room) with the simulated clients in this process; the wand is waved "
       "for --seconds (default 20) after the clocks settle, without "
-      "extension.",
+      "extension. Pose errors are in the floor marks' frame; where the "
+      "marks were missed (the log says why), relative to the first sensor.",
       "server cores: CPU seconds a second of the server's io thread and its "
       "wand finder's thread while the wand is waved (the clients' rendering "
       "and detection are theirs, not counted).",

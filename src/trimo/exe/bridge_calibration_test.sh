@@ -10,12 +10,20 @@
 # neither of which finds the wand: `trimo calibrate` finds it in their
 # depth frames. Every calibrated pose is within 5 mm and 0.3 degrees of
 # the scene's truth, in the floor marks' frame.
-#   bridge_calibration_test.sh TRIMO SOURCE_DIR [RIG] [pipe|python|both]
+#   bridge_calibration_test.sh TRIMO SOURCE_DIR [RIG] [pipe|python|both] [DEPTH_HZ]
+# DEPTH_HZ: 5 (the default) or 10, 15, 30; each depth frame is 434 kB, so
+# the recording holds RIG's sensors x 30 s x DEPTH_HZ of them (thesis4 at
+# 5 Hz: 260 MB).
 set -euo pipefail
 trimo="$1"
 source_dir="$2"
 rig="${3:-thesis4}"
 bridges="${4:-both}"
+depth_hz="${5:-5}"
+case "$depth_hz" in
+  5|10|15|30) ;;
+  *) echo "DEPTH_HZ must be 5, 10, 15 or 30, not '$depth_hz'" >&2; exit 2 ;;
+esac
 # shellcheck source=test_server.sh
 source "$(dirname "$0")/test_server.sh"
 python_protocol "$source_dir"
@@ -26,7 +34,7 @@ cat > "$dir/scene.json" <<EOF
  "params": {"timing": {"triggered": true}},
  "wand": {"waved": true, "tip_centre": [0, 1.1, 0], "enter_s": 1.5,
           "floor_marks_at_s": 2.0, "leave_s": 29},
- "depth": {"every_n_frames": 6}}
+ "depth": {"every_n_frames": $((30 / depth_hz))}}
 EOF
 "$trimo" simulate --scenario "$dir/scene.json" --out "$dir/scene.trec" --quiet > /dev/null
 sensors=$("$trimo" info --json "$dir/scene.trec" |
@@ -37,7 +45,7 @@ run_bridges() {
   local bridge="$1" out="$dir/$1"
   mkdir -p "$out"
   timeout 120 "$trimo" calibrate --port 0 --bind 127.0.0.1 --token bridge \
-    --clients "$count" --seconds 20 --depth-rate 5 --out "$out/calibration.json" \
+    --clients "$count" --seconds 20 --depth-rate "$depth_hz" --out "$out/calibration.json" \
     > "$out/calibrate.out" 2> "$out/calibrate.err" &
   server_pid=$!
   local port=""
@@ -116,4 +124,4 @@ PY
 
 if [ "$bridges" = both ] || [ "$bridges" = pipe ]; then run_bridges pipe; fi
 if [ "$bridges" = both ] || [ "$bridges" = python ]; then run_bridges python; fi
-echo "bridge calibration test passed ($rig, $bridges)"
+echo "bridge calibration test passed ($rig, $bridges, depth at $depth_hz Hz)"

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "trimo/skeleton/joints.h"
+#include "trimo/util/status.h"
 
 namespace trimo {
 
@@ -103,7 +104,7 @@ struct SkeletonErrorParams {
   double JitterSigma(JointType joint, double distance_m,
                      double speed_mps) const;
   // Empty if every value is sensible, else what is wrong.
-  std::string Check() const;
+  Status Check() const;
 };
 
 // A second-order Gauss-Markov process per axis: white noise through two
@@ -165,7 +166,7 @@ struct TimingParams {
   // together): the reference the live fusion's time alignment is
   // measured against.
   bool triggered = false;
-  std::string Check() const;
+  Status Check() const;
 };
 
 // Each client PC's clock: t_client = offset + (1 + drift) * t_true. Offsets
@@ -174,7 +175,7 @@ struct TimingParams {
 struct ClockParams {
   double max_offset_s = 3.0;
   double drift_sigma_ppm = 20.0;
-  std::string Check() const;
+  Status Check() const;
 };
 
 // The LAN between a client and the server: one-way delay, its jitter, and
@@ -184,7 +185,7 @@ struct NetworkParams {
   double delay_jitter_s = 0.0005;    // exponential, added to delay_s
   double stall_probability = 0.002;  // per message
   double stall_s = 0.08;
-  std::string Check() const;
+  Status Check() const;
 };
 
 // Depth noise of Kinect v2 (Fankhauser et al. 2015): axial sigma(z) =
@@ -201,7 +202,7 @@ struct DepthNoiseParams {
   double AxialSigmaMetres(double z_m) const {
     return 1e-3 * (axial_a_mm + axial_b_mm * z_m + axial_c_mm * z_m * z_m);
   }
-  std::string Check() const;
+  Status Check() const;
 };
 
 }  // namespace trimo

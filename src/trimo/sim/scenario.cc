@@ -11,6 +11,7 @@
 #include "trimo/formats/asf_amc.h"
 #include "trimo/formats/bvh.h"
 #include "trimo/formats/c3d.h"
+#include "trimo/util/option_check.h"
 
 namespace trimo {
 namespace {
@@ -215,19 +216,22 @@ std::string Lower(std::string s) {
 
 }  // namespace
 
-std::string Scenario::Check() const {
-  if (!(seconds > 0 && seconds <= 24 * 3600))
-    return fmt::format("seconds {} is not in (0, 86400]", seconds);
-  if (people.empty()) return "a scenario needs at least one person";
+Status Scenario::Check() const {
+  TRIMO_RETURN_IF_ERROR(
+      CheckOption("seconds", seconds, {0, 24 * 3600, true, false}));
+  if (people.empty())
+    return InvalidArgumentError("a scenario needs at least one person");
   for (size_t i = 0; i < people.size(); ++i) {
     const PersonScenario& p = people[i];
-    if (!(p.leave_s > p.enter_s))
-      return fmt::format("people[{}]: leave_s must be after enter_s", i);
+    TRIMO_RETURN_IF_ERROR(
+        CheckOption(fmt::format("people[{}].leave_s", i), p.leave_s,
+                    {p.enter_s, OptionRange::kInf, true, false}));
   }
-  if (depth.every_n_frames < 0) return "depth.every_n_frames must be 0 or more";
-  if (!(ground_truth_rate_hz > 0 && ground_truth_rate_hz <= 1000)) {
-    return "ground_truth_rate_hz must be in (0, 1000]";
-  }
+  TRIMO_RETURN_IF_ERROR(CheckOption("depth.every_n_frames",
+                                    static_cast<double>(depth.every_n_frames),
+                                    OptionRange::NotNegative()));
+  TRIMO_RETURN_IF_ERROR(CheckOption(
+      "ground_truth_rate_hz", ground_truth_rate_hz, {0, 1000, true, false}));
   return params.Check();
 }
 
@@ -308,9 +312,8 @@ StatusOr<Scenario> ParseScenario(const std::string& json_text,
     TRIMO_RETURN_IF_ERROR(ParseParams(*p, name + ": params", &s.params));
   }
   TRIMO_RETURN_IF_ERROR(f.CheckNoUnknownKeys());
-  if (const std::string why = s.Check(); !why.empty()) {
-    return InvalidArgumentError(fmt::format("{}: {}", name, why));
-  }
+  if (const Status why = s.Check(); !why.ok())
+    return InvalidArgumentError(fmt::format("{}: {}", name, why.message()));
   return s;
 }
 

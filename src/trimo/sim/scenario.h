@@ -46,7 +46,7 @@ struct Scenario {
   SimulationParams params;
 
   // Empty if valid, else what is wrong.
-  std::string Check() const;
+  Status Check() const;
 };
 
 // Parses a scenario; errors name the file and the key ("s.json: people[1].

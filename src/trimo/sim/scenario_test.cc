@@ -63,10 +63,12 @@ TEST(Scenario, ErrorsNameTheKey) {
       {R"({"people": [{"motion": "arm_swing", "heading": 3}]})",
        "people[0].heading: unknown key"},
       {R"({"params": {"timing": {"drop_probability": 2}}})",
-       "timing: drop_probability 2 is not in [0, 1)"},
+       "timing: option drop_probability is 2, not in [0, 1)"},
       {R"({"params": {"skeleton": {"jitter_sigma_m": [1, 2]}}})",
        "jitter_sigma_m: expected an array of 3"},
-      {R"({"seconds": -1})", "seconds -1 is not in"},
+      {R"({"seconds": -1})", "option seconds is -1, not in (0, 86400]"},
+      {R"({"people": [{"motion": "arm_swing", "enter_s": 5, "leave_s": 2}]})",
+       "option people[0].leave_s is 2, not in (5, inf)"},
       {R"({"people": []})", "at least one person"},
   };
   for (const Case& c : cases) {

@@ -1,5 +1,7 @@
 #include "trimo/sim/sensor_sim.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -64,13 +66,20 @@ constexpr uint64_t kTrackingIdBase = 72057594037927936ull;
 
 }  // namespace
 
-std::string SimulationParams::Check() const {
-  if (auto w = skeleton.Check(); !w.empty()) return "skeleton: " + w;
-  if (auto w = timing.Check(); !w.empty()) return "timing: " + w;
-  if (auto w = clock.Check(); !w.empty()) return "clock: " + w;
-  if (auto w = network.Check(); !w.empty()) return "network: " + w;
-  if (auto w = depth.Check(); !w.empty()) return "depth: " + w;
-  return "";
+Status SimulationParams::Check() const {
+  // Each part's message says which part: "timing: option ...".
+  const std::pair<const char*, Status> parts[] = {
+      {"skeleton", skeleton.Check()},
+      {"timing", timing.Check()},
+      {"clock", clock.Check()},
+      {"network", network.Check()},
+      {"depth", depth.Check()}};
+  for (const auto& [part, status] : parts) {
+    if (!status.ok())
+      return InvalidArgumentError(
+          fmt::format("{}: {}", part, status.message()));
+  }
+  return Status::Ok();
 }
 
 SensorSimulator::SensorSimulator(const VirtualSensor& sensor,

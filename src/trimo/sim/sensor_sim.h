@@ -22,7 +22,7 @@ struct SimulationParams {
   NetworkParams network;
   DepthNoiseParams depth;
   // Empty if all are valid, else the first problem, prefixed by its group.
-  std::string Check() const;
+  Status Check() const;
 };
 
 // A client PC's clock: t_client = offset + (1 + drift) * t_true.

@@ -423,12 +423,18 @@ TEST(SensorSimulator, SameSeedSameFrames) {
 
 TEST(SimulationParams, ChecksNameTheBadValue) {
   SimulationParams p;
-  EXPECT_EQ(p.Check(), "");
+  EXPECT_TRUE(p.Check().ok());
   p.timing.drop_probability = 1.5;
-  EXPECT_NE(p.Check().find("drop_probability"), std::string::npos);
+  EXPECT_EQ(p.Check().message(),
+            "timing: option drop_probability is 1.5, not in [0, 1)");
   p = SimulationParams();
   p.skeleton.jitter_sigma_m[1] = -1;
-  EXPECT_NE(p.Check().find("skeleton: jitter_sigma_m"), std::string::npos);
+  EXPECT_EQ(p.Check().message(),
+            "skeleton: option jitter_sigma_m[1] is -1, not in [0, 1)");
+  p = SimulationParams();
+  p.skeleton.glitch_max_m = p.skeleton.glitch_min_m / 2;
+  EXPECT_NE(p.Check().message().find("option glitch_max_m"), std::string::npos)
+      << p.Check().message();
 }
 
 }  // namespace

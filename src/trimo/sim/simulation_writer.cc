@@ -53,9 +53,8 @@ void DescribeSimulatedSensor(const VirtualSensor& sensor, double frame_rate_hz,
 StatusOr<SimulationSummary> WriteSimulation(
     const Scenario& scenario, const std::filesystem::path& out, bool overwrite,
     const std::function<void(double)>& progress) {
-  if (const std::string why = scenario.Check(); !why.empty()) {
-    return InvalidArgumentError("scenario: " + why);
-  }
+  if (const Status why = scenario.Check(); !why.ok())
+    return InvalidArgumentError("scenario: " + why.message());
   TRIMO_ASSIGN_OR_RETURN(Rig rig, LoadRig(scenario.rig));
   TRIMO_ASSIGN_OR_RETURN(Scene scene, BuildScene(scenario));
   TRIMO_ASSIGN_OR_RETURN(
