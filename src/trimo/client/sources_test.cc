@@ -268,7 +268,7 @@ TEST(PipeSourceTest, SendsDepthOnlyWhileAskedAndAtTheRateAsked) {
     pipe.Write(DepthAt(t0 + i * 33'333'333LL));
     pipe.Write(DepthAt(t0 + (i + 1) * 33'333'333LL));
     for (const wire::Envelope& m :
-         TakeAfter(**source, static_cast<uint64_t>(1 + i + 2)))
+         TakeAfter(**source, static_cast<uint64_t>(i) + 3))
       sent.push_back(m.depth_frame().t_client_ns());
   }
   ASSERT_EQ(sent.size(), 10u);

@@ -9,10 +9,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <thread>
 
 #include "trimo/client/sources.h"
 #include "trimo/eval/evals.h"
+#include "trimo/eval/sim_client_threads.h"
 #include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/sim/rig.h"
@@ -84,31 +84,19 @@ StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
   so.depth_rate_hz = way.depth_rate_hz;
   CaptureServer server(io, so);
   TRIMO_RETURN_IF_ERROR(server.Start());
-  std::vector<std::thread> clients;
-  std::vector<Status> results(static_cast<size_t>(sensors), Status::Ok());
+  std::vector<SimSourceOptions> sources;
   for (int i = 0; i < sensors; ++i) {
-    clients.emplace_back([&, i]() {
-      SimSourceOptions sim;
-      sim.rig = rig;
-      sim.sensor_index = i;
-      sim.seed = options.seed;
-      sim.motion = options.motion.empty() ? "walk_arm_swing" : options.motion;
-      sim.seconds = wave_s + 60;  // until the server ends the session
-      sim.wand_rate_hz =
-          way.site == WandDetectionSite::kClient ? way.depth_rate_hz : 15;
-      auto source = SimSource::Create(sim);
-      if (!source.ok()) {
-        results[static_cast<size_t>(i)] = source.status();
-        return;
-      }
-      ClientOptions co;
-      co.port = server.port();
-      co.token = so.token;
-      co.reconnect = false;
-      auto r = RunClient(co, **source);
-      if (!r.ok()) results[static_cast<size_t>(i)] = r.status();
-    });
+    SimSourceOptions sim;
+    sim.rig = rig;
+    sim.sensor_index = i;
+    sim.seed = options.seed;
+    sim.motion = options.motion.empty() ? "walk_arm_swing" : options.motion;
+    sim.seconds = wave_s + 60;  // until the server ends the session
+    sim.wand_rate_hz =
+        way.site == WandDetectionSite::kClient ? way.depth_rate_hz : 15;
+    sources.push_back(sim);
   }
+  SimClientThreads clients(server.port(), so.token, std::move(sources));
   CalibrationSessionOptions co;
   co.sensors = sensors;
   co.settle_s = 2;
@@ -150,8 +138,7 @@ StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
       });
   session.Start();
   io.run();
-  for (auto& t : clients) t.join();
-  for (const Status& s : results) TRIMO_RETURN_IF_ERROR(s);
+  TRIMO_RETURN_IF_ERROR(clients.Join());
   if (!session.result()) return InternalError("the session never ended");
   TRIMO_ASSIGN_OR_RETURN(const Calibration c, *session.result());
   const std::map<uint32_t, Rigid3>& truth = session.simulated_poses();
@@ -243,26 +230,32 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
                         {"arrival_max_ms", r.arrival_max_ms}});
     }
   }
-  t.notes = {
+  t.notes.push_back(
       "Every way runs the same scene (seed, motion: a person walking in the "
       "room) with the simulated clients in this process; the wand is waved "
       "for --seconds (default 20) after the clocks settle, without "
-      "extension. Pose errors are in the floor marks' frame; where the "
-      "marks were missed (the log says why), relative to the first sensor.",
+      "extension.");
+  t.notes.push_back(
+      "Pose errors are in the floor marks' frame; where the marks were "
+      "missed (the log says why), relative to the first sensor.");
+  t.notes.push_back(
       "server cores: CPU seconds a second of the server's io thread and its "
       "wand finder's thread while the wand is waved (the clients' rendering "
-      "and detection are theirs, not counted).",
+      "and detection are theirs, not counted).");
+  t.notes.push_back(
       "io wait: how late a timer due every millisecond on the server's io "
       "thread runs while the wand is waved: how long a body frame arriving "
       "then waits before the server reads it (on a 2-core machine shared "
       "with the clients, preemption included). io/depth: the io thread's "
-      "time on one depth frame or one of the finder's results.",
+      "time on one depth frame or one of the finder's results.");
+  t.notes.push_back(
       "body late: a body frame's capture to its arrival at the server, "
       "over the whole session; here mostly the simulated clients' own "
-      "rendering on the shared cores, not the server.",
+      "rendering on the shared cores, not the server.");
+  t.notes.push_back(
       "Targets: every sensor within 5 mm and 0.3 deg; with depth at 5 Hz "
       "from 4 sensors at most one core, and no body frame delayed by more "
-      "than 5 ms by it."};
+      "than 5 ms by it.");
   return t;
 }
 

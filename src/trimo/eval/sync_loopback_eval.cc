@@ -11,12 +11,12 @@
 #include <deque>
 #include <numeric>
 #include <random>
-#include <thread>
 
 #include "trimo/client/sources.h"
 #include "trimo/eval/delay_proxy.h"
 #include "trimo/eval/error_stats.h"
 #include "trimo/eval/evals.h"
+#include "trimo/eval/sim_client_threads.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
@@ -58,31 +58,18 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
     CaptureServer server(io, so);
     TRIMO_RETURN_IF_ERROR(server.Start());
     DelayProxy proxy(io, server.port(), jitter_ms / 1000, options.seed);
-    std::vector<std::thread> clients;
-    clients.reserve(4);
-    std::vector<Status> results(4, Status::Ok());
+    std::vector<SimSourceOptions> sources;
     for (int i = 0; i < 4; ++i) {
-      clients.emplace_back([&, i]() {
-        SimSourceOptions so_sim;
-        so_sim.rig = "thesis4";
-        so_sim.sensor_index = i;
-        so_sim.seed = options.seed + 17;
-        so_sim.seconds = seconds;
-        so_sim.clock_max_offset_s = 10;
-        so_sim.clock_drift_sigma_ppm = 50;  // most within +-100 ppm
-        auto source = SimSource::Create(so_sim);
-        if (!source.ok()) {
-          results[static_cast<size_t>(i)] = source.status();
-          return;
-        }
-        ClientOptions co;
-        co.port = proxy.port();
-        co.token = so.token;
-        co.reconnect = false;
-        auto r = RunClient(co, **source);
-        if (!r.ok()) results[static_cast<size_t>(i)] = r.status();
-      });
+      SimSourceOptions so_sim;
+      so_sim.rig = "thesis4";
+      so_sim.sensor_index = i;
+      so_sim.seed = options.seed + 17;
+      so_sim.seconds = seconds;
+      so_sim.clock_max_offset_s = 10;
+      so_sim.clock_drift_sigma_ppm = 50;  // most within +-100 ppm
+      sources.push_back(so_sim);
     }
+    SimClientThreads clients(proxy.port(), so.token, std::move(sources));
     std::map<uint64_t, ClientReport> reports;
     boost::asio::steady_timer done(io);
     std::function<void()> check = [&]() {
@@ -114,8 +101,7 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
       boost::asio::post(io, [&]() { io.stop(); });
     });
     io.run();
-    for (auto& t : clients) t.join();
-    for (const Status& s : results) TRIMO_RETURN_IF_ERROR(s);
+    TRIMO_RETURN_IF_ERROR(clients.Join());
     std::vector<double> e;
     std::vector<double> steady;  // frames 2 s or more after the handshake
     double converge = 0;

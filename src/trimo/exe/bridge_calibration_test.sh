@@ -48,13 +48,7 @@ run_bridges() {
     --clients "$count" --seconds 20 --depth-rate "$depth_hz" --out "$out/calibration.json" \
     > "$out/calibrate.out" 2> "$out/calibrate.err" &
   server_pid=$!
-  local port=""
-  for _ in $(seq 1 200); do
-    port=$(grep -o 'listening on 127.0.0.1:[0-9]*' "$out/calibrate.err" | cut -d: -f2 || true)
-    [ -n "$port" ] && break
-    sleep 0.05
-  done
-  [ -n "$port" ] || { echo "calibrate did not start: $(cat "$out/calibrate.err")" >&2; exit 1; }
+  wait_listening "$out/calibrate.err"
   for s in $sensors; do
     if [ "$bridge" = pipe ]; then
       ( "$py" "$source_dir/examples/pipe_bridge.py" --pb "$dir" --recording "$dir/scene.trec" \

@@ -12,13 +12,7 @@ timeout 90 "$trimo" calibrate --port 0 --bind 127.0.0.1 --token live \
   --clients 4 --seconds 20 --out "$dir/calibration.json" \
   > "$dir/calibrate.out" 2> "$dir/calibrate.err" &
 server_pid=$!
-port=""
-for _ in $(seq 1 100); do
-  port=$(grep -o 'listening on 127.0.0.1:[0-9]*' "$dir/calibrate.err" | cut -d: -f2 || true)
-  [ -n "$port" ] && break
-  sleep 0.05
-done
-[ -n "$port" ] || { echo "calibrate did not start: $(cat "$dir/calibrate.err")" >&2; exit 1; }
+wait_listening "$dir/calibrate.err"
 for sensor in 0 1 2 3; do
   "$trimo" client --server "127.0.0.1:$port" --token live --source sim \
     --rig thesis4 --sensor "$sensor" --seconds 60 --no-reconnect \

@@ -26,12 +26,7 @@ bash -c 'ulimit -n 40; exec timeout 60 "$0" server --port 0 --bind 127.0.0.1 "$@
   "$trimo" --token-file "$dir/token" --seconds 14 --json \
   > "$dir/server.json" 2> "$dir/server.err" &
 server_pid=$!
-for _ in $(seq 1 100); do
-  port=$(grep -o 'listening on 127.0.0.1:[0-9]*' "$dir/server.err" | cut -d: -f2 || true)
-  [ -n "$port" ] && break
-  sleep 0.05
-done
-[ -n "$port" ] || { echo "server did not start: $(cat "$dir/server.err")" >&2; exit 1; }
+wait_listening "$dir/server.err"
 /usr/bin/python3 - "$port" <<'PY'
 import socket, sys, time
 port = int(sys.argv[1])

@@ -9,8 +9,9 @@
 
 namespace trimo {
 
-DepthWandFinder::DepthWandFinder(Options options, ResultHandler on_result)
-    : options_(std::move(options)), on_result_(std::move(on_result)) {
+DepthWandFinder::DepthWandFinder(const Options& options,
+                                 ResultHandler on_result)
+    : options_(options), on_result_(std::move(on_result)) {
   thread_ = std::thread([this]() { Run(); });
 }
 

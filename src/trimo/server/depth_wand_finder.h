@@ -75,7 +75,7 @@ class DepthWandFinder {
   };
   using ResultHandler = std::function<void(const DepthWandResult&)>;
 
-  DepthWandFinder(Options options, ResultHandler on_result);
+  DepthWandFinder(const Options& options, ResultHandler on_result);
   ~DepthWandFinder();  // waits for the frame in hand, drops the rest
   DepthWandFinder(const DepthWandFinder&) = delete;
   DepthWandFinder& operator=(const DepthWandFinder&) = delete;

@@ -76,7 +76,7 @@ TEST(DepthWandFinderTest, FindsTheWandAfterTheBackgroundSecond) {
     const double t = 0.2 * i;
     ASSERT_TRUE(
         finder.Submit(JobOf(sensor, renderer.Render(scene, t, rng), t)));
-    results.WaitFor(static_cast<size_t>(i + 1));
+    results.WaitFor(static_cast<size_t>(i) + 1);
   }
   const std::vector<DepthWandResult> got =
       results.WaitFor(static_cast<size_t>(frames));
