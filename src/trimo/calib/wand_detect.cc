@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
+
+#include "trimo/util/option_check.h"
 
 namespace trimo {
 namespace {
@@ -169,6 +172,23 @@ WandDetection CombineThesisMeasurements(
   out.quality =
       static_cast<double>(kept) / static_cast<double>(measurements.size());
   return out;
+}
+
+Status WandDetector::Options::Check() const {
+  const std::tuple<const char*, double, OptionRange> ranges[] = {
+      {"foreground_margin_m", foreground_margin_m, OptionRange::Positive()},
+      {"neighbour_step_m", neighbour_step_m, OptionRange::Positive()},
+      {"min_pixels", static_cast<double>(min_pixels), OptionRange::AtLeast(4)},
+      {"ransac_iterations", static_cast<double>(ransac_iterations),
+       OptionRange::AtLeast(1)},
+      {"shell_tolerance_m", shell_tolerance_m, OptionRange::Positive()},
+      {"min_quality", min_quality, OptionRange::Within(0, 1)},
+      {"lateral_noise_px", lateral_noise_px, OptionRange::NotNegative()},
+      {"person_margin_m", person_margin_m, OptionRange::NotNegative()},
+  };
+  for (const auto& [name, value, range] : ranges)
+    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
+  return Status::Ok();
 }
 
 WandDetector::WandDetector(PinholeCamera camera, WandGeometry wand)

@@ -9,6 +9,7 @@
 
 #include "trimo/geometry/camera.h"
 #include "trimo/skeleton/body_frame.h"
+#include "trimo/util/status.h"
 
 namespace trimo {
 
@@ -108,6 +109,9 @@ class WandDetector {
     // is a shaft's length (80 cm) from the hand that holds it.
     double person_margin_m = 0.15;
     uint64_t seed = 1;
+
+    // OK, or an error naming the first option out of its range.
+    Status Check() const;
   };
   WandDetector(PinholeCamera camera, WandGeometry wand);
   WandDetector(PinholeCamera camera, WandGeometry wand, Options options);

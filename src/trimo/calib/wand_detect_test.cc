@@ -66,6 +66,16 @@ TEST(WandDetectorTest, SaysWhyWhenTheWandIsNotThere) {
   EXPECT_FALSE(d.why_not.empty());
 }
 
+TEST(WandDetectorTest, OptionsNameTheBadValue) {
+  WandDetector::Options o;
+  EXPECT_TRUE(o.Check().ok());
+  o.min_quality = 1.5;
+  EXPECT_EQ(o.Check().message(), "option min_quality is 1.5, not in [0, 1]");
+  o = WandDetector::Options();
+  o.min_pixels = 2;
+  EXPECT_EQ(o.Check().message(), "option min_pixels is 2, not in [4, inf)");
+}
+
 TEST(WandDetectorTest, RejectsAMisSizedImage) {
   WandDetector detector{PinholeCamera(), WandGeometry()};
   std::vector<uint16_t> small(100 * 100, 1000);

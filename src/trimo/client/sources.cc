@@ -201,9 +201,14 @@ void SimSource::TakeDue(int64_t steady_now_ns,
       }
       out->push_back(std::move(m));
     }
-    next_wand_ns_ += SecondsToNanos(1.0 / calibration_rate_hz_);
-    // Behind (rendering is slow): skip, do not queue up.
-    if (next_wand_ns_ < now_session) next_wand_ns_ = now_session;
+    const int64_t period_ns = SecondsToNanos(1.0 / calibration_rate_hz_);
+    next_wand_ns_ += period_ns;
+    // Behind (rendering is slow): the instants already past are skipped,
+    // not queued up, and the next ones are the same instants as every
+    // other sensor's (their views of the wand are matched in time).
+    if (next_wand_ns_ < now_session)
+      next_wand_ns_ +=
+          (now_session - next_wand_ns_ + period_ns - 1) / period_ns * period_ns;
     const std::optional<WandSpec>& wand = scene_.wand();
     if (wand && NanosToSeconds(next_wand_ns_) >= wand->leave_s)
       calibrating_ = false;

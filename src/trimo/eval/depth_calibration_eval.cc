@@ -199,6 +199,7 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
                           : std::vector<std::string>{options.rig};
   const std::vector<Way> ways = {
       {"client (15 Hz)", WandDetectionSite::kClient, 15},
+      {"client (10 Hz)", WandDetectionSite::kClient, 10},
       {"server, depth 5 Hz", WandDetectionSite::kServer, 5},
       {"server, depth 10 Hz", WandDetectionSite::kServer, 10}};
   size_t done = 0;

@@ -109,7 +109,7 @@ void RegisterEvalCommand(CLI::App& app) {
        "server in their depth frames (5 and 10 Hz), live on loopback with "
        "a person walking: pose errors, the server's CPU while the wand is "
        "waved, how late body frames arrive meanwhile; thesis4 and ring8 "
-       "(--rig for one), --seconds the waving (default 20); about 4 min",
+       "(--rig for one), --seconds the waving (default 20); about 5 min",
        &EvalDepthCalibration},
   };
   for (const Entry& e : kEntries) {

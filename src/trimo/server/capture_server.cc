@@ -54,6 +54,7 @@ Status CaptureServerOptions::Check() const {
     TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
   TRIMO_RETURN_IF_ERROR(pipeline.Check());
   TRIMO_RETURN_IF_ERROR(kinematics.Check());
+  TRIMO_RETURN_IF_ERROR(wand_finder.Check());
   return calibration_options.Check();
 }
 
@@ -924,9 +925,8 @@ void CaptureServer::StartCalibration(double planned_s) {
   }
   if (depth && !depth_wand_finder_) {
     std::weak_ptr<int> alive = alive_;
-    DepthWandFinder::Options fo;
     depth_wand_finder_ = std::make_unique<DepthWandFinder>(
-        fo, [this, alive](const DepthWandResult& r) {
+        options_.wand_finder, [this, alive](const DepthWandResult& r) {
           // On the finder's thread: the server is touched on its own.
           boost::asio::post(io_, [this, alive, r]() {
             if (alive.lock()) OnDepthWandResult(r);

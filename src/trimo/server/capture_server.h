@@ -103,6 +103,7 @@ struct CaptureServerOptions {
   WandDetectionSite wand_detection = WandDetectionSite::kAuto;
   double depth_rate_hz = 10;
   double background_s = 1.0;
+  DepthWandFinder::Options wand_finder;
 
   // OK, or an error naming the first option out of its range (the
   // pipeline's, the angles' and the calibration's included).

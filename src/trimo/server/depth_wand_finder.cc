@@ -5,9 +5,19 @@
 #include <unistd.h>
 
 #include "trimo/protocol/convert.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
+
+Status DepthWandFinder::Options::Check() const {
+  TRIMO_RETURN_IF_ERROR(CheckOption("max_queued_per_sensor",
+                                    static_cast<double>(max_queued_per_sensor),
+                                    OptionRange::AtLeast(1)));
+  TRIMO_RETURN_IF_ERROR(CheckOption("wand.tip_radius_m", wand.tip_radius_m,
+                                    OptionRange::Positive()));
+  return detector.Check();
+}
 
 DepthWandFinder::DepthWandFinder(const Options& options,
                                  ResultHandler on_result)

@@ -64,6 +64,9 @@ class DepthWandFinder {
     int max_queued_per_sensor = 4;
     WandGeometry wand;
     WandDetector::Options detector;
+
+    // OK, or an error naming the first option out of its range.
+    Status Check() const;
   };
   struct Stats {
     uint64_t searched = 0;  // frames the wand was looked for in

@@ -3,9 +3,28 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <vector>
 
+#include "trimo/util/option_check.h"
+
 namespace trimo {
+
+Status ClockSync::Options::Check() const {
+  const std::tuple<const char*, double, OptionRange> ranges[] = {
+      {"window", static_cast<double>(window), OptionRange::AtLeast(2)},
+      {"window_ns", static_cast<double>(window_ns), OptionRange::Positive()},
+      {"min_drift_span_ns", static_cast<double>(min_drift_span_ns),
+       OptionRange::NotNegative()},
+      {"max_drift", max_drift, {0, 0.1, false, true}},
+      {"jump_threshold_ns", static_cast<double>(jump_threshold_ns),
+       OptionRange::Positive()},
+      {"jump_count", static_cast<double>(jump_count), OptionRange::AtLeast(1)},
+  };
+  for (const auto& [name, value, range] : ranges)
+    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
+  return Status::Ok();
+}
 
 void ClockSync::Add(const SyncSample& s) {
   if (s.RoundTripNs() < 0) return;  // impossible: a clock stepped mid-exchange

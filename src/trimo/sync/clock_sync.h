@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "trimo/util/status.h"
+
 namespace trimo {
 
 // One four-timestamp exchange (thesis eq. 3.1, Fig. 3.3): the server sends
@@ -73,6 +75,9 @@ class ClockSync {
     double max_drift = 1e-3;                  // |b| at most 1000 ppm
     int64_t jump_threshold_ns = 1'000'000;    // this far outside the room...
     int jump_count = 3;                       // ... this many times in a row
+
+    // OK, or an error naming the first option out of its range.
+    Status Check() const;
   };
   ClockSync() = default;
   explicit ClockSync(Options o) : options_(o) {}

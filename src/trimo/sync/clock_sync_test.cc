@@ -28,6 +28,16 @@ TEST(SyncSample, SymmetricPathGivesTheExactOffset) {
   EXPECT_EQ(s.RoundTripNs(), 2 * SecondsToNanos(net.delay_s));
 }
 
+TEST(ClockSync, OptionsNameTheBadValue) {
+  ClockSync::Options o;
+  EXPECT_TRUE(o.Check().ok());
+  o.jump_count = 0;
+  EXPECT_EQ(o.Check().message(), "option jump_count is 0, not in [1, inf)");
+  o = ClockSync::Options();
+  o.max_drift = 0.5;
+  EXPECT_EQ(o.Check().message(), "option max_drift is 0.5, not in [0, 0.1)");
+}
+
 TEST(ClockSync, BeatsTheLatestExchangeAndFindsTheDrift) {
   ClientClock clock{-2'500'000'000, 25e-6};
   NetworkParams net;  // 1.5 ms +- exponential 0.5 ms, stalls
