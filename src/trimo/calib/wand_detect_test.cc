@@ -78,7 +78,7 @@ TEST(WandDetectorTest, OptionsNameTheBadValue) {
 
 TEST(WandDetectorTest, RejectsAMisSizedImage) {
   WandDetector detector{PinholeCamera(), WandGeometry()};
-  std::vector<uint16_t> small(100 * 100, 1000);
+  std::vector<uint16_t> small(size_t{100} * 100, 1000);
   const WandDetection d = detector.Detect({100, 100, small});
   EXPECT_FALSE(d.found);
   EXPECT_NE(d.why_not.find("size"), std::string::npos);
@@ -124,7 +124,7 @@ TEST(ThesisWandTest, FindsTheNearestObjectInAnOpenSpace) {
 }
 
 TEST(ThesisWandTest, EmptyImageIsNotFound) {
-  std::vector<uint16_t> none(512 * 424, 0);
+  std::vector<uint16_t> none(size_t{512} * 424, 0);
   const WandDetection d = DetectWandThesis({512, 424, none});
   EXPECT_FALSE(d.found);
   EXPECT_EQ(d.why_not, "nothing in range");
