@@ -87,7 +87,8 @@ inline void AddWandDetectionOptions(CLI::App* cmd, WandDetectionSite* site,
           CLI::CheckedTransformer(std::map<std::string, WandDetectionSite>{
               {"auto", WandDetectionSite::kAuto},
               {"server", WandDetectionSite::kServer},
-              {"client", WandDetectionSite::kClient}}));
+              {"client", WandDetectionSite::kClient}}))
+      ->option_text("auto|server|client");
   cmd->add_option("--depth-rate", *depth_rate_hz,
                   "Depth frames a second each client is asked for while the "
                   "server finds the wand in them (default 10; 434 kB each at "

@@ -234,8 +234,9 @@ void RegisterClientCommand(CLI::App& app) {
       "clock sync, send heartbeats and stream body frames; reconnect with "
       "backoff when the connection is lost. Sources: 'sim', one virtual "
       "Kinect of a simulated scene (every client given the same rig, motion "
-      "and seed sees the same people; it also finds the wand when the server "
-      "calibrates); 'replay', one sensor of a recording; 'ntu', an NTU RGB+D "
+      "and seed sees the same people; when the server calibrates it finds the "
+      "wand, or sends its depth frames for the server to search); 'replay', "
+      "one sensor of a recording; 'ntu', an NTU RGB+D "
       ".skeleton file; 'stdin', one JSON body frame per line "
       "(docs/protocol.md); 'pipe', a bridge's length-prefixed protobuf "
       "messages (docs/bridges.md).");
