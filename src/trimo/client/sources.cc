@@ -191,14 +191,7 @@ void SimSource::TakeDue(int64_t steady_now_ns,
       w->set_sensor_id(sensor_.id);
       w->set_t_client_ns(t_client_ns);
       w->set_sequence(++wand_sequence_);
-      w->set_found(d.found);
-      if (d.found) {
-        SetVec3(d.tip_in_sensor, w->mutable_tip_in_sensor());
-        w->set_quality(d.quality);
-        w->set_pixel_count(static_cast<uint32_t>(d.pixel_count));
-        w->set_pixel_u(d.pixel_u);
-        w->set_pixel_v(d.pixel_v);
-      }
+      ToWire(d, w);
       out->push_back(std::move(m));
     }
     const int64_t period_ns = SecondsToNanos(1.0 / calibration_rate_hz_);

@@ -16,7 +16,7 @@ endif()
 
 trimo_add_library(NAME trimo_protocol
   SRCS framing.cc convert.cc
-  DEPS trimo_protocol_messages trimo_geometry trimo_skeleton trimo_util)
+  DEPS trimo_protocol_messages trimo_calib trimo_geometry trimo_skeleton trimo_util)
 
 trimo_add_test(NAME trimo_protocol_framing_test SRCS framing_test.cc
   DEPS trimo_protocol)

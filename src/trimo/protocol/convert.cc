@@ -81,6 +81,16 @@ Status ValidateDepthFrame(const wire::DepthFrame& frame) {
   return Status::Ok();
 }
 
+void ToWire(const WandDetection& d, wire::WandObservation* out) {
+  out->set_found(d.found);
+  if (!d.found) return;
+  SetVec3(d.tip_in_sensor, out->mutable_tip_in_sensor());
+  out->set_quality(d.quality);
+  out->set_pixel_count(static_cast<uint32_t>(d.pixel_count));
+  out->set_pixel_u(d.pixel_u);
+  out->set_pixel_v(d.pixel_v);
+}
+
 std::string DepthToWireBytes(std::span<const uint16_t> depth_mm) {
   std::string bytes(depth_mm.size() * 2, '\0');
   for (size_t i = 0; i < depth_mm.size(); ++i) {

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "trimo/calib/wand_detect.h"
 #include "trimo/geometry/camera.h"
 #include "trimo/geometry/rigid3.h"
 #include "trimo/protocol/trimo.pb.h"
@@ -37,6 +38,10 @@ PinholeCamera CameraFromWire(const wire::SensorDescription& sensor);
 // ClientClock) turned back.
 int64_t TrueTimeOfSimulatedStamp(const wire::SensorTruth& truth,
                                  int64_t t_client_ns);
+
+// What a wand detection found (found; if so the tip, quality and pixels);
+// the sensor, time stamp and sequence are the caller's.
+void ToWire(const WandDetection& detection, wire::WandObservation* out);
 
 // Checks a depth frame's size against its declared width and height.
 Status ValidateDepthFrame(const wire::DepthFrame& frame);

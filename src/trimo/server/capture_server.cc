@@ -58,18 +58,6 @@ Status CaptureServerOptions::Check() const {
   return calibration_options.Check();
 }
 
-std::string WandDetectionSiteName(WandDetectionSite site) {
-  switch (site) {
-    case WandDetectionSite::kAuto:
-      return "auto";
-    case WandDetectionSite::kServer:
-      return "server";
-    case WandDetectionSite::kClient:
-      return "client";
-  }
-  return "?";
-}
-
 wire::WandInput ChooseWandInput(WandDetectionSite site,
                                 const wire::Handshake& hello) {
   // A client that says neither comes from before the fields existed: it
@@ -888,14 +876,7 @@ void CaptureServer::OnDepthWandResult(const DepthWandResult& r) {
   w->set_sensor_id(r.sensor_id);
   w->set_t_client_ns(r.t_client_ns);
   w->set_sequence(r.sequence);
-  w->set_found(r.detection.found);
-  if (r.detection.found) {
-    SetVec3(r.detection.tip_in_sensor, w->mutable_tip_in_sensor());
-    w->set_quality(r.detection.quality);
-    w->set_pixel_count(static_cast<uint32_t>(r.detection.pixel_count));
-    w->set_pixel_u(r.detection.pixel_u);
-    w->set_pixel_v(r.detection.pixel_v);
-  }
+  ToWire(r.detection, w);
   ++c->report.wand_observations;
   Record(*c, m);
   if (r.detection.found)

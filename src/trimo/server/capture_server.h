@@ -33,7 +33,6 @@ enum class WandDetectionSite {
   // calibrated.
   kClient,
 };
-std::string WandDetectionSiteName(WandDetectionSite site);
 
 // What a client is asked to send while the server calibrates, from what
 // its handshake says it can do.
