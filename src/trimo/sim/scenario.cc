@@ -240,7 +240,7 @@ StatusOr<Scenario> ParseScenario(const std::string& json_text,
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     return InvalidArgumentError(
         fmt::format("{}: not valid JSON: {}", name, e.what()));
   }
@@ -335,7 +335,7 @@ StatusOr<Rig> LoadRig(const std::string& preset_or_path) {
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     return InvalidArgumentError(
         fmt::format("{}: not valid JSON: {}", preset_or_path, e.what()));
   }

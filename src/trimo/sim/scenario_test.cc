@@ -58,6 +58,9 @@ TEST(Scenario, ErrorsNameTheKey) {
   };
   const Case cases[] = {
       {"{", "s.json: not valid JSON"},
+      // A number too large for a double is nlohmann's out_of_range, not a
+      // parse_error: still a malformed file.
+      {R"({"seconds": 88888888888888e888})", "s.json: not valid JSON"},
       {R"({"seconds": "ten"})", "s.json: seconds: expected a number"},
       {R"({"secnds": 10})", "s.json: secnds: unknown key"},
       {R"({"people": [{"motion": "arm_swing", "heading": 3}]})",
