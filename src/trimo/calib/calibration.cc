@@ -10,7 +10,6 @@
 #include <cmath>
 #include <random>
 #include <set>
-#include <tuple>
 
 #include "trimo/util/option_check.h"
 
@@ -629,7 +628,7 @@ std::optional<WorldFrame> WorldFrameNamed(std::string_view name) {
 }
 
 Status CalibrationOptions::Check() const {
-  const std::tuple<const char*, double, OptionRange> ranges[] = {
+  TRIMO_RETURN_IF_ERROR(CheckOptions({
       {"grid_rate_hz", grid_rate_hz, {0, 1000, true, false}},
       {"max_gap_s", max_gap_s, {0, 10, true, false}},
       {"max_still_gap_s", max_still_gap_s, {0, 10, true, false}},
@@ -641,9 +640,7 @@ Status CalibrationOptions::Check() const {
       {"rest_radius_m", rest_radius_m, OptionRange::Positive()},
       {"wand_sigma_at_1m_m", wand_sigma_at_1m_m, OptionRange::Positive()},
       {"wand_sigma_exponent", wand_sigma_exponent, OptionRange::Within(0, 10)},
-  };
-  for (const auto& [name, value, range] : ranges)
-    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
+  }));
   if (!first_mark_in_world.allFinite())
     return InvalidArgumentError("option first_mark_in_world is not finite");
   for (const auto& [sensor, gap] : sensor_max_gap_s)

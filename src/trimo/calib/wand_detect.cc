@@ -45,6 +45,15 @@ void ForEachPixelAround(const PinholeCamera& camera, const DepthMapView& depth,
 
 }  // namespace
 
+Status ThesisWandOptions::Check() const {
+  return CheckOptions({
+      {"c_offset", c_offset, {0, 2, true, false}},
+      {"wand_diameter_m", wand_diameter_m, {0, 0.5, true, false}},
+      {"max_iterations", static_cast<double>(max_iterations),
+       OptionRange::Within(1, 10000)},
+  });
+}
+
 WandDetection DetectWandThesis(const DepthMapView& depth,
                                const ThesisWandOptions& options) {
   WandDetection out;
@@ -175,7 +184,7 @@ WandDetection CombineThesisMeasurements(
 }
 
 Status WandDetector::Options::Check() const {
-  const std::tuple<const char*, double, OptionRange> ranges[] = {
+  return CheckOptions({
       {"foreground_margin_m", foreground_margin_m, OptionRange::Positive()},
       {"neighbour_step_m", neighbour_step_m, OptionRange::Positive()},
       {"min_pixels", static_cast<double>(min_pixels), OptionRange::AtLeast(4)},
@@ -185,10 +194,7 @@ Status WandDetector::Options::Check() const {
       {"min_quality", min_quality, OptionRange::Within(0, 1)},
       {"lateral_noise_px", lateral_noise_px, OptionRange::NotNegative()},
       {"person_margin_m", person_margin_m, OptionRange::NotNegative()},
-  };
-  for (const auto& [name, value, range] : ranges)
-    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
-  return Status::Ok();
+  });
 }
 
 WandDetector::WandDetector(PinholeCamera camera, WandGeometry wand)

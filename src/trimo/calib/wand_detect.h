@@ -43,6 +43,9 @@ struct ThesisWandOptions {
   double c_offset = 0.93;          // eq. 3.5
   double wand_diameter_m = 0.035;  // eq. 3.6
   int max_iterations = 64;
+
+  // OK, or an error naming the first option out of its range.
+  Status Check() const;
 };
 
 // Depth clamping (eq. 3.4, in centimetres: 50..650), iterated binarization

@@ -76,6 +76,14 @@ TEST(WandDetectorTest, OptionsNameTheBadValue) {
   EXPECT_EQ(o.Check().message(), "option min_pixels is 2, not in [4, inf)");
 }
 
+TEST(ThesisWandTest, OptionsNameTheBadValue) {
+  ThesisWandOptions o;
+  EXPECT_TRUE(o.Check().ok());
+  o.wand_diameter_m = 0;
+  EXPECT_EQ(o.Check().message(),
+            "option wand_diameter_m is 0, not in (0, 0.5]");
+}
+
 TEST(WandDetectorTest, RejectsAMisSizedImage) {
   WandDetector detector{PinholeCamera(), WandGeometry()};
   std::vector<uint16_t> small(size_t{100} * 100, 1000);

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "trimo/net/connection.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -310,8 +311,19 @@ class ClientRun {
 
 }  // namespace
 
+Status ClientOptions::Check() const {
+  if (host.empty()) return InvalidArgumentError("option host is empty");
+  return CheckOptions({
+      {"port", static_cast<double>(port), OptionRange::AtLeast(1)},
+      {"connect_timeout_s", connect_timeout_s, OptionRange::NotNegative()},
+      {"heartbeat_s", heartbeat_s, {0, 60, true, false}},
+      {"timeout_s", timeout_s, {heartbeat_s, OptionRange::kInf, true, false}},
+  });
+}
+
 StatusOr<ClientSummary> RunClient(const ClientOptions& options,
                                   FrameSource& source) {
+  TRIMO_RETURN_IF_ERROR(options.Check());
   ClientRun run(options, source);
   return run.Run();
 }

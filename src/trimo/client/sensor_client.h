@@ -20,6 +20,8 @@ struct ClientOptions {
   double heartbeat_s = 1.0;       // a heartbeat this often
   double timeout_s = 5.0;         // the server silent this long: reconnect
   int protocol_version = -1;      // for tests: announce another version
+  // OK, or an error naming the first option out of its range.
+  Status Check() const;
 };
 
 struct ClientSummary {

@@ -16,14 +16,28 @@
 #include "trimo/protocol/framing.h"
 #include "trimo/sim/simulation_writer.h"
 #include "trimo/util/logging.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
 
 // ---- SimSource ----
 
+Status SimSourceOptions::Check() const {
+  return CheckOptions({
+      {"sensor_index", static_cast<double>(sensor_index),
+       OptionRange::NotNegative()},
+      // Kinect v2 tracks six people.
+      {"people", static_cast<double>(people), OptionRange::Within(1, 6)},
+      {"seconds", seconds, OptionRange::Positive()},
+      {"wand_rate_hz", wand_rate_hz, {0, 30, true, false}},
+      {"clock_jump_at_s", clock_jump_at_s, OptionRange::NotNegative()},
+  });
+}
+
 StatusOr<std::unique_ptr<SimSource>> SimSource::Create(
     const SimSourceOptions& o) {
+  TRIMO_RETURN_IF_ERROR(o.Check());
   TRIMO_ASSIGN_OR_RETURN(const Rig rig, LoadRig(o.rig));
   if (o.sensor_index < 0 ||
       o.sensor_index >= static_cast<int>(rig.sensors.size())) {
@@ -31,8 +45,6 @@ StatusOr<std::unique_ptr<SimSource>> SimSource::Create(
         fmt::format("sensor index {} is not in 0..{} of rig {}", o.sensor_index,
                     rig.sensors.size() - 1, rig.name));
   }
-  if (!(o.wand_rate_hz > 0 && o.wand_rate_hz <= 30))
-    return InvalidArgumentError("wand rate must be in (0, 30] Hz");
   Scenario scenario;
   scenario.rig = o.rig;
   scenario.seed = o.seed;
@@ -41,8 +53,6 @@ StatusOr<std::unique_ptr<SimSource>> SimSource::Create(
   if (o.clock_drift_sigma_ppm >= 0)
     scenario.params.clock.drift_sigma_ppm = o.clock_drift_sigma_ppm;
   scenario.params.timing.triggered = o.triggered;
-  if (o.people < 1 || o.people > 6)
-    return InvalidArgumentError("people must be 1 to 6 (Kinect v2 tracks 6)");
   scenario.people = {PersonScenario{o.motion}};
   for (int k = 1; k < o.people; ++k) {
     PersonScenario p{o.motion};

@@ -36,6 +36,10 @@ struct SimSourceOptions {
   // this session time (as a clock set by hand or by NTP would); 0: never.
   double clock_jump_at_s = 0;
   double clock_jump_s = 0;
+
+  // OK, or an error naming the first option out of its range (the sensor
+  // index against the rig is checked once the rig is loaded).
+  Status Check() const;
 };
 
 // One virtual Kinect of a simulated scene: every client given the same

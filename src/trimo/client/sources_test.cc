@@ -211,6 +211,30 @@ std::vector<wire::Envelope> TakeAfter(PipeSource& source, uint64_t n) {
   return out;
 }
 
+TEST(SimSourceTest, OptionsNameTheBadValue) {
+  SimSourceOptions o;
+  EXPECT_TRUE(o.Check().ok());
+  o.people = 7;  // Kinect v2 tracks six
+  EXPECT_EQ(o.Check().message(), "option people is 7, not in [1, 6]");
+  EXPECT_EQ(SimSource::Create(o).status().message(),
+            "option people is 7, not in [1, 6]");
+  o = SimSourceOptions();
+  o.wand_rate_hz = 60;
+  EXPECT_EQ(o.Check().message(), "option wand_rate_hz is 60, not in (0, 30]");
+  o = SimSourceOptions();
+  o.sensor_index = 4;  // thesis4 has sensors 0 to 3
+  EXPECT_FALSE(SimSource::Create(o).ok());
+
+  ClientOptions client;
+  EXPECT_TRUE(client.Check().ok());
+  client.timeout_s = 0.5;  // shorter than the heartbeat
+  EXPECT_EQ(client.Check().message(),
+            "option timeout_s is 0.5, not in (1, inf)");
+  client = ClientOptions();
+  client.host.clear();
+  EXPECT_EQ(client.Check().message(), "option host is empty");
+}
+
 TEST(PipeSourceTest, DescribesTheBridgesSensorAndStampsItsFrames) {
   BridgePipe pipe;
   pipe.Write(BridgeHello());

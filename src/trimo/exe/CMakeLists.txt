@@ -51,11 +51,15 @@ if(TRIMO_BUILD_TESTS)
   # positions to calibrate from in 20 s.
   set_tests_properties(trimo_calibrate_live_test PROPERTIES RUN_SERIAL TRUE)
 endif()
+# Depth at 10 Hz: at 5 Hz the floor marks' rests are a few frames each,
+# and with the machine busy one run in several came out near the 5 mm
+# bound (5.5 mm; 1.9-2.4 mm when not busy); at 10 Hz twice the wand
+# positions, 1.4-1.9 mm with a core kept busy beside it.
 trimo_add_script_test(NAME trimo_bridge_calibration_test SCRIPT bridge_calibration_test.sh
-  ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 300)
+  ARGS ${PROJECT_SOURCE_DIR} thesis4 both 10 TIMEOUT 300)
 if(TRIMO_BUILD_TESTS)
-  # Four bridges replaying 5 Hz depth in real time while the server finds
-  # the wand in it: the sanitizer suite's other tests would starve it.
+  # Four bridges replaying depth in real time while the server finds the
+  # wand in it: the sanitizer suite's other tests would starve it.
   set_tests_properties(trimo_bridge_calibration_test PROPERTIES RUN_SERIAL TRUE)
 endif()
 trimo_add_script_test(NAME trimo_viewer_browser_test SCRIPT viewer_browser_test.sh

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "trimo/formats/kinect_mapping.h"
+#include "trimo/util/option_check.h"
 
 namespace trimo {
 namespace {
@@ -341,8 +342,14 @@ double GuessMetresPerUnit(double rest_height) {
   return 0;
 }
 
+Status MotionReadOptions::Check() const {
+  return CheckOption("metres_per_unit", metres_per_unit,
+                     OptionRange::Within(0, 1000));
+}
+
 StatusOr<MotionClip> BvhToMotion(const BvhFile& bvh, std::string name,
                                  const MotionReadOptions& options) {
+  TRIMO_RETURN_IF_ERROR(options.Check());
   double scale = options.metres_per_unit;
   if (scale <= 0) {
     scale = GuessMetresPerUnit(bvh.RestHeight());

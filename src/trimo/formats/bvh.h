@@ -63,6 +63,9 @@ struct MotionReadOptions {
   // Metres per file unit; 0 picks it from the rest-pose height (see
   // GuessMetresPerUnit).
   double metres_per_unit = 0;
+
+  // OK, or an error naming the option out of its range.
+  Status Check() const;
 };
 
 // BVH has no units field. Picks the unit that puts a standing height of

@@ -220,5 +220,29 @@ Frame Time: 0.033333
   ExpectNear(j[Index(JointType::kNeck)], {0, 2.55, 0}, 1e-12);
 }
 
+TEST(Bvh, ANegativeUnitIsAnError) {
+  // The option is checked before the file is mapped to Kinect joints.
+  auto bvh = ParseBvh(TextFile::FromString("t.bvh", R"(HIERARCHY
+ROOT A
+{
+  OFFSET 0 0 0
+  CHANNELS 3 Xposition Yposition Zposition
+  End Site
+  {
+    OFFSET 0 1 0
+  }
+}
+MOTION
+Frames: 1
+Frame Time: 0.5
+1 2 3
+)"));
+  ASSERT_TRUE(bvh.ok()) << bvh.status().ToString();
+  MotionReadOptions o;
+  o.metres_per_unit = -0.01;
+  EXPECT_EQ(BvhToMotion(*bvh, "t.bvh", o).status().message(),
+            "option metres_per_unit is -0.01, not in [0, 1000]");
+}
+
 }  // namespace
 }  // namespace trimo

@@ -480,6 +480,7 @@ std::optional<Eigen::Vector3d> ScreenAxis(const std::string& s) {
 
 StatusOr<MotionClip> C3dToMotion(const C3dPoints& c3d, std::string name,
                                  const MotionReadOptions& options) {
+  TRIMO_RETURN_IF_ERROR(options.Check());
   auto error = [&](const std::string& what) {
     return InvalidArgumentError(fmt::format("{}: {}", name, what));
   };

@@ -80,6 +80,8 @@ struct ThesisOptions {
   ThesisMethod method = ThesisMethod::kNls;
   bool occlusion_compensation = true;
   NlsOptions nls;
+
+  Status Check() const { return nls.Check(); }
 };
 JointArray<std::optional<Eigen::Vector3d>> FuseBodyThesis(
     std::span<const BodyView> views, const ThesisOptions& options);

@@ -3,7 +3,18 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "trimo/util/option_check.h"
+
 namespace trimo {
+
+Status NlsOptions::Check() const {
+  return CheckOptions({
+      {"c_threshold", c_threshold, OptionRange::Positive()},
+      {"max_iterations", static_cast<double>(max_iterations),
+       OptionRange::Within(1, 10000)},
+  });
+}
+
 namespace {
 
 // Rows of eq. 3.14 for i = 1..n-1 against sensor 0, into fixed storage.

@@ -3,6 +3,8 @@
 #include <Eigen/Core>
 #include <span>
 
+#include "trimo/util/status.h"
+
 namespace trimo {
 
 // The thesis's trilateration (section 3.5): each sensor i at s_i reports
@@ -51,6 +53,9 @@ struct NlsOptions {
   // m^2. The thesis chose 1e-4.
   double c_threshold = 1e-4;
   int max_iterations = 100;
+
+  // OK, or an error naming the first option out of its range.
+  Status Check() const;
 };
 
 // Nonlinear least squares by Gauss-Newton (eq. 3.21-3.31, algorithm 7):

@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "trimo/fusion/body_fusion.h"
+
 namespace trimo {
 namespace {
 
@@ -160,6 +162,21 @@ TEST(Trilateration, NlsReachesTheLeastSquaresMinimum) {
     // Noise of 3 cm per range leaves the point within a few of it.
     EXPECT_LT((x - p).norm(), 0.15) << trial;
   }
+}
+
+TEST(Trilateration, NlsOptionsNameTheBadValue) {
+  NlsOptions o;
+  EXPECT_TRUE(o.Check().ok());
+  o.max_iterations = 0;
+  EXPECT_EQ(o.Check().message(),
+            "option max_iterations is 0, not in [1, 10000]");
+  o = NlsOptions();
+  o.c_threshold = -1e-4;
+  EXPECT_EQ(o.Check().message(),
+            "option c_threshold is -0.0001, not in (0, inf)");
+  ThesisOptions thesis;
+  thesis.nls.c_threshold = 0;
+  EXPECT_FALSE(thesis.Check().ok());
 }
 
 TEST(Trilateration, DegenerateInputDoesNotAbort) {

@@ -16,6 +16,7 @@
 #include "trimo/protocol/convert.h"
 #include "trimo/sync/clock_sync.h"
 #include "trimo/util/atomic_file.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 
@@ -92,9 +93,14 @@ nlohmann::json GaitJson(const GaitAnalysis& g) {
 
 }  // namespace
 
+Status SessionReportOptions::Check() const {
+  return CheckOption("rate_hz", rate_hz, {0, 1000, true, false});
+}
+
 StatusOr<SessionReport> AnalyseSession(const RecordingContents& recording,
                                        const std::string& file,
                                        const SessionReportOptions& options) {
+  TRIMO_RETURN_IF_ERROR(options.Check());
   SessionReport r;
   r.file = file;
   r.description = recording.header.description();

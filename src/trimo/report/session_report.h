@@ -66,6 +66,8 @@ struct SessionReportOptions {
   std::string method;   // fused frames of this method; empty: any
   uint64_t person = 0;  // 0: in each frame the person with most joints
   double rate_hz = 30;
+  // OK, or an error naming the first option out of its range.
+  Status Check() const;
 };
 
 // Reads everything a report shows out of a recording with fused frames

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 #include "trimo/calib/calibration_file.h"
 #include "trimo/net/token.h"
@@ -26,7 +25,7 @@ CaptureServer::CaptureServer(boost::asio::io_context& io,
       kinematics_(options_.kinematics) {}
 
 Status CaptureServerOptions::Check() const {
-  const std::tuple<const char*, double, OptionRange> ranges[] = {
+  TRIMO_RETURN_IF_ERROR(CheckOptions({
       {"sync_interval_s", sync_interval_s, {0, 10, true, false}},
       {"sync_burst_interval_s", sync_burst_interval_s, {0, 10, true, false}},
       {"sync_burst_s", sync_burst_s, OptionRange::NotNegative()},
@@ -49,9 +48,7 @@ Status CaptureServerOptions::Check() const {
       {"rate_burst_s", rate_burst_s, OptionRange::Positive()},
       {"depth_rate_hz", depth_rate_hz, {0, 30, true, false}},
       {"background_s", background_s, OptionRange::Within(0, 10)},
-  };
-  for (const auto& [name, value, range] : ranges)
-    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
+  }));
   TRIMO_RETURN_IF_ERROR(pipeline.Check());
   TRIMO_RETURN_IF_ERROR(kinematics.Check());
   TRIMO_RETURN_IF_ERROR(wand_finder.Check());

@@ -11,6 +11,7 @@
 #include "trimo/formats/recording.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/sync/clock_sync.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -50,9 +51,21 @@ std::optional<double> FusedFrameDifference(const wire::FusedFrame& a,
 
 }  // namespace
 
+Status OfflineFusionOptions::Check() const {
+  TRIMO_RETURN_IF_ERROR(ParseFusionMethod(method).status());
+  if (rate_hz)
+    TRIMO_RETURN_IF_ERROR(
+        CheckOption("rate_hz", *rate_hz, OptionRange::Within(0, 1000)));
+  if (lag_s)
+    TRIMO_RETURN_IF_ERROR(
+        CheckOption("lag_s", *lag_s, OptionRange::Within(0, 2)));
+  return Status::Ok();
+}
+
 StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     const std::filesystem::path& in, const std::filesystem::path& out,
     const OfflineFusionOptions& options) {
+  TRIMO_RETURN_IF_ERROR(options.Check());
   TRIMO_ASSIGN_OR_RETURN(const FusionMethod method,
                          ParseFusionMethod(options.method));
   TRIMO_ASSIGN_OR_RETURN(RecordingContents contents, ReadRecording(in));

@@ -25,6 +25,10 @@ struct OfflineFusionOptions {
   // Sensor poses; without one, those the live session used (server
   // recordings) or the recording's simulator truth.
   std::optional<Calibration> calibration;
+
+  // OK, or an error naming the first option out of its range (the method
+  // among the names ParseFusionMethod knows).
+  Status Check() const;
 };
 
 // Accuracy of one fused recording against its ground truth, where it has

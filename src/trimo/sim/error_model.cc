@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <string_view>
-#include <tuple>
 
 #include "trimo/util/option_check.h"
 
@@ -45,7 +44,7 @@ Status SkeletonErrorParams::Check() const {
       CheckEach("joint_drift_sigma_m", joint_drift_sigma_m, below_a_metre));
   TRIMO_RETURN_IF_ERROR(
       CheckEach("glitch_rate_hz", glitch_rate_hz, {0, 30, false, true}));
-  const std::tuple<const char*, double, OptionRange> ranges[] = {
+  return CheckOptions({
       {"reference_distance_m", reference_distance_m, OptionRange::Positive()},
       {"jitter_per_metre", jitter_per_metre, OptionRange::NotNegative()},
       {"jitter_per_speed_s", jitter_per_speed_s, OptionRange::NotNegative()},
@@ -71,10 +70,7 @@ Status SkeletonErrorParams::Check() const {
        OptionRange::AtLeast(inferred_error_min_m)},
       {"min_joints_in_view", static_cast<double>(min_joints_in_view),
        OptionRange::Within(0, kJointCount)},
-  };
-  for (const auto& [name, value, range] : ranges)
-    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
-  return Status::Ok();
+  });
 }
 
 Status TimingParams::Check() const {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <tuple>
 #include <vector>
 
 #include "trimo/util/option_check.h"
@@ -11,7 +10,7 @@
 namespace trimo {
 
 Status ClockSync::Options::Check() const {
-  const std::tuple<const char*, double, OptionRange> ranges[] = {
+  return CheckOptions({
       {"window", static_cast<double>(window), OptionRange::AtLeast(2)},
       {"window_ns", static_cast<double>(window_ns), OptionRange::Positive()},
       {"min_drift_span_ns", static_cast<double>(min_drift_span_ns),
@@ -20,10 +19,7 @@ Status ClockSync::Options::Check() const {
       {"jump_threshold_ns", static_cast<double>(jump_threshold_ns),
        OptionRange::Positive()},
       {"jump_count", static_cast<double>(jump_count), OptionRange::AtLeast(1)},
-  };
-  for (const auto& [name, value, range] : ranges)
-    TRIMO_RETURN_IF_ERROR(CheckOption(name, value, range));
-  return Status::Ok();
+  });
 }
 
 void ClockSync::Add(const SyncSample& s) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <string_view>
 
@@ -42,6 +43,19 @@ inline Status CheckOption(std::string_view name, double value,
       "option {} is {:g}, not in {}{}, {}{}", name, value,
       range.low_open || std::isinf(range.low) ? "(" : "[", end(range.low),
       end(range.high), range.high_open || std::isinf(range.high) ? ")" : "]"));
+}
+
+// Several options at once, in order: the first out of its range is the
+// error. Integers and sizes are checked as doubles (exact below 2^53).
+struct NamedOption {
+  std::string_view name;
+  double value;
+  OptionRange range;
+};
+inline Status CheckOptions(std::initializer_list<NamedOption> options) {
+  for (const NamedOption& o : options)
+    TRIMO_RETURN_IF_ERROR(CheckOption(o.name, o.value, o.range));
+  return Status::Ok();
 }
 
 }  // namespace trimo

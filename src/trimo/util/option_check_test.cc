@@ -31,5 +31,16 @@ TEST(CheckOption, NotANumberAndInfinityAreOutOfRange) {
   EXPECT_TRUE(CheckOption("x", INFINITY, OptionRange::Positive()).ok());
 }
 
+TEST(CheckOptions, TheFirstOptionOutOfRangeIsTheError) {
+  EXPECT_TRUE(CheckOptions({{"a", 1, OptionRange::Positive()},
+                            {"b", 2, OptionRange::Within(0, 2)}})
+                  .ok());
+  EXPECT_EQ(CheckOptions({{"a", 1, OptionRange::Positive()},
+                          {"b", -1, OptionRange::NotNegative()},
+                          {"c", -1, OptionRange::NotNegative()}})
+                .message(),
+            "option b is -1, not in [0, inf)");
+}
+
 }  // namespace
 }  // namespace trimo

@@ -19,6 +19,7 @@
 #include "trimo/net/http_admission.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/data_dir.h"
+#include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -238,7 +239,21 @@ ViewerServer::~ViewerServer() {
   }
 }
 
+Status ViewerOptions::Check() const {
+  return CheckOptions({
+      {"rate_hz", rate_hz, {0, 120, true, false}},
+      {"max_connections", static_cast<double>(max_connections),
+       OptionRange::AtLeast(1)},
+      {"max_request_bytes", static_cast<double>(max_request_bytes),
+       OptionRange::AtLeast(256)},
+      {"max_ws_message_bytes", static_cast<double>(max_ws_message_bytes),
+       OptionRange::AtLeast(16)},
+      {"ws_idle_timeout_s", ws_idle_timeout_s, OptionRange::Positive()},
+  });
+}
+
 Status ViewerServer::Start(const std::string& address, uint16_t port) {
+  TRIMO_RETURN_IF_ERROR(options_.Check());
   boost::system::error_code ec;
   const auto addr = boost::asio::ip::make_address(address, ec);
   if (ec) return InvalidArgumentError("bad viewer address '" + address + "'");

@@ -28,6 +28,8 @@ struct ViewerOptions {
   size_t max_ws_message_bytes = 4096;
   // A WebSocket that answers no ping for this long is closed.
   double ws_idle_timeout_s = 30;
+  // OK, or an error naming the first option out of its range.
+  Status Check() const;
 };
 
 // The live viewer: an HTTP server (Boost.Beast) that serves the web page
