@@ -110,6 +110,13 @@ endfunction()
 function(trimo_add_fuzzer)
   cmake_parse_arguments(ARG "" "NAME" "SRCS;DEPS" ${ARGN})
   if(NOT TRIMO_FUZZ)
+    # For clang-tidy's compile commands (scripts/tidy.sh): the target's
+    # sources as objects nothing builds, libFuzzer's flags being clang's.
+    if(TRIMO_TIDY)
+      add_library(${ARG_NAME}_sources OBJECT EXCLUDE_FROM_ALL ${ARG_SRCS})
+      target_link_libraries(${ARG_NAME}_sources PRIVATE ${ARG_DEPS})
+      trimo_set_compile_options(${ARG_NAME}_sources)
+    endif()
     return()
   endif()
   add_executable(${ARG_NAME} ${ARG_SRCS})

@@ -3,8 +3,10 @@
 #   1. the end-to-end tests and the evaluations' (ctest) on the release
 #      build (a unity build; its unit tests run in step 4, under the
 #      sanitizers: each test runs once where it tells most),
-#   2. clang-tidy on the C++ files changed in the last 4 commits
-#      (scripts/tidy.sh; TRIMO_TIDY_COMMITS to change),
+#   2. clang-tidy on every C++ file, but for those whose inputs (the
+#      file, the trimo headers it includes, its flags, the configuration,
+#      clang-tidy's version) it found clean before: tools/tidy-clean.txt,
+#      written by scripts/tidy.sh --record,
 #   3. the libFuzzer targets (the wire's frame decoder, every file reader,
 #      the viewer's HTTP requests) for a bounded time (TRIMO_FUZZ_SECONDS,
 #      default 90 in all), and beside it the Debian package: built, installed with

@@ -31,4 +31,9 @@ if(TRIMO_BUILD_TESTS)
   add_test(NAME trimo_layering_test
     COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_layers.py
             --self-test ${CMAKE_CURRENT_SOURCE_DIR})
+  # What lets CI skip a file clang-tidy found clean (scripts/tidy.sh): its
+  # key changes with every input of the file's findings.
+  add_test(NAME trimo_tidy_cache_test
+    COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/tidy_cache.py
+            --self-test)
 endif()

@@ -30,9 +30,8 @@ namespace {
 // own.
 std::filesystem::path WriteScratch(const std::string& bytes,
                                    const char* extension) {
-  const auto path =
-      std::filesystem::temp_directory_path() /
-      ("trimo_reader_fuzzer_" + std::to_string(getpid()) + extension);
+  auto path = std::filesystem::temp_directory_path() /
+              ("trimo_reader_fuzzer_" + std::to_string(getpid()) + extension);
   std::ofstream(path, std::ios::binary) << bytes;
   return path;
 }

@@ -37,7 +37,7 @@ class TokenSources : public ::testing::Test {
     std::filesystem::remove_all(dir_);
   }
   std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
+    std::string path = (dir_ / name).string();
     std::ofstream(path) << text;
     chmod(path.c_str(), 0600);
     return path;

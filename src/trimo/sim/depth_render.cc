@@ -7,6 +7,13 @@
 namespace trimo {
 namespace {
 
+// Pixel (u, v) of a row-major image `width` pixels wide, computed in
+// size_t (an int product would overflow first on a large image).
+size_t PixelIndex(int u, int v, int width) {
+  return static_cast<size_t>(v) * static_cast<size_t>(width) +
+         static_cast<size_t>(u);
+}
+
 struct PixelBox {
   int u0, v0, u1, v1;  // inclusive-exclusive
   bool empty() const { return u0 >= u1 || v0 >= v1; }
@@ -72,8 +79,7 @@ DepthRenderer::DepthRenderer(const VirtualSensor& sensor, RoomSpec room,
                static_cast<size_t>(cam.height));
   for (int v = 0; v < cam.height; ++v) {
     for (int u = 0; u < cam.width; ++u) {
-      rays_[static_cast<size_t>(v * cam.width + u)] =
-          cam.Ray(u, v).cast<float>();
+      rays_[PixelIndex(u, v, cam.width)] = cam.Ray(u, v).cast<float>();
     }
   }
   // The room does not move and neither does the sensor: cast its rays once.
@@ -130,7 +136,7 @@ std::vector<float> DepthRenderer::RenderClean(const Scene& scene,
     const PixelBox box = ClipToImage(unclipped, cam);
     for (int v = box.v0; v < box.v1; ++v) {
       for (int u = box.u0; u < box.u1; ++u) {
-        const size_t i = static_cast<size_t>(v * cam.width + u);
+        const size_t i = PixelIndex(u, v, cam.width);
         const auto s = hit(rays_[i].cast<double>());
         if (s && *s < range[i]) range[i] = static_cast<float>(*s);
       }
@@ -216,7 +222,7 @@ DepthImage DepthRenderer::Render(const Scene& scene, double t_s,
   if (noise_.flying_pixel_probability > 0) {
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
-        const size_t i = static_cast<size_t>(v * w + u);
+        const size_t i = PixelIndex(u, v, w);
         const float z = clean[i];
         if (z <= 0) continue;
         float best = 0, best_diff = edge;
@@ -260,7 +266,7 @@ DepthImage DepthRenderer::Render(const Scene& scene, double t_s,
       const int su = std::clamp(u + lateral_table_[bits & mask], 0, w - 1);
       const int sv =
           std::clamp(v + lateral_table_[(bits >> 16) & mask], 0, h - 1);
-      const size_t src = static_cast<size_t>(sv * w + su);
+      const size_t src = PixelIndex(su, sv, w);
       float z = clean[src];
       if (z <= 0) continue;
       const uint64_t more = fast.Next();
@@ -270,8 +276,8 @@ DepthImage DepthRenderer::Render(const Scene& scene, double t_s,
       z += (a + b * z + c * z * z) * normal_table_[(bits >> 32) & mask];
       if ((fast.Next() >> 11) < dropout) continue;
       if (z < z_min || z > z_max) continue;
-      out.depth_mm[static_cast<size_t>(v * w + u)] =
-          static_cast<uint16_t>(z * 1000.0f + 0.5f);
+      out.depth_mm[PixelIndex(u, v, w)] =
+          static_cast<uint16_t>(std::lround(z * 1000.0f));
     }
   }
   return out;
