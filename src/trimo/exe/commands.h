@@ -116,6 +116,28 @@ inline void CheckRecordingDamage(const char* command, const std::string& path,
             << "; using what comes before\n";
 }
 
+// --strict and --quiet for a command that reads one recording and
+// writes what it finds (export, report).
+inline void AddRecordingReadFlags(CLI::App* cmd, bool* strict, bool* quiet) {
+  cmd->add_flag("--strict", *strict,
+                "Refuse a damaged recording (exit 2) instead of using what "
+                "comes before the damage with a warning");
+  cmd->add_flag("--quiet", *quiet,
+                "No progress on stderr (errors and the results still "
+                "printed)");
+}
+
+// The recording at `path`; if it cannot be read, "trimo COMMAND: why" on
+// stderr and exit 2; if it is damaged, as CheckRecordingDamage says.
+inline RecordingContents ReadRecordingOrExit(const char* command,
+                                             const std::string& path,
+                                             bool strict) {
+  auto recording = ReadRecording(path);
+  if (!recording.ok()) ExitWithError(command, recording.status());
+  CheckRecordingDamage(command, path, *recording, strict);
+  return *std::move(recording);
+}
+
 // The calibration file at `path`; if it cannot be read, "trimo COMMAND:
 // why" on stderr and exit 2.
 inline Calibration ReadCalibrationOrExit(const char* command,

@@ -46,20 +46,14 @@ void RegisterExportCommand(CLI::App& app) {
                   "trc, bvh, c3d, mot, angles-csv: the person id to write "
                   "(default: in each frame the person with most joints)");
   cmd->add_flag("--json", o->json, "Print a JSON summary on stdout");
-  cmd->add_flag("--strict", o->strict,
-                "Refuse a damaged recording (exit 2) instead of using what "
-                "comes before the damage with a warning");
-  cmd->add_flag("--quiet", o->quiet,
-                "No progress on stderr (errors and the results still "
-                "printed)");
+  AddRecordingReadFlags(cmd, &o->strict, &o->quiet);
   cmd->callback([o]() {
     auto fail = [](const Status& s) { ExitWithError("export", s); };
     Progress bar("trimo export", o->quiet);
-    auto rec = ReadRecording(o->in);
-    if (!rec.ok()) fail(rec.status());
-    CheckRecordingDamage("export", o->in, *rec, o->strict);
+    const RecordingContents rec =
+        ReadRecordingOrExit("export", o->in, o->strict);
     bar.Update(0.5);
-    auto frames = FusedFramesOf(*rec, o->method);
+    auto frames = FusedFramesOf(rec, o->method);
     if (!frames.ok()) fail(frames.status());
     Status written = Status::Ok();
     size_t out_frames = frames->size();

@@ -37,23 +37,17 @@ void RegisterReportCommand(CLI::App& app) {
                   "person with most joints)");
   cmd->add_flag("--json", o->json,
                 "Print the gait parameters and counts as JSON on stdout");
-  cmd->add_flag("--strict", o->strict,
-                "Refuse a damaged recording (exit 2) instead of using what "
-                "comes before the damage with a warning");
-  cmd->add_flag("--quiet", o->quiet,
-                "No progress on stderr (errors and the results still "
-                "printed)");
+  AddRecordingReadFlags(cmd, &o->strict, &o->quiet);
   cmd->callback([o]() {
     auto fail = [](const Status& s) { ExitWithError("report", s); };
     Progress bar("trimo report", o->quiet);
-    auto rec = ReadRecording(o->in);
-    if (!rec.ok()) fail(rec.status());
-    CheckRecordingDamage("report", o->in, *rec, o->strict);
+    const RecordingContents rec =
+        ReadRecordingOrExit("report", o->in, o->strict);
     bar.Update(0.2);
     SessionReportOptions options;
     options.method = o->method;
     options.person = o->person;
-    auto report = AnalyseSession(*rec, o->in, options);
+    auto report = AnalyseSession(rec, o->in, options);
     if (!report.ok()) fail(report.status());
     bar.Update(0.9);
     const Status written = WriteSessionReportHtml(*report, WebDir(), o->out);
