@@ -128,9 +128,7 @@ Eigen::Vector3d TrilaterateLinear(std::span<const Eigen::Vector3d> sensors,
   TrilaterationSummary& s = summary ? *summary : local;
   LinearSystem system;
   if (!Prepare(sensors, ranges, s, &system)) return reference;
-  const auto& a = system.a;
-  const auto& b = system.b;
-  const int m = system.m;
+  const auto& [a, b, m] = system;
   Eigen::Vector3d x;
   // Eq. 3.19-3.20 when A^T A is well conditioned.
   const Eigen::Matrix3d ata = a.topRows(m).transpose() * a.topRows(m);
@@ -155,9 +153,7 @@ Eigen::Vector3d TrilaterateGeometric(std::span<const Eigen::Vector3d> sensors,
   TrilaterationSummary& s = summary ? *summary : local;
   LinearSystem system;
   if (!Prepare(sensors, ranges, s, &system)) return reference;
-  const auto& a = system.a;
-  const auto& b = system.b;
-  const int m = system.m;
+  const auto& [a, b, m] = system;
   if (m < 3) {
     return Closed(
         sensors, ranges,
