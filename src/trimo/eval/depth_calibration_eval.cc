@@ -75,11 +75,7 @@ class IoWaitProbe {
 StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
                            int sensors, const Way& way, double wave_s) {
   boost::asio::io_context io;
-  CaptureServerOptions so;
-  so.bind_address = "127.0.0.1";
-  so.port = 0;
-  so.token = "depth-calibration-eval";
-  so.fuse = false;
+  CaptureServerOptions so = LoopbackServerOptions("depth-calibration-eval");
   so.wand_detection = way.site;
   so.depth_rate_hz = way.depth_rate_hz;
   CaptureServer server(io, so);

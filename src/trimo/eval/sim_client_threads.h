@@ -6,9 +6,22 @@
 #include <vector>
 
 #include "trimo/client/sources.h"
+#include "trimo/server/capture_server.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
+
+// A capture server for such clients: on loopback, on a port the system
+// picks, wanting `token`, fusing nothing (what these evaluations measure
+// happens before fusion).
+inline CaptureServerOptions LoopbackServerOptions(const std::string& token) {
+  CaptureServerOptions o;
+  o.bind_address = "127.0.0.1";
+  o.port = 0;
+  o.token = token;
+  o.fuse = false;
+  return o;
+}
 
 // Simulated sensor clients of a server on loopback, one thread each, for
 // the evaluations that run a live session in one process: each runs its

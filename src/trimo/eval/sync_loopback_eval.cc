@@ -50,11 +50,7 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
   for (double jitter_ms : {0.0, 1.0, 5.0}) {
     if (options.progress) options.progress(0.1 + 0.3 * run++);
     boost::asio::io_context io;
-    CaptureServerOptions so;
-    so.bind_address = "127.0.0.1";
-    so.port = 0;
-    so.token = "sync-eval";
-    so.fuse = false;
+    const CaptureServerOptions so = LoopbackServerOptions("sync-eval");
     CaptureServer server(io, so);
     TRIMO_RETURN_IF_ERROR(server.Start());
     DelayProxy proxy(io, server.port(), jitter_ms / 1000, options.seed);

@@ -10,27 +10,20 @@
 namespace trimo {
 
 Status FusionOptions::Check() const {
-  for (size_t c = 0; c < 3; ++c) {
-    TRIMO_RETURN_IF_ERROR(CheckOption(fmt::format("sigma_across_m[{}]", c),
-                                      sigma_across_m[c],
-                                      OptionRange::Positive()));
-    TRIMO_RETURN_IF_ERROR(CheckOption(fmt::format("sigma_along_m[{}]", c),
-                                      sigma_along_m[c],
-                                      OptionRange::Positive()));
-    TRIMO_RETURN_IF_ERROR(CheckOption(fmt::format("depth_bias_m[{}]", c),
-                                      depth_bias_m[c], {0, 0.5, false, true}));
-  }
-  TRIMO_RETURN_IF_ERROR(CheckOption(
-      "reference_distance_m", reference_distance_m, OptionRange::Positive()));
-  TRIMO_RETURN_IF_ERROR(CheckOption("inferred_sigma_m", inferred_sigma_m,
-                                    OptionRange::NotNegative()));
   TRIMO_RETURN_IF_ERROR(
-      CheckOption("huber_k", huber_k, OptionRange::Positive()));
+      CheckEach("sigma_across_m", sigma_across_m, OptionRange::Positive()));
   TRIMO_RETURN_IF_ERROR(
-      CheckOption("gate", gate, {huber_k, OptionRange::kInf, true, false}));
-  TRIMO_RETURN_IF_ERROR(CheckOption("max_iterations", max_iterations,
-                                    OptionRange::Within(1, 100)));
-  return Status::Ok();
+      CheckEach("sigma_along_m", sigma_along_m, OptionRange::Positive()));
+  TRIMO_RETURN_IF_ERROR(
+      CheckEach("depth_bias_m", depth_bias_m, {0, 0.5, false, true}));
+  return CheckOptions({
+      {"reference_distance_m", reference_distance_m, OptionRange::Positive()},
+      {"inferred_sigma_m", inferred_sigma_m, OptionRange::NotNegative()},
+      {"huber_k", huber_k, OptionRange::Positive()},
+      {"gate", gate, {huber_k, OptionRange::kInf, true, false}},
+      {"max_iterations", static_cast<double>(max_iterations),
+       OptionRange::Within(1, 100)},
+  });
 }
 
 ViewModel ModelView(JointType joint, const JointView& view,

@@ -11,11 +11,11 @@
 namespace trimo {
 
 Status DepthWandFinder::Options::Check() const {
-  TRIMO_RETURN_IF_ERROR(CheckOption("max_queued_per_sensor",
-                                    static_cast<double>(max_queued_per_sensor),
-                                    OptionRange::AtLeast(1)));
-  TRIMO_RETURN_IF_ERROR(CheckOption("wand.tip_radius_m", wand.tip_radius_m,
-                                    OptionRange::Positive()));
+  TRIMO_RETURN_IF_ERROR(CheckOptions({
+      {"max_queued_per_sensor", static_cast<double>(max_queued_per_sensor),
+       OptionRange::AtLeast(1)},
+      {"wand.tip_radius_m", wand.tip_radius_m, OptionRange::Positive()},
+  }));
   return detector.Check();
 }
 

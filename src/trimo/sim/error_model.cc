@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <string_view>
 
 #include "trimo/util/option_check.h"
 
@@ -16,20 +15,6 @@ double SkeletonErrorParams::JitterSigma(JointType joint, double distance_m,
       0.5, 1.0 + jitter_per_metre * (distance_m - reference_distance_m));
   return base * scale + jitter_per_speed_s * speed_mps;
 }
-
-namespace {
-
-// Each element of a per-class array option, named NAME[k].
-template <typename Array>
-Status CheckEach(std::string_view name, const Array& values,
-                 const OptionRange& range) {
-  for (size_t k = 0; k < values.size(); ++k)
-    TRIMO_RETURN_IF_ERROR(
-        CheckOption(fmt::format("{}[{}]", name, k), values[k], range));
-  return Status::Ok();
-}
-
-}  // namespace
 
 Status SkeletonErrorParams::Check() const {
   const OptionRange below_a_metre{0, 1, false, true};

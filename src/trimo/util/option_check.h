@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstddef>
 #include <initializer_list>
 #include <limits>
 #include <string_view>
@@ -55,6 +56,17 @@ struct NamedOption {
 inline Status CheckOptions(std::initializer_list<NamedOption> options) {
   for (const NamedOption& o : options)
     TRIMO_RETURN_IF_ERROR(CheckOption(o.name, o.value, o.range));
+  return Status::Ok();
+}
+
+// Each element of an array option (one value per joint class, say), named
+// NAME[k].
+template <typename Array>
+Status CheckEach(std::string_view name, const Array& values,
+                 const OptionRange& range) {
+  for (size_t k = 0; k < values.size(); ++k)
+    TRIMO_RETURN_IF_ERROR(
+        CheckOption(fmt::format("{}[{}]", name, k), values[k], range));
   return Status::Ok();
 }
 
