@@ -6,18 +6,14 @@
 
 #include "trimo/formats/one_bone_asf.h"
 #include "trimo/formats/test_data.h"
+#include "trimo/formats/test_points.h"
 
 namespace trimo {
 namespace {
 
-using ::testing::HasSubstr;
+using testing::ExpectNear;
 
-void ExpectNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                double tol) {
-  EXPECT_NEAR(a.x(), b.x(), tol);
-  EXPECT_NEAR(a.y(), b.y(), tol);
-  EXPECT_NEAR(a.z(), b.z(), tol);
-}
+using ::testing::HasSubstr;
 
 TEST(Asf, ReadsCmuSkeleton) {
   auto asf = ReadAsf(testing::DataPath("mocap/cmu/35.asf"));
@@ -56,11 +52,7 @@ TEST(Amc, ForwardKinematicsMatchesHandComputation) {
   const auto names = asf->PointNames();
   const auto points = AsfPointPositions(*asf, amc->frames[0]);
   auto at = [&](const std::string& n) {
-    for (size_t i = 0; i < names.size(); ++i) {
-      if (names[i] == n) return points[i];
-    }
-    ADD_FAILURE() << "no point " << n;
-    return Eigen::Vector3d(0, 0, 0);
+    return testing::PointNamed(names, points, n);
   };
   ExpectNear(at("root"), {4.400470, 17.893400, -21.098600}, 1e-6);
   ExpectNear(at("lhipjoint"), {5.827088, 15.809850, -20.331267}, 1e-5);

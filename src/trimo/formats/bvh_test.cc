@@ -4,20 +4,16 @@
 #include <gtest/gtest.h>
 
 #include "trimo/formats/test_data.h"
+#include "trimo/formats/test_points.h"
 
 namespace trimo {
 namespace {
 
+using testing::ExpectNear;
+
 using ::testing::HasSubstr;
 
 constexpr double kCmuMetresPerUnit = 0.0254 / 0.45;
-
-void ExpectNear(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                double tol) {
-  EXPECT_NEAR(a.x(), b.x(), tol);
-  EXPECT_NEAR(a.y(), b.y(), tol);
-  EXPECT_NEAR(a.z(), b.z(), tol);
-}
 
 TEST(Bvh, ReadsCmuWalkHeaderAndFrames) {
   auto bvh = ReadBvh(testing::DataPath("mocap/cmu/131_01.bvh"));
@@ -43,11 +39,7 @@ TEST(Bvh, ForwardKinematicsMatchesHandComputation) {
   const auto names = bvh->PointNames();
   const auto points = bvh->PointPositions(0);
   auto at = [&](const std::string& n) {
-    for (size_t i = 0; i < names.size(); ++i) {
-      if (names[i] == n) return points[i];
-    }
-    ADD_FAILURE() << "no point " << n;
-    return Eigen::Vector3d(0, 0, 0);
+    return testing::PointNamed(names, points, n);
   };
   ExpectNear(at("Hips"), {5.230000, 16.900200, -33.898600}, 1e-6);
   ExpectNear(at("LeftHip"), {6.358534, 15.039918, -33.711233}, 1e-5);

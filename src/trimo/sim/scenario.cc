@@ -79,6 +79,17 @@ class Fields {
     used_.insert(key);
     return j_.contains(key) ? &j_.at(key) : nullptr;
   }
+  // The object under `key`, if there is one, read by `read(Fields&)` with
+  // fields of its own, whose unknown keys are then an error.
+  template <class Read>
+  Status Section(const char* key, Read read) {
+    const json* j = Object(key);
+    if (j == nullptr) return Status::Ok();
+    if (!j->is_object()) return Error(key, "expected an object");
+    Fields g(*j, path_ + key + ".");
+    TRIMO_RETURN_IF_ERROR(read(g));
+    return g.CheckNoUnknownKeys();
+  }
   Status Error(const std::string& key, const std::string& what) const {
     return InvalidArgumentError(fmt::format("{}{}: {}", path_, key, what));
   }
@@ -99,16 +110,7 @@ class Fields {
   std::set<std::string> used_;
 };
 
-Status ExpectObject(const json* j, const std::string& path) {
-  if (j != nullptr && !j->is_object()) {
-    return InvalidArgumentError(path + ": expected an object");
-  }
-  return Status::Ok();
-}
-
-Status ParseSkeleton(const json& j, const std::string& path,
-                     SkeletonErrorParams* e) {
-  Fields f(j, path + ".");
+Status ParseSkeleton(Fields& f, SkeletonErrorParams* e) {
   TRIMO_RETURN_IF_ERROR(f.Array("jitter_sigma_m", &e->jitter_sigma_m));
   TRIMO_RETURN_IF_ERROR(
       f.Number("reference_distance_m", &e->reference_distance_m));
@@ -149,63 +151,42 @@ Status ParseSkeleton(const json& j, const std::string& path,
   e->min_joints_in_view =
       static_cast<int>(std::clamp<long long>(min_joints, -1, 1000));
   TRIMO_RETURN_IF_ERROR(f.Number("occlusion_margin_m", &e->occlusion_margin_m));
-  return f.CheckNoUnknownKeys();
+  return Status::Ok();
 }
 
-Status ParseParams(const json& j, const std::string& path,
-                   SimulationParams* p) {
-  Fields f(j, path + ".");
-  if (const json* s = f.Object("skeleton")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(s, path + ".skeleton"));
-    TRIMO_RETURN_IF_ERROR(ParseSkeleton(*s, path + ".skeleton", &p->skeleton));
-  }
-  if (const json* t = f.Object("timing")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(t, path + ".timing"));
-    Fields g(*t, path + ".timing.");
-    TRIMO_RETURN_IF_ERROR(g.Number("frame_rate_hz", &p->timing.frame_rate_hz));
-    TRIMO_RETURN_IF_ERROR(
-        g.Number("capture_jitter_s", &p->timing.capture_jitter_s));
-    TRIMO_RETURN_IF_ERROR(
-        g.Number("drop_probability", &p->timing.drop_probability));
-    TRIMO_RETURN_IF_ERROR(g.Bool("triggered", &p->timing.triggered));
-    TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
-  }
-  if (const json* c = f.Object("clock")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(c, path + ".clock"));
-    Fields g(*c, path + ".clock.");
+Status ParseParams(Fields& f, SimulationParams* p) {
+  TRIMO_RETURN_IF_ERROR(f.Section(
+      "skeleton", [&](Fields& g) { return ParseSkeleton(g, &p->skeleton); }));
+  TRIMO_RETURN_IF_ERROR(f.Section("timing", [&](Fields& g) -> Status {
+    TimingParams& t = p->timing;
+    TRIMO_RETURN_IF_ERROR(g.Number("frame_rate_hz", &t.frame_rate_hz));
+    TRIMO_RETURN_IF_ERROR(g.Number("capture_jitter_s", &t.capture_jitter_s));
+    TRIMO_RETURN_IF_ERROR(g.Number("drop_probability", &t.drop_probability));
+    return g.Bool("triggered", &t.triggered);
+  }));
+  TRIMO_RETURN_IF_ERROR(f.Section("clock", [&](Fields& g) -> Status {
     TRIMO_RETURN_IF_ERROR(g.Number("max_offset_s", &p->clock.max_offset_s));
+    return g.Number("drift_sigma_ppm", &p->clock.drift_sigma_ppm);
+  }));
+  TRIMO_RETURN_IF_ERROR(f.Section("network", [&](Fields& g) -> Status {
+    NetworkParams& n = p->network;
+    TRIMO_RETURN_IF_ERROR(g.Number("delay_s", &n.delay_s));
+    TRIMO_RETURN_IF_ERROR(g.Number("delay_jitter_s", &n.delay_jitter_s));
+    TRIMO_RETURN_IF_ERROR(g.Number("stall_probability", &n.stall_probability));
+    return g.Number("stall_s", &n.stall_s);
+  }));
+  return f.Section("depth_noise", [&](Fields& g) -> Status {
+    DepthNoiseParams& d = p->depth;
+    TRIMO_RETURN_IF_ERROR(g.Number("axial_a_mm", &d.axial_a_mm));
+    TRIMO_RETURN_IF_ERROR(g.Number("axial_b_mm", &d.axial_b_mm));
+    TRIMO_RETURN_IF_ERROR(g.Number("axial_c_mm", &d.axial_c_mm));
+    TRIMO_RETURN_IF_ERROR(g.Number("lateral_sigma_px", &d.lateral_sigma_px));
     TRIMO_RETURN_IF_ERROR(
-        g.Number("drift_sigma_ppm", &p->clock.drift_sigma_ppm));
-    TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
-  }
-  if (const json* n = f.Object("network")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(n, path + ".network"));
-    Fields g(*n, path + ".network.");
-    TRIMO_RETURN_IF_ERROR(g.Number("delay_s", &p->network.delay_s));
+        g.Number("dropout_probability", &d.dropout_probability));
     TRIMO_RETURN_IF_ERROR(
-        g.Number("delay_jitter_s", &p->network.delay_jitter_s));
-    TRIMO_RETURN_IF_ERROR(
-        g.Number("stall_probability", &p->network.stall_probability));
-    TRIMO_RETURN_IF_ERROR(g.Number("stall_s", &p->network.stall_s));
-    TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
-  }
-  if (const json* d = f.Object("depth_noise")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(d, path + ".depth_noise"));
-    Fields g(*d, path + ".depth_noise.");
-    TRIMO_RETURN_IF_ERROR(g.Number("axial_a_mm", &p->depth.axial_a_mm));
-    TRIMO_RETURN_IF_ERROR(g.Number("axial_b_mm", &p->depth.axial_b_mm));
-    TRIMO_RETURN_IF_ERROR(g.Number("axial_c_mm", &p->depth.axial_c_mm));
-    TRIMO_RETURN_IF_ERROR(
-        g.Number("lateral_sigma_px", &p->depth.lateral_sigma_px));
-    TRIMO_RETURN_IF_ERROR(
-        g.Number("dropout_probability", &p->depth.dropout_probability));
-    TRIMO_RETURN_IF_ERROR(
-        g.Number("flying_pixel_edge_m", &p->depth.flying_pixel_edge_m));
-    TRIMO_RETURN_IF_ERROR(g.Number("flying_pixel_probability",
-                                   &p->depth.flying_pixel_probability));
-    TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
-  }
-  return f.CheckNoUnknownKeys();
+        g.Number("flying_pixel_edge_m", &d.flying_pixel_edge_m));
+    return g.Number("flying_pixel_probability", &d.flying_pixel_probability);
+  });
 }
 
 std::string Lower(std::string s) {
@@ -278,9 +259,7 @@ StatusOr<Scenario> ParseScenario(const std::string& json_text,
       s.people.push_back(p);
     }
   }
-  if (const json* w = f.Object("wand")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(w, name + ": wand"));
-    Fields g(*w, name + ": wand.");
+  TRIMO_RETURN_IF_ERROR(f.Section("wand", [&](Fields& g) -> Status {
     WandSpec wand;
     TRIMO_RETURN_IF_ERROR(g.Bool("waved", &wand.waved));
     TRIMO_RETURN_IF_ERROR(g.Vector3("tip_centre", &wand.tip_centre));
@@ -293,24 +272,19 @@ StatusOr<Scenario> ParseScenario(const std::string& json_text,
     double floor_marks_s = -1;
     TRIMO_RETURN_IF_ERROR(g.Number("floor_marks_at_s", &floor_marks_s));
     if (floor_marks_s >= 0) wand.AddFloorMarks(floor_marks_s);
-    TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
     s.wand = wand;
-  }
-  if (const json* d = f.Object("depth")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(d, name + ": depth"));
-    Fields g(*d, name + ": depth.");
+    return Status::Ok();
+  }));
+  TRIMO_RETURN_IF_ERROR(f.Section("depth", [&](Fields& g) -> Status {
     long long every = s.depth.every_n_frames;
     TRIMO_RETURN_IF_ERROR(g.Integer("every_n_frames", &every));
     s.depth.every_n_frames =
         static_cast<int>(std::clamp<long long>(every, -1, 1 << 30));
     TRIMO_RETURN_IF_ERROR(g.Bool("clutter", &s.depth.clutter));
-    TRIMO_RETURN_IF_ERROR(g.Bool("people", &s.depth.people));
-    TRIMO_RETURN_IF_ERROR(g.CheckNoUnknownKeys());
-  }
-  if (const json* p = f.Object("params")) {
-    TRIMO_RETURN_IF_ERROR(ExpectObject(p, name + ": params"));
-    TRIMO_RETURN_IF_ERROR(ParseParams(*p, name + ": params", &s.params));
-  }
+    return g.Bool("people", &s.depth.people);
+  }));
+  TRIMO_RETURN_IF_ERROR(f.Section(
+      "params", [&](Fields& g) { return ParseParams(g, &s.params); }));
   TRIMO_RETURN_IF_ERROR(f.CheckNoUnknownKeys());
   if (const Status why = s.Check(); !why.ok())
     return InvalidArgumentError(fmt::format("{}: {}", name, why.message()));
@@ -380,9 +354,7 @@ StatusOr<Rig> LoadRig(const std::string& preset_or_path) {
         pos);
     TRIMO_RETURN_IF_ERROR(g.Number("min_range_m", &s.min_range_m));
     TRIMO_RETURN_IF_ERROR(g.Number("max_range_m", &s.max_range_m));
-    if (const json* in_j = g.Object("intrinsics")) {
-      TRIMO_RETURN_IF_ERROR(ExpectObject(in_j, path + ".intrinsics"));
-      Fields h(*in_j, path + ".intrinsics.");
+    TRIMO_RETURN_IF_ERROR(g.Section("intrinsics", [&](Fields& h) -> Status {
       TRIMO_RETURN_IF_ERROR(h.Number("fx", &s.camera.fx));
       TRIMO_RETURN_IF_ERROR(h.Number("fy", &s.camera.fy));
       TRIMO_RETURN_IF_ERROR(h.Number("cx", &s.camera.cx));
@@ -398,8 +370,8 @@ StatusOr<Rig> LoadRig(const std::string& preset_or_path) {
         return h.Error("fx", "focal lengths must be positive");
       s.camera.width = static_cast<int>(w);
       s.camera.height = static_cast<int>(hgt);
-      TRIMO_RETURN_IF_ERROR(h.CheckNoUnknownKeys());
-    }
+      return Status::Ok();
+    }));
     if (!(s.min_range_m >= 0 && s.max_range_m > s.min_range_m)) {
       return g.Error("max_range_m", "need 0 <= min_range_m < max_range_m");
     }

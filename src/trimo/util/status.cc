@@ -1,35 +1,32 @@
 #include "trimo/util/status.h"
 
+#include <iterator>
+
 namespace trimo {
 
+namespace {
+
+// In the enum's order, one name per code.
+constexpr const char* kCodeNames[] = {"OK",
+                                      "INVALID_ARGUMENT",
+                                      "NOT_FOUND",
+                                      "ALREADY_EXISTS",
+                                      "DATA_LOSS",
+                                      "OUT_OF_RANGE",
+                                      "FAILED_PRECONDITION",
+                                      "PERMISSION_DENIED",
+                                      "RESOURCE_EXHAUSTED",
+                                      "UNAVAILABLE",
+                                      "UNIMPLEMENTED",
+                                      "INTERNAL"};
+static_assert(std::size(kCodeNames) == kStatusCodeCount,
+              "a status code without a name");
+
+}  // namespace
+
 const char* StatusCodeName(StatusCode code) {
-  switch (code) {
-    case StatusCode::kOk:
-      return "OK";
-    case StatusCode::kInvalidArgument:
-      return "INVALID_ARGUMENT";
-    case StatusCode::kNotFound:
-      return "NOT_FOUND";
-    case StatusCode::kAlreadyExists:
-      return "ALREADY_EXISTS";
-    case StatusCode::kDataLoss:
-      return "DATA_LOSS";
-    case StatusCode::kOutOfRange:
-      return "OUT_OF_RANGE";
-    case StatusCode::kFailedPrecondition:
-      return "FAILED_PRECONDITION";
-    case StatusCode::kPermissionDenied:
-      return "PERMISSION_DENIED";
-    case StatusCode::kResourceExhausted:
-      return "RESOURCE_EXHAUSTED";
-    case StatusCode::kUnavailable:
-      return "UNAVAILABLE";
-    case StatusCode::kUnimplemented:
-      return "UNIMPLEMENTED";
-    case StatusCode::kInternal:
-      return "INTERNAL";
-  }
-  return "UNKNOWN";
+  const auto i = static_cast<size_t>(code);
+  return i < kStatusCodeCount ? kCodeNames[i] : "UNKNOWN";
 }
 
 std::string Status::ToString() const {

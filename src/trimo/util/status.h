@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <utility>
@@ -21,8 +22,10 @@ enum class StatusCode {
   kResourceExhausted,
   kUnavailable,
   kUnimplemented,
-  kInternal,
+  kInternal,  // stays last: kStatusCodeCount counts up to it
 };
+inline constexpr size_t kStatusCodeCount =
+    static_cast<size_t>(StatusCode::kInternal) + 1;
 
 // The outcome of an operation that can fail on bad data or the outside world.
 // Everything on the real-time path and every parser returns one instead of
@@ -120,17 +123,21 @@ class [[nodiscard]] StatusOr {
 
 }  // namespace trimo
 
-// Returns early from the enclosing function if `expr` yields a non-OK Status.
-#define TRIMO_RETURN_IF_ERROR(expr)         \
-  do {                                      \
-    ::trimo::Status trimo_status_ = (expr); \
-    if (!trimo_status_.ok()) {              \
-      return trimo_status_;                 \
-    }                                       \
-  } while (false)
-
 #define TRIMO_CONCAT_INNER_(a, b) a##b
 #define TRIMO_CONCAT_(a, b) TRIMO_CONCAT_INNER_(a, b)
+
+// Returns early from the enclosing function if `expr` yields a non-OK Status.
+// The status's name is unique to each use, so that `expr` may hold a lambda
+// that uses the macro itself.
+#define TRIMO_RETURN_IF_ERROR(expr) \
+  TRIMO_RETURN_IF_ERROR_NAMED_(expr, TRIMO_CONCAT_(trimo_status_, __COUNTER__))
+#define TRIMO_RETURN_IF_ERROR_NAMED_(expr, name) \
+  do {                                           \
+    ::trimo::Status name = (expr);               \
+    if (!name.ok()) {                            \
+      return name;                               \
+    }                                            \
+  } while (false)
 
 // `TRIMO_ASSIGN_OR_RETURN(auto x, F());` binds the value or returns the error.
 #define TRIMO_ASSIGN_OR_RETURN(lhs, expr)                 \

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+#include <string>
+
 namespace trimo {
 namespace {
 
@@ -20,6 +23,24 @@ TEST(Status, OkByDefault) {
   Status s;
   EXPECT_TRUE(s.ok());
   EXPECT_EQ(s.ToString(), "OK");
+}
+
+TEST(Status, EveryCodeHasItsOwnName) {
+  // The names in the enum's order, written out here as the header spells
+  // the codes (kFailedPrecondition is "FAILED_PRECONDITION").
+  EXPECT_STREQ(StatusCodeName(StatusCode::kOk), "OK");
+  EXPECT_STREQ(StatusCodeName(StatusCode::kFailedPrecondition),
+               "FAILED_PRECONDITION");
+  EXPECT_STREQ(StatusCodeName(StatusCode::kInternal), "INTERNAL");
+  std::set<std::string> names;
+  for (size_t i = 0; i < kStatusCodeCount; ++i) {
+    const std::string name = StatusCodeName(static_cast<StatusCode>(i));
+    EXPECT_NE(name, "UNKNOWN") << "code " << i;
+    names.insert(name);
+  }
+  EXPECT_EQ(names.size(), kStatusCodeCount);
+  EXPECT_STREQ(StatusCodeName(static_cast<StatusCode>(kStatusCodeCount)),
+               "UNKNOWN");
 }
 
 TEST(Status, ToStringNamesCodeAndMessage) {
