@@ -24,8 +24,61 @@ MappingRule Point(J joint, std::string a) {
 MappingRule Mid(J joint, std::string a, std::string b) {
   return {joint, std::move(a), std::move(b), 0.5};
 }
-MappingRule Lerp(J joint, std::string a, std::string b, double t) {
-  return {joint, std::move(a), std::move(b), t};
+
+// A rule for a joint on each side, the Kinect joint named without its side
+// ("Knee") and the points by patterns in which {k} stands for the side
+// ("Left", "Right") and {s} for its letter ("l", "r").
+struct SidedRule {
+  const char* joint;
+  const char* a;
+  const char* b = "";
+  double t = 0;
+};
+
+// The left side's rules, then the right's, in the order given.
+void AppendSided(std::vector<MappingRule>* rules,
+                 const std::vector<SidedRule>& sided) {
+  for (const std::string k : {"Left", "Right"}) {
+    const std::string s = k == "Left" ? "l" : "r";
+    auto name = [&](const char* pattern) {
+      return fmt::format(fmt::runtime(pattern), fmt::arg("k", k),
+                         fmt::arg("s", s));
+    };
+    for (const SidedRule& r : sided)
+      rules->push_back(
+          {*JointFromName(r.joint + k), name(r.a), name(r.b), r.t});
+  }
+}
+
+// The CMU skeleton's points on one side under its two namings: the ASF
+// names a point after the bone that ends there ("lfemur" is the knee), the
+// BVH conversion after the joint it sits at ("LeftKnee"). The hand centre,
+// halfway between two points, is each profile's own rule.
+struct CmuSidedNames {
+  const char* joint;
+  const char* asf;
+  const char* bvh;
+};
+constexpr CmuSidedNames kCmuSided[] = {
+    {"Shoulder", "{s}clavicle", "{k}shoulder"},
+    {"Elbow", "{s}humerus", "{k}elbow"},
+    {"Wrist", "{s}radius", "{k}wrist"},
+    {"HandTip", "{s}fingers", "{s}fingers_end"},
+    {"Thumb", "{s}thumb", "{s}thumb_end"},
+    {"Hip", "{s}hipjoint", "{k}hip"},
+    {"Knee", "{s}femur", "{k}knee"},
+    {"Ankle", "{s}tibia", "{k}ankle"},
+    {"Foot", "{s}foot", "{k}toe"}};
+
+// The CMU profiles' sided rules: the ASF's names (`asf`) or the BVH's, and
+// the hand centre halfway from `hand_a` to `hand_b`.
+std::vector<SidedRule> CmuSidedRules(bool asf, const char* hand_a,
+                                     const char* hand_b) {
+  std::vector<SidedRule> rules;
+  for (const CmuSidedNames& n : kCmuSided)
+    rules.push_back({n.joint, asf ? n.asf : n.bvh});
+  rules.push_back({"Hand", hand_a, hand_b, 0.5});
+  return rules;
 }
 
 // Rules that make any Kinect joint a profile lacks from joints it has;
@@ -37,17 +90,11 @@ void AppendFallbacks(std::vector<MappingRule>* rules) {
   rules->push_back(
       Mid(J::kSpineMid, "kinect:SpineBase", "kinect:SpineShoulder"));
   rules->push_back(Mid(J::kNeck, "kinect:SpineShoulder", "kinect:Head"));
-  for (const char* side : {"Left", "Right"}) {
-    const std::string s = side;
-    // A hand centre a third of a forearm beyond the wrist, the tip and
-    // thumb further along: proportions of an average adult hand.
-    rules->push_back(Lerp(*JointFromName("Hand" + s), "kinect:Wrist" + s,
-                          "kinect:Elbow" + s, -0.3));
-    rules->push_back(Lerp(*JointFromName("HandTip" + s), "kinect:Wrist" + s,
-                          "kinect:Elbow" + s, -0.6));
-    rules->push_back(Lerp(*JointFromName("Thumb" + s), "kinect:Wrist" + s,
-                          "kinect:Elbow" + s, -0.3));
-  }
+  // A hand centre a third of a forearm beyond the wrist, the tip and thumb
+  // further along: proportions of an average adult hand.
+  AppendSided(rules, {{"Hand", "kinect:Wrist{k}", "kinect:Elbow{k}", -0.3},
+                      {"HandTip", "kinect:Wrist{k}", "kinect:Elbow{k}", -0.6},
+                      {"Thumb", "kinect:Wrist{k}", "kinect:Elbow{k}", -0.3}});
 }
 
 std::vector<MappingProfile> MakeProfiles() {
@@ -62,20 +109,7 @@ std::vector<MappingProfile> MakeProfiles() {
     r.push_back(Point(J::kNeck, "lowerneck"));
     r.push_back(Mid(J::kHead, "upperneck", "head"));
     r.push_back(Mid(J::kSpineMid, "kinect:SpineBase", "kinect:SpineShoulder"));
-    for (const char* side : {"l", "r"}) {
-      const std::string s = side;
-      const std::string k = s == "l" ? "Left" : "Right";
-      r.push_back(Point(*JointFromName("Shoulder" + k), s + "clavicle"));
-      r.push_back(Point(*JointFromName("Elbow" + k), s + "humerus"));
-      r.push_back(Point(*JointFromName("Wrist" + k), s + "radius"));
-      r.push_back(Mid(*JointFromName("Hand" + k), s + "wrist", s + "hand"));
-      r.push_back(Point(*JointFromName("HandTip" + k), s + "fingers"));
-      r.push_back(Point(*JointFromName("Thumb" + k), s + "thumb"));
-      r.push_back(Point(*JointFromName("Hip" + k), s + "hipjoint"));
-      r.push_back(Point(*JointFromName("Knee" + k), s + "femur"));
-      r.push_back(Point(*JointFromName("Ankle" + k), s + "tibia"));
-      r.push_back(Point(*JointFromName("Foot" + k), s + "foot"));
-    }
+    AppendSided(&r, CmuSidedRules(true, "{s}wrist", "{s}hand"));
     profiles.push_back(std::move(p));
   }
   {
@@ -90,20 +124,7 @@ std::vector<MappingProfile> MakeProfiles() {
     r.push_back(Point(J::kNeck, "head"));
     r.push_back(Point(J::kHead, "head_end"));
     r.push_back(Mid(J::kSpineMid, "kinect:SpineBase", "kinect:SpineShoulder"));
-    for (const char* side : {"Left", "Right"}) {
-      const std::string k = side;
-      const std::string s = k == "Left" ? "l" : "r";
-      r.push_back(Point(*JointFromName("Shoulder" + k), k + "shoulder"));
-      r.push_back(Point(*JointFromName("Elbow" + k), k + "elbow"));
-      r.push_back(Point(*JointFromName("Wrist" + k), k + "wrist"));
-      r.push_back(Mid(*JointFromName("Hand" + k), s + "hand", s + "fingers"));
-      r.push_back(Point(*JointFromName("HandTip" + k), s + "fingers_end"));
-      r.push_back(Point(*JointFromName("Thumb" + k), s + "thumb_end"));
-      r.push_back(Point(*JointFromName("Hip" + k), k + "hip"));
-      r.push_back(Point(*JointFromName("Knee" + k), k + "knee"));
-      r.push_back(Point(*JointFromName("Ankle" + k), k + "ankle"));
-      r.push_back(Point(*JointFromName("Foot" + k), k + "toe"));
-    }
+    AppendSided(&r, CmuSidedRules(false, "{s}hand", "{s}fingers"));
     profiles.push_back(std::move(p));
   }
   {
@@ -117,23 +138,19 @@ std::vector<MappingProfile> MakeProfiles() {
     r.push_back(Mid(J::kHead, "head", "headtop_end"));
     r.push_back(Point(J::kHead, "head"));
     r.push_back(Mid(J::kNeck, "kinect:SpineShoulder", "head"));
-    for (const char* side : {"Left", "Right"}) {
-      const std::string k = side;
-      r.push_back(Point(*JointFromName("Shoulder" + k), k + "arm"));
-      r.push_back(Point(*JointFromName("Elbow" + k), k + "forearm"));
-      r.push_back(Point(*JointFromName("Wrist" + k), k + "hand"));
-      r.push_back(Point(*JointFromName("Hand" + k), k + "handmiddle1"));
-      r.push_back(Point(*JointFromName("HandTip" + k), k + "handmiddle4"));
-      r.push_back(Point(*JointFromName("HandTip" + k), k + "handmiddle3_end"));
-      r.push_back(Point(*JointFromName("Thumb" + k), k + "handthumb4"));
-      r.push_back(Point(*JointFromName("Thumb" + k), k + "handthumb3_end"));
-      r.push_back(Point(*JointFromName("Hip" + k), k + "upleg"));
-      r.push_back(Point(*JointFromName("Knee" + k), k + "leg"));
-      r.push_back(Point(*JointFromName("Ankle" + k), k + "foot"));
-      r.push_back(Point(*JointFromName("Foot" + k), k + "toebase"));
-      r.push_back(
-          Lerp(*JointFromName("Foot" + k), k + "foot", k + "foot_end", 0.7));
-    }
+    AppendSided(&r, {{"Shoulder", "{k}arm"},
+                     {"Elbow", "{k}forearm"},
+                     {"Wrist", "{k}hand"},
+                     {"Hand", "{k}handmiddle1"},
+                     {"HandTip", "{k}handmiddle4"},
+                     {"HandTip", "{k}handmiddle3_end"},
+                     {"Thumb", "{k}handthumb4"},
+                     {"Thumb", "{k}handthumb3_end"},
+                     {"Hip", "{k}upleg"},
+                     {"Knee", "{k}leg"},
+                     {"Ankle", "{k}foot"},
+                     {"Foot", "{k}toebase"},
+                     {"Foot", "{k}foot", "{k}foot_end", 0.7}});
     profiles.push_back(std::move(p));
   }
   {

@@ -28,6 +28,28 @@ constexpr std::array<std::string_view, kCoordinateCount> kNames = {
     "elbow_flex_r",     "arm_flex_l",     "arm_add_l",       "arm_rot_l",
     "elbow_flex_l"};
 
+// The ranges of motion in degrees. A limb's coordinate shares its range with
+// the other side's; the trunk's and the neck's stand in both columns.
+struct SharedRange {
+  Coordinate first, second;
+  double low_deg, high_deg;
+};
+constexpr SharedRange kRanges[] = {
+    {C::kHipFlexionR, C::kHipFlexionL, -40, 125},
+    {C::kHipAdductionR, C::kHipAdductionL, -45, 35},
+    {C::kHipRotationR, C::kHipRotationL, -45, 45},
+    {C::kKneeAngleR, C::kKneeAngleL, -10, 145},
+    {C::kAnkleAngleR, C::kAnkleAngleL, -50, 40},
+    {C::kLumbarExtension, C::kLumbarExtension, -90, 45},
+    {C::kLumbarBending, C::kLumbarBending, -45, 45},
+    {C::kLumbarRotation, C::kLumbarRotation, -45, 45},
+    {C::kNeckFlexion, C::kNeckFlexion, -70, 60},
+    {C::kNeckBending, C::kNeckBending, -50, 50},
+    {C::kArmFlexR, C::kArmFlexL, -90, 180},
+    {C::kArmAddR, C::kArmAddL, -180, 45},
+    {C::kArmRotR, C::kArmRotL, -90, 90},
+    {C::kElbowFlexR, C::kElbowFlexL, -10, 160}};
+
 const JointSample& At(const SkeletonSample& s, J j) { return s[Index(j)]; }
 bool Valid(const SkeletonSample& s, std::initializer_list<J> joints) {
   for (J j : joints) {
@@ -76,52 +98,11 @@ bool IsTranslation(Coordinate c) {
 }
 
 std::optional<CoordinateRange> RangeOf(Coordinate c) {
-  switch (c) {
-    case C::kPelvisTilt:
-    case C::kPelvisList:
-    case C::kPelvisRotation:
-    case C::kPelvisTx:
-    case C::kPelvisTy:
-    case C::kPelvisTz:
-      return std::nullopt;
-    case C::kHipFlexionR:
-    case C::kHipFlexionL:
-      return CoordinateRange{Deg(-40), Deg(125)};
-    case C::kHipAdductionR:
-    case C::kHipAdductionL:
-      return CoordinateRange{Deg(-45), Deg(35)};
-    case C::kHipRotationR:
-    case C::kHipRotationL:
-      return CoordinateRange{Deg(-45), Deg(45)};
-    case C::kKneeAngleR:
-    case C::kKneeAngleL:
-      return CoordinateRange{Deg(-10), Deg(145)};
-    case C::kAnkleAngleR:
-    case C::kAnkleAngleL:
-      return CoordinateRange{Deg(-50), Deg(40)};
-    case C::kLumbarExtension:
-      return CoordinateRange{Deg(-90), Deg(45)};
-    case C::kLumbarBending:
-    case C::kLumbarRotation:
-      return CoordinateRange{Deg(-45), Deg(45)};
-    case C::kNeckFlexion:
-      return CoordinateRange{Deg(-70), Deg(60)};
-    case C::kNeckBending:
-      return CoordinateRange{Deg(-50), Deg(50)};
-    case C::kArmFlexR:
-    case C::kArmFlexL:
-      return CoordinateRange{Deg(-90), Deg(180)};
-    case C::kArmAddR:
-    case C::kArmAddL:
-      return CoordinateRange{Deg(-180), Deg(45)};
-    case C::kArmRotR:
-    case C::kArmRotL:
-      return CoordinateRange{Deg(-90), Deg(90)};
-    case C::kElbowFlexR:
-    case C::kElbowFlexL:
-      return CoordinateRange{Deg(-10), Deg(160)};
+  for (const SharedRange& r : kRanges) {
+    if (r.first == c || r.second == c)
+      return CoordinateRange{Deg(r.low_deg), Deg(r.high_deg)};
   }
-  return std::nullopt;
+  return std::nullopt;  // the pelvis
 }
 
 const std::vector<JointType>& ModelledJoints() {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "trimo/kinematics/inverse_kinematics.h"
 #include "trimo/kinematics/live_kinematics.h"
@@ -97,6 +98,32 @@ TEST(BodyModelTest, NamesAreOpenSims) {
   EXPECT_EQ(CoordinateName(C::kElbowFlexL), "elbow_flex_l");
   EXPECT_TRUE(IsTranslation(C::kPelvisTy));
   EXPECT_FALSE(IsTranslation(C::kPelvisRotation));
+}
+
+TEST(BodyModelTest, EveryAngleButThePelvisHasARangeTheSameOnBothSides) {
+  for (int i = 0; i < kCoordinateCount; ++i) {
+    const std::string name(CoordinateName(CoordinateAt(i)));
+    const auto range = RangeOf(CoordinateAt(i));
+    if (name.starts_with("pelvis_")) {
+      EXPECT_FALSE(range.has_value()) << name;
+      continue;
+    }
+    ASSERT_TRUE(range.has_value()) << name;
+    EXPECT_LT(range->low, 0) << name;  // rest (all zero) lies inside
+    EXPECT_GT(range->high, 0) << name;
+    if (!name.ends_with("_r")) continue;
+    const std::string left = name.substr(0, name.size() - 2) + "_l";
+    for (int k = 0; k < kCoordinateCount; ++k) {
+      if (CoordinateName(CoordinateAt(k)) != left) continue;
+      const auto other = RangeOf(CoordinateAt(k));
+      ASSERT_TRUE(other.has_value()) << left;
+      EXPECT_EQ(other->low, range->low) << left;
+      EXPECT_EQ(other->high, range->high) << left;
+    }
+  }
+  // The knee bends from 10 degrees of hyperextension to 145 of flexion.
+  EXPECT_NEAR(RangeOf(C::kKneeAngleL)->low, -10 * kDeg, 1e-12);
+  EXPECT_NEAR(RangeOf(C::kKneeAngleL)->high, 145 * kDeg, 1e-12);
 }
 
 // At rest the body stands upright, facing +x, its right at +z.
