@@ -1,6 +1,6 @@
 # Accuracy evaluations: the thesis's tables, reproduced on the simulator.
 trimo_add_library(NAME trimo_eval
-  SRCS table.cc solver_eval.cc session_eval.cc sync_eval.cc sync_loopback_eval.cc
+  SRCS table.cc clock_error_row.cc solver_eval.cc session_eval.cc sync_eval.cc sync_loopback_eval.cc
        calibration_eval.cc realism_eval.cc sweep_eval.cc alignment_eval.cc kinematics_eval.cc faults_eval.cc
        depth_calibration_eval.cc
        simulated_session.cc

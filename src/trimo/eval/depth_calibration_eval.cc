@@ -9,6 +9,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
+#include <iterator>
+#include <string>
 
 #include "trimo/client/sources.h"
 #include "trimo/eval/evals.h"
@@ -28,15 +31,32 @@ struct Way {
   double depth_rate_hz;  // server: frames asked for; client: searched
 };
 
+// How late three things were while the wand was waved: a message for the
+// server's io thread, the io thread's handling of a depth frame, and body
+// frames from capture to arrival. Their keys in the rows and their headers
+// in the table, in WayResult::lateness's order.
+struct LatenessKind {
+  const char* key;
+  const char* header;
+  int precision;
+};
+constexpr LatenessKind kLateness[] = {{"io_wait", "io wait", 2},
+                                      {"depth_io", "io/depth", 2},
+                                      {"arrival", "body late", 1}};
+struct Lateness {
+  double p99_ms = 0, max_ms = 0;
+};
+Lateness LatenessOf(const LogHistogram& seconds) {
+  return {1000 * seconds.Quantile(0.99), 1000 * seconds.max()};
+}
+
 struct WayResult {
   bool floor_marks = false;  // the world frame from the floor marks
   double worst_mm = 0, worst_deg = 0, mean_positions = 0;
   double server_cores = 0;  // CPU seconds a second, while waving
   double finder_ms_per_frame = 0;
   uint64_t finder_dropped = 0;
-  double arrival_p99_ms = 0, arrival_max_ms = 0;
-  double depth_io_p99_ms = 0, depth_io_max_ms = 0;
-  double io_wait_p99_ms = 0, io_wait_max_ms = 0;
+  std::array<Lateness, std::size(kLateness)> lateness;
 };
 
 // How long a message arriving at a random moment waits for the io thread:
@@ -157,12 +177,8 @@ StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
         out.worst_deg, RotationAngleBetween(pose, t->second) * 180 / M_PI);
   }
   const LatencyStats& l = server.latency();
-  out.arrival_p99_ms = 1000 * l.capture_to_arrival_s.Quantile(0.99);
-  out.arrival_max_ms = 1000 * l.capture_to_arrival_s.max();
-  out.depth_io_p99_ms = 1000 * l.depth_io_s.Quantile(0.99);
-  out.depth_io_max_ms = 1000 * l.depth_io_s.max();
-  out.io_wait_p99_ms = 1000 * probe.lateness_s().Quantile(0.99);
-  out.io_wait_max_ms = 1000 * probe.lateness_s().max();
+  out.lateness = {LatenessOf(probe.lateness_s()), LatenessOf(l.depth_io_s),
+                  LatenessOf(l.capture_to_arrival_s)};
   return out;
 }
 
@@ -182,13 +198,14 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
                {"positions", "positions/sensor", 1, 0},
                {"server_cores", "server cores", 1, 2},
                {"finder_ms", "finder ms/frame", 1, 1},
-               {"finder_dropped", "frames dropped", 1, 0},
-               {"io_wait_p99_ms", "io wait p99 ms", 1, 2},
-               {"io_wait_max_ms", "io wait max ms", 1, 2},
-               {"depth_io_p99_ms", "io/depth p99 ms", 1, 2},
-               {"depth_io_max_ms", "io/depth max ms", 1, 2},
-               {"arrival_p99_ms", "body late p99 ms", 1, 1},
-               {"arrival_max_ms", "body late max ms", 1, 1}};
+               {"finder_dropped", "frames dropped", 1, 0}};
+  for (const LatenessKind& k : kLateness) {
+    for (const char* q : {"p99", "max"}) {
+      t.columns.push_back({fmt::format("{}_{}_ms", k.key, q),
+                           fmt::format("{} {} ms", k.header, q), 1,
+                           k.precision});
+    }
+  }
   const double wave_s = options.seconds > 0 ? options.seconds : 20;
   const std::vector<std::string> rigs =
       options.rig.empty() ? std::vector<std::string>{"thesis4", "ring8"}
@@ -209,22 +226,23 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
           const WayResult r,
           RunWay(options, rig_name, static_cast<int>(rig.sensors.size()), way,
                  wave_s));
-      t.rows.push_back({{"rig", rig_name},
-                        {"way", way.name},
-                        {"world", r.floor_marks ? "floor marks"
-                                                : "a sensor's (marks missed)"},
-                        {"worst_mm", r.worst_mm},
-                        {"worst_deg", r.worst_deg},
-                        {"positions", r.mean_positions},
-                        {"server_cores", r.server_cores},
-                        {"finder_ms", r.finder_ms_per_frame},
-                        {"finder_dropped", r.finder_dropped},
-                        {"io_wait_p99_ms", r.io_wait_p99_ms},
-                        {"io_wait_max_ms", r.io_wait_max_ms},
-                        {"depth_io_p99_ms", r.depth_io_p99_ms},
-                        {"depth_io_max_ms", r.depth_io_max_ms},
-                        {"arrival_p99_ms", r.arrival_p99_ms},
-                        {"arrival_max_ms", r.arrival_max_ms}});
+      nlohmann::json row = {
+          {"rig", rig_name},
+          {"way", way.name},
+          {"world",
+           r.floor_marks ? "floor marks" : "a sensor's (marks missed)"},
+          {"worst_mm", r.worst_mm},
+          {"worst_deg", r.worst_deg},
+          {"positions", r.mean_positions},
+          {"server_cores", r.server_cores},
+          {"finder_ms", r.finder_ms_per_frame},
+          {"finder_dropped", r.finder_dropped}};
+      for (size_t k = 0; k < std::size(kLateness); ++k) {
+        const std::string key = kLateness[k].key;
+        row[key + "_p99_ms"] = r.lateness[k].p99_ms;
+        row[key + "_max_ms"] = r.lateness[k].max_ms;
+      }
+      t.rows.push_back(row);
     }
   }
   t.notes.push_back(

@@ -122,9 +122,9 @@ StatusOr<std::vector<std::vector<BodyFrame>>> SimulateRealismSession(
 // starts /proc/self/exe).
 StatusOr<EvalTable> EvalFaults(const EvalOptions& options);
 // Wand calibration with the wand found by the clients (at 15 and 10 Hz)
-// and by the server in their depth frames at 5 and 10 Hz, live on loopback, thesis4 and ring8
-// (--rig for one): pose errors, the server's CPU while waving, body
-// frames' lateness. --seconds: the waving (default 20).
+// and by the server in their depth frames at 5 and 10 Hz, live on loopback,
+// thesis4 and ring8 (--rig for one): pose errors, the server's CPU while
+// waving, body frames' lateness. --seconds: the waving (default 20).
 StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options);
 
 }  // namespace trimo

@@ -5,7 +5,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
+#include <iterator>
 #include <map>
 
 #include "trimo/eval/evals.h"
@@ -44,6 +46,15 @@ constexpr RealRange kReal[] = {
 };
 constexpr double kRealInferredLow = 0.01, kRealInferredHigh = 0.16;
 
+// The joint classes of TrackerStatistics::jitter, in its order: their
+// names in the rows' keys and in the columns' headers.
+struct ClassNames {
+  const char* key;
+  const char* header;
+};
+constexpr ClassNames kClasses[] = {
+    {"trunk", "trunk"}, {"limb", "limb"}, {"extremity", "extr."}};
+
 }  // namespace
 
 RealismTarget RealismTargetFor(const std::string& key) {
@@ -65,11 +76,12 @@ nlohmann::json RealismRow(const std::string& source, const std::string& sensor,
   nlohmann::json row;
   row["source"] = source;
   row["sensor"] = sensor;
-  const char* names[] = {"trunk", "limb", "extremity"};
-  for (size_t c = 0; c < 3; ++c) {
-    row[fmt::format("{}_robust_m", names[c])] = s.jitter[c].robust_m;
-    row[fmt::format("{}_std_m", names[c])] = s.jitter[c].std_m;
-    row[fmt::format("{}_jumps", names[c])] = s.jitter[c].jump_share;
+  static_assert(std::size(kClasses) == std::tuple_size_v<decltype(s.jitter)>);
+  for (size_t c = 0; c < std::size(kClasses); ++c) {
+    const std::string k = kClasses[c].key;
+    row[k + "_robust_m"] = s.jitter[c].robust_m;
+    row[k + "_std_m"] = s.jitter[c].std_m;
+    row[k + "_jumps"] = s.jitter[c].jump_share;
   }
   row["bone_length_std_m"] = s.bone_length_std_m;
   row["inferred_share"] = s.inferred_share;
@@ -150,20 +162,19 @@ StatusOr<std::vector<std::vector<BodyFrame>>> SimulateRealismSession(
 StatusOr<EvalTable> EvalRealism(const EvalOptions& options) {
   EvalTable table;
   table.name = "realism";
-  table.columns = {{"source", "source"},
-                   {"sensor", "sensor"},
-                   {"trunk_robust_m", "trunk robust mm", 1000, 2},
-                   {"trunk_std_m", "trunk std mm", 1000, 2},
-                   {"limb_robust_m", "limb robust mm", 1000, 2},
-                   {"limb_std_m", "limb std mm", 1000, 2},
-                   {"extremity_robust_m", "extr. robust mm", 1000, 2},
-                   {"extremity_std_m", "extr. std mm", 1000, 2},
-                   {"trunk_jumps", "trunk jumps %", 100, 2},
-                   {"limb_jumps", "limb jumps %", 100, 2},
-                   {"extremity_jumps", "extr. jumps %", 100, 2},
-                   {"bone_length_std_m", "bone std mm", 1000, 2},
-                   {"inferred_share", "inferred %", 100, 1},
-                   {"verdict", "against real Kinect v2"}};
+  table.columns = {{"source", "source"}, {"sensor", "sensor"}};
+  for (const ClassNames& c : kClasses) {
+    const std::string k = c.key, h = c.header;
+    table.columns.push_back({k + "_robust_m", h + " robust mm", 1000, 2});
+    table.columns.push_back({k + "_std_m", h + " std mm", 1000, 2});
+  }
+  for (const ClassNames& c : kClasses) {
+    table.columns.push_back({std::string(c.key) + "_jumps",
+                             std::string(c.header) + " jumps %", 100, 2});
+  }
+  table.columns.push_back({"bone_length_std_m", "bone std mm", 1000, 2});
+  table.columns.push_back({"inferred_share", "inferred %", 100, 1});
+  table.columns.push_back({"verdict", "against real Kinect v2"});
   if (!options.files.empty()) {
     table.title =
         "Tracker realism: jitter (second difference / sqrt 6), jumps over "

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "trimo/eval/clock_error_row.h"
 #include "trimo/eval/error_stats.h"
 #include "trimo/eval/evals.h"
 #include "trimo/server/capture_server.h"
@@ -38,19 +39,10 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
       "error range",
       clients, seconds, 1000 * server.sync_interval_s,
       1000 * server.sync_burst_interval_s, server.sync_burst_s);
-  t.columns = {{"network", "network"},
-               {"method", "method"},
-               {"frames", "frames", 1, 0},
-               {"bin_0_2ms", "(0,2) ms", 1, 4},
-               {"bin_2_4ms", "[2,4)", 1, 4},
-               {"bin_4_11ms", "[4,11)", 1, 4},
-               {"bin_11ms_up", ">= 11", 1, 4},
-               {"mae_s", "mean (ms)", 1e3, 3},
-               {"p99_s", "p99 (ms)", 1e3, 3},
-               {"p99_steady_ms", "p99 after 2 s", 1, 3},
-               {"max_s", "max (ms)", 1e3, 3},
-               {"converge_s", "converge s", 1, 1},
-               {"converge_after_jump_s", "after jump s", 1, 1}};
+  t.columns = {{"network", "network"}, {"method", "method"}};
+  for (const EvalColumn& c : ClockErrorColumns()) t.columns.push_back(c);
+  t.columns.push_back({"converge_s", "converge s", 1, 1});
+  t.columns.push_back({"converge_after_jump_s", "after jump s", 1, 1});
   struct Net {
     const char* name;
     NetworkParams params;
@@ -134,37 +126,12 @@ StatusOr<EvalTable> EvalSync(const EvalOptions& options) {
          {std::tuple<const char*, std::vector<double>*, std::vector<double>*>{
               "thesis (latest exchange)", &err_thesis, &steady_thesis},
           {"trimo (bounds + drift)", &err_ours, &steady_ours}}) {
-      std::vector<double> e = *errs;
-      std::sort(steady->begin(), steady->end());
-      std::sort(e.begin(), e.end());
-      const double n = static_cast<double>(e.size());
-      auto share = [&](double lo, double hi) {
-        return static_cast<double>(
-                   std::count_if(e.begin(), e.end(),
-                                 [&](double x) { return x >= lo && x < hi; })) /
-               n;
-      };
-      double sum = 0;
-      for (double x : e) sum += x;
-      nlohmann::json extra = {
-          {"p50_ms", 1000 * e[static_cast<size_t>(0.5 * (n - 1))]},
-          {"p99_ms", 1000 * e[static_cast<size_t>(0.99 * (n - 1))]},
-          {"p99_steady_ms", 1000 * LowerQuantileOfSorted(*steady, 0.99)},
-          {"max_ms", 1000 * e.back()},
-          {"converge_s", converge[method]}};
-      if (net.jump_s != 0) extra["converge_after_jump_s"] = rejump[method];
+      nlohmann::json row = {{"network", net.name}, {"method", name}};
+      row.update(ClockErrorFields(*errs, *steady));
+      row["converge_s"] = converge[method];
+      if (net.jump_s != 0) row["converge_after_jump_s"] = rejump[method];
       ++method;
-      t.rows.push_back({{"network", net.name},
-                        {"method", name},
-                        {"frames", e.size()},
-                        {"bin_0_2ms", share(0, 0.002)},
-                        {"bin_2_4ms", share(0.002, 0.004)},
-                        {"bin_4_11ms", share(0.004, 0.011)},
-                        {"bin_11ms_up", share(0.011, 1e9)},
-                        {"mae_s", sum / n},
-                        {"p99_s", e[static_cast<size_t>(0.99 * (n - 1))]},
-                        {"max_s", e.back()}});
-      t.rows.back().update(extra);
+      t.rows.push_back(row);
     }
   }
   TRIMO_RETURN_IF_ERROR(AddLoopbackSyncRows(options, t));

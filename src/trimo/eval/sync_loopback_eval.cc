@@ -13,6 +13,7 @@
 #include <random>
 
 #include "trimo/client/sources.h"
+#include "trimo/eval/clock_error_row.h"
 #include "trimo/eval/delay_proxy.h"
 #include "trimo/eval/error_stats.h"
 #include "trimo/eval/evals.h"
@@ -110,31 +111,12 @@ Status AddLoopbackSyncRows(const EvalOptions& options, EvalTable& table) {
       converge = std::max(converge, ConvergeTime(r, 0.001));
     }
     if (e.empty()) return InternalError("no frames reached the server");
-    std::sort(e.begin(), e.end());
-    std::sort(steady.begin(), steady.end());
-    const double n = static_cast<double>(e.size());
-    auto share = [&](double lo, double hi) {
-      return static_cast<double>(
-                 std::count_if(e.begin(), e.end(),
-                               [&](double x) { return x >= lo && x < hi; })) /
-             n;
-    };
-    table.rows.push_back(
-        {{"network", fmt::format("loopback proxy 0-{:.0f} ms", jitter_ms)},
-         {"method", "trimo over TCP"},
-         {"frames", e.size()},
-         {"bin_0_2ms", share(0, 0.002)},
-         {"bin_2_4ms", share(0.002, 0.004)},
-         {"bin_4_11ms", share(0.004, 0.011)},
-         {"bin_11ms_up", share(0.011, 1e9)},
-         {"mae_s", std::accumulate(e.begin(), e.end(), 0.0) / n},
-         {"p50_ms", 1000 * e[static_cast<size_t>(0.5 * (n - 1))]},
-         {"p99_s", e[static_cast<size_t>(0.99 * (n - 1))]},
-         {"p99_ms", 1000 * e[static_cast<size_t>(0.99 * (n - 1))]},
-         {"p99_steady_ms", 1000 * LowerQuantileOfSorted(steady, 0.99)},
-         {"max_s", e.back()},
-         {"max_ms", 1000 * e.back()},
-         {"converge_s", converge}});
+    nlohmann::json row = {
+        {"network", fmt::format("loopback proxy 0-{:.0f} ms", jitter_ms)},
+        {"method", "trimo over TCP"}};
+    row.update(ClockErrorFields(std::move(e), std::move(steady)));
+    row["converge_s"] = converge;
+    table.rows.push_back(row);
   }
   return Status::Ok();
 }

@@ -7,3 +7,5 @@ trimo_add_library(NAME trimo_server
 
 trimo_add_test(NAME trimo_server_depth_wand_finder_test SRCS depth_wand_finder_test.cc
   DEPS trimo_server trimo_sim)
+trimo_add_test(NAME trimo_server_report_test SRCS server_report_test.cc
+  DEPS trimo_server)

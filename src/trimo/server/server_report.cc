@@ -2,25 +2,16 @@
 
 namespace trimo {
 
-nlohmann::json ClientReportJson(const ClientReport& r) {
-  return {{"peer", r.peer},
-          {"name", r.name},
-          {"sensor_id", r.sensor_id},
-          {"body_frames", r.body_frames},
-          {"depth_frames", r.depth_frames},
-          {"clock_offset_s", r.clock_offset_s},
-          {"clock_drift", r.clock_drift},
-          {"sync_bound_s", r.sync_bound_s},
-          {"wand_observations", r.wand_observations},
-          {"wand_found", r.wand_found},
-          {"wand_input", r.wand_input},
-          {"dropped_frames", r.dropped_frames},
-          {"untimely_frames", r.untimely_frames},
-          {"backwards_frames", r.backwards_frames},
-          {"rate_limited_frames", r.rate_limited_frames},
-          {"pose_source", r.pose_source},
-          {"closed_because", r.closed_because}};
-}
+// The report's fields under their own names; nlohmann writes the function.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ClientReport, peer, name, sensor_id,
+                                   body_frames, depth_frames, clock_offset_s,
+                                   clock_drift, sync_bound_s, wand_observations,
+                                   wand_found, wand_input, dropped_frames,
+                                   untimely_frames, backwards_frames,
+                                   rate_limited_frames, pose_source,
+                                   closed_because)
+
+nlohmann::json ClientReportJson(const ClientReport& r) { return r; }
 
 nlohmann::json ServerReportJson(const CaptureServer& server) {
   nlohmann::json j;

@@ -131,12 +131,14 @@ class [[nodiscard]] StatusOr {
 // that uses the macro itself.
 #define TRIMO_RETURN_IF_ERROR(expr) \
   TRIMO_RETURN_IF_ERROR_NAMED_(expr, TRIMO_CONCAT_(trimo_status_, __COUNTER__))
-#define TRIMO_RETURN_IF_ERROR_NAMED_(expr, name) \
-  do {                                           \
-    ::trimo::Status name = (expr);               \
-    if (!name.ok()) {                            \
-      return name;                               \
-    }                                            \
+#define TRIMO_RETURN_IF_ERROR_NAMED_(expr, name)        \
+  do {                                                  \
+    ::trimo::Status name = (expr);                      \
+    /* name is a variable's name, not an expression: */ \
+    /* NOLINTNEXTLINE(bugprone-macro-parentheses) */    \
+    if (!name.ok()) {                                   \
+      return name;                                      \
+    }                                                   \
   } while (false)
 
 // `TRIMO_ASSIGN_OR_RETURN(auto x, F());` binds the value or returns the error.
