@@ -46,8 +46,12 @@ case "$mode" in
     cmake --build build-asan -j "$jobs"
     ;;
   fuzz)
-    # A unity build: the readers' libraries compile in half the time.
+    # A unity build: the readers' libraries compile in half the time. -O1
+    # with line tables, as the sanitizer build: 130 s against 157 s for
+    # -O2 -g from scratch, for 17 % fewer inputs a second
+    # (docs/measurements.md).
     CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTRIMO_WERROR=ON \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
       -DTRIMO_FUZZ=ON -DTRIMO_BUILD_TESTS=OFF -DTRIMO_BUILD_BENCHMARKS=OFF \
       -DTRIMO_BUILD_EVALS=OFF -DCMAKE_UNITY_BUILD=ON
     cmake --build build-fuzz -j "$jobs" --target trimo_frame_decoder_fuzzer \

@@ -55,8 +55,17 @@ endif()
 # and with the machine busy one run in several came out near the 5 mm
 # bound (5.5 mm; 1.9-2.4 mm when not busy); at 10 Hz twice the wand
 # positions, 1.4-1.9 mm with a core kept busy beside it.
+# Under the sanitizers only the pipe bridge: it is the one that runs trimo's
+# own client (the Python client's side there is the server alone, which the
+# pipe's run exercises as well), and the test runs alone, so half its time
+# is time off the whole suite.
+if(TRIMO_SANITIZE)
+  set(TRIMO_BRIDGES pipe)
+else()
+  set(TRIMO_BRIDGES both)
+endif()
 trimo_add_script_test(NAME trimo_bridge_calibration_test SCRIPT bridge_calibration_test.sh
-  ARGS ${PROJECT_SOURCE_DIR} thesis4 both 10 TIMEOUT 300)
+  ARGS ${PROJECT_SOURCE_DIR} thesis4 ${TRIMO_BRIDGES} 10 TIMEOUT 300)
 if(TRIMO_BUILD_TESTS)
   # Four bridges replaying depth in real time while the server finds the
   # wand in it: the sanitizer suite's other tests would starve it.
