@@ -8,13 +8,11 @@
 #include <random>
 
 #include "trimo/eval/clock_error_row.h"
-#include "trimo/eval/error_stats.h"
 #include "trimo/eval/evals.h"
 #include "trimo/server/capture_server.h"
 #include "trimo/sim/sensor_sim.h"
 #include "trimo/sim/simulated_exchange.h"
 #include "trimo/sync/clock_sync.h"
-#include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 
 namespace trimo {

@@ -9,17 +9,14 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <numeric>
 #include <random>
 
 #include "trimo/client/sources.h"
 #include "trimo/eval/clock_error_row.h"
 #include "trimo/eval/delay_proxy.h"
-#include "trimo/eval/error_stats.h"
 #include "trimo/eval/evals.h"
 #include "trimo/eval/sim_client_threads.h"
 #include "trimo/server/capture_server.h"
-#include "trimo/util/quantile.h"
 #include "trimo/util/time.h"
 
 namespace trimo {

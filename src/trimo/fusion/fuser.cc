@@ -1,7 +1,5 @@
 #include "trimo/fusion/fuser.h"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cmath>
 
