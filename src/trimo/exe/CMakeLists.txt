@@ -1,5 +1,6 @@
 set(TRIMO_COMMAND_SRCS info_command.cc simulate_command.cc fuse_command.cc network_commands.cc
-  export_command.cc calibrate_command.cc demo_command.cc report_command.cc)
+  export_command.cc calibrate_command.cc demo_command.cc report_command.cc
+  import_command.cc)
 set(TRIMO_COMMAND_DEPS CLI11::CLI11 trimo_client trimo_server trimo_viz trimo_formats trimo_sim trimo_report trimo_util
   nlohmann_json::nlohmann_json fmt::fmt)
 if(TRIMO_BUILD_EVALS)

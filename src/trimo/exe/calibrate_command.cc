@@ -15,102 +15,12 @@
 #include "trimo/protocol/convert.h"
 #include "trimo/server/calibration_session.h"
 #include "trimo/server/capture_server.h"
-#include "trimo/sync/clock_sync.h"
+#include "trimo/server/offline_calibration.h"
 #include "trimo/util/console.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
 namespace {
-
-struct RecordedSensor {
-  PinholeCamera camera;
-  std::optional<Rigid3> truth;
-  std::optional<wire::SensorTruth> clock_truth;
-  ClockSync sync;
-  bool has_sync = false;
-  double ToServer(int64_t t_client_ns) const {
-    if (has_sync) return NanosToSeconds(sync.ClientToServer(t_client_ns));
-    if (clock_truth)
-      return NanosToSeconds(
-          TrueTimeOfSimulatedStamp(*clock_truth, t_client_ns));
-    return NanosToSeconds(t_client_ns);
-  }
-};
-
-// Samples of a recording for one method: recorded wand observations, or
-// body landmarks, in server time by the recorded clock exchanges (or the
-// simulator's clocks).
-StatusOr<
-    std::pair<std::vector<PointSample>, std::map<uint32_t, RecordedSensor>>>
-SamplesOf(const std::string& path, CalibrationMethod method, bool strict) {
-  TRIMO_ASSIGN_OR_RETURN(const RecordingContents rec, ReadRecording(path));
-  CheckRecordingDamage("calibrate", path, rec, strict);
-  std::map<uint32_t, RecordedSensor> sensors;
-  for (const wire::RecordEntry& e : rec.entries) {
-    if (e.has_sensor_truth()) {
-      RecordedSensor& s = sensors[e.sensor_truth().sensor_id()];
-      s.truth = FromWire(e.sensor_truth().world_from_sensor());
-      s.clock_truth = e.sensor_truth();
-      s.camera.fx = e.sensor_truth().intrinsics().fx();
-      s.camera.fy = e.sensor_truth().intrinsics().fy();
-      s.camera.cx = e.sensor_truth().intrinsics().cx();
-      s.camera.cy = e.sensor_truth().intrinsics().cy();
-    }
-    if (!e.has_message()) continue;
-    const wire::Envelope& m = e.message();
-    if (m.has_handshake()) {
-      RecordedSensor& s = sensors[m.handshake().sensor_id()];
-      s.camera = CameraFromWire(m.handshake().sensor());
-      if (m.handshake().sensor().has_simulated_truth()) {
-        const wire::SensorTruth& t = m.handshake().sensor().simulated_truth();
-        s.truth = FromWire(t.world_from_sensor());
-      }
-    } else if (m.has_time_sync_reply()) {
-      auto it = sensors.find(e.sensor_id());
-      if (it == sensors.end()) continue;
-      const wire::TimeSyncReply& r = m.time_sync_reply();
-      it->second.sync.Add({r.t1_server_ns(), r.t2_client_ns(), r.t3_client_ns(),
-                           e.t_server_ns()});
-      it->second.has_sync = true;
-    }
-  }
-  if (sensors.empty())
-    return FailedPreconditionError(path +
-                                   " names no sensors (no handshakes or sensor "
-                                   "truth records)");
-  std::vector<PointSample> samples;
-  for (const wire::RecordEntry& e : rec.entries) {
-    if (!e.has_message()) continue;
-    const wire::Envelope& m = e.message();
-    const bool skeleton = method == CalibrationMethod::kSkeleton;
-    if (!skeleton && m.has_wand_observation()) {
-      const wire::WandObservation& w = m.wand_observation();
-      auto it = sensors.find(w.sensor_id());
-      if (!w.found() || it == sensors.end()) continue;
-      samples.push_back({w.sensor_id(), it->second.ToServer(w.t_client_ns()), 0,
-                         ToEigen(w.tip_in_sensor()),
-                         std::clamp(w.quality(), 0.05, 1.0)});
-    } else if (skeleton && m.has_body_frame()) {
-      auto f = FromWire(m.body_frame());
-      if (!f.ok() || f->bodies.size() != 1) continue;
-      auto it = sensors.find(f->sensor_id.value);
-      if (it == sensors.end()) continue;
-      AppendSkeletonLandmarks(f->sensor_id.value,
-                              it->second.ToServer(f->t_client_ns), f->bodies[0],
-                              &samples);
-    }
-  }
-  if (samples.empty()) {
-    return FailedPreconditionError(
-        method == CalibrationMethod::kSkeleton
-            ? path + " has no body frames with one person in them"
-            : path +
-                  " has no wand observations: record a wand calibration with "
-                  "`trimo calibrate --port` or `trimo server "
-                  "--calibrate-seconds`, or use --method skeleton");
-  }
-  return std::pair(std::move(samples), std::move(sensors));
-}
 
 void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
            const std::string& out, bool json) {
@@ -255,29 +165,14 @@ void RegisterCalibrateCommand(CLI::App& app) {
   cmd->callback([o]() {
     auto fail = [](const Status& s) { ExitWithError("calibrate", s); };
     if (!o->recording.empty()) {
-      auto got = SamplesOf(o->recording, o->method, o->strict);
-      if (!got.ok()) fail(got.status());
-      std::map<uint32_t, PinholeCamera> cameras;
-      std::map<uint32_t, Rigid3> truth;
-      for (const auto& [id, s] : got->second) {
-        cameras[id] = s.camera;
-        if (s.truth) truth[id] = *s.truth;
-      }
-      StatusOr<Calibration> c =
-          o->method == CalibrationMethod::kWand
-              ? CalibrateWithWand(got->first, cameras)
-          : o->method == CalibrationMethod::kTwoPosition
-              ? CalibrateTwoPosition(got->first, cameras)
-              : CalibrateFromSkeletons(got->first, cameras);
+      const RecordingContents rec =
+          ReadRecordingOrExit("calibrate", o->recording, o->strict);
+      auto c = CalibrateRecordingOffline(rec, o->recording, o->method,
+                                         o->server.require_floor_marks);
       if (!c.ok()) fail(c.status());
-      if (o->server.require_floor_marks &&
-          o->method == CalibrationMethod::kWand) {
-        const Status marks = RequireFloorMarks(*c);
-        if (!marks.ok()) fail(marks);
-      }
-      const Status w = WriteCalibrationFile(*c, o->out);
+      const Status w = WriteCalibrationFile(c->calibration, o->out);
       if (!w.ok()) fail(w);
-      Print(*c, truth, o->out, o->json);
+      Print(c->calibration, c->truth, o->out, o->json);
       std::exit(kExitOk);
     }
     auto token = ResolveToken(o->token, o->token_file);

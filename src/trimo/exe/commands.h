@@ -30,6 +30,7 @@ void RegisterExportCommand(CLI::App& app);
 void RegisterCalibrateCommand(CLI::App& app);
 void RegisterDemoCommand(CLI::App& app);
 void RegisterReportCommand(CLI::App& app);
+void RegisterImportCommand(CLI::App& app);
 
 // Exit codes shared by all subcommands.
 inline constexpr int kExitOk = 0;

@@ -42,6 +42,7 @@ int Run(int argc, char** argv) {
   trimo::RegisterClientCommand(app);
   trimo::RegisterCalibrateCommand(app);
   trimo::RegisterExportCommand(app);
+  trimo::RegisterImportCommand(app);
   trimo::RegisterReportCommand(app);
   trimo::RegisterDemoCommand(app);
 

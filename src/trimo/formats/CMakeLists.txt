@@ -4,7 +4,9 @@
 trimo_add_library(NAME trimo_formats
   SRCS text_file.cc recording.cc kinect_mapping.cc bvh.cc asf_amc.cc
        ntu_skeleton.cc trc.cc file_info.cc export.cc c3d.cc ground_truth.cc
-  DEPS trimo_protocol trimo_kinematics trimo_skeleton trimo_util Eigen3::Eigen
+       recording_clocks.cc k4abt_json.cc body_csv.cc session_import.cc
+       sensor_export.cc
+  DEPS trimo_protocol trimo_sync trimo_kinematics trimo_skeleton trimo_util Eigen3::Eigen
   PRIVATE_DEPS Boost::boost fmt::fmt nlohmann_json::nlohmann_json)
 
 trimo_add_test(NAME trimo_formats_recording_test SRCS recording_test.cc DEPS trimo_formats)

@@ -1,5 +1,5 @@
 trimo_add_library(NAME trimo_server
-  SRCS offline_fusion.cc capture_server.cc calibration_session.cc server_report.cc
+  SRCS offline_fusion.cc offline_calibration.cc capture_server.cc calibration_session.cc server_report.cc
        depth_wand_finder.cc
   DEPS trimo_calib trimo_pipeline trimo_sync trimo_formats trimo_net trimo_protocol trimo_util
        spdlog::spdlog nlohmann_json::nlohmann_json

@@ -9,8 +9,8 @@
 
 #include "trimo/formats/ground_truth.h"
 #include "trimo/formats/recording.h"
+#include "trimo/formats/recording_clocks.h"
 #include "trimo/protocol/convert.h"
-#include "trimo/sync/clock_sync.h"
 #include "trimo/util/option_check.h"
 #include "trimo/util/time.h"
 
@@ -20,10 +20,7 @@ namespace {
 struct SensorState {
   Rigid3 world_from_sensor;
   PinholeCamera camera;
-  wire::SensorTruth clock_truth;  // simulated sensors: their clock
   bool has_pose = false;
-  ClockSync sync;  // from recorded exchanges (server recordings)
-  bool has_sync = false;
 };
 
 // The largest distance between the joints of two fused frames, or nothing
@@ -77,7 +74,9 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
   // The live session's fused frames of this method, by instant.
   std::map<int64_t, const wire::FusedFrame*> live_frames;
   std::vector<wire::GroundTruthFrame> live_truth;
+  RecordingClocks clocks;
   for (const wire::RecordEntry& e : contents.entries) {
+    clocks.Add(e);
     if (e.has_sensor_truth()) {
       const wire::SensorTruth& t = e.sensor_truth();
       SensorState& s = sensors[t.sensor_id()];
@@ -89,7 +88,6 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       s.camera.cy = t.intrinsics().cy();
       s.camera.width = static_cast<int>(t.depth_width());
       s.camera.height = static_cast<int>(t.depth_height());
-      s.clock_truth = t;
     } else if (e.has_ground_truth()) {
       truth.Add(e.ground_truth());
     } else if (e.has_fusion_settings()) {
@@ -115,13 +113,6 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       wire::GroundTruthFrame g = e.message().body_frame().simulated_truth();
       g.set_t_true_ns(e.t_capture_server_ns());
       live_truth.push_back(std::move(g));
-    } else if (e.has_message() && e.message().has_time_sync_reply()) {
-      auto it = sensors.find(e.sensor_id());
-      if (it == sensors.end()) continue;
-      const wire::TimeSyncReply& r = e.message().time_sync_reply();
-      it->second.sync.Add({r.t1_server_ns(), r.t2_client_ns(), r.t3_client_ns(),
-                           e.t_server_ns()});
-      it->second.has_sync = true;
     }
   }
   // A live session's recording says how it fused: the same again.
@@ -255,17 +246,15 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     if (summary.live_session && e.t_capture_server_ns() == 0) continue;
     auto frame = FromWire(e.message().body_frame());
     if (!frame.ok()) continue;  // a bad frame is skipped, the rest fused
-    auto it = sensors.find(frame->sensor_id.value);
-    if (it == sensors.end()) continue;
-    const SensorState& s = it->second;
+    if (!sensors.count(frame->sensor_id.value)) continue;
     ++summary.body_frames;
-    // Client clock to server clock: as the live session had it, by the
-    // recorded exchanges, or the simulator's clock.
+    // Client clock to server clock: as the live session had it, or by the
+    // recorded exchanges, the import's offset or the simulator's clock.
     const int64_t t_capture =
-        summary.live_session ? e.t_capture_server_ns()
-        : s.has_sync
-            ? s.sync.ClientToServer(frame->t_client_ns)
-            : TrueTimeOfSimulatedStamp(s.clock_truth, frame->t_client_ns);
+        summary.live_session
+            ? e.t_capture_server_ns()
+            : clocks.ToRecordingTime(frame->sensor_id.value,
+                                     frame->t_client_ns);
     pipeline.Push(std::move(*frame), t_capture, &instants);
     TRIMO_RETURN_IF_ERROR(write());
   }
