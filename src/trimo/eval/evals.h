@@ -134,4 +134,11 @@ StatusOr<EvalTable> EvalFaults(const EvalOptions& options);
 // waving, body frames' lateness. --seconds: the waving (default 20).
 StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options);
 
+// Import of body trackers' files: a two-person session (thesis4, 60 s by
+// default) written as Azure Kinect JSON, NTU and body CSV per sensor,
+// imported with clocks from the motion or shared, calibrated from people
+// and fused; per format the time taken, the clock offsets' error, the
+// calibration's and the MAE beside the same session as trimo recorded it.
+StatusOr<EvalTable> EvalImport(const EvalOptions& options);
+
 }  // namespace trimo

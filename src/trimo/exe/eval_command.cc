@@ -121,6 +121,14 @@ void RegisterEvalCommand(CLI::App& app) {
        "waved, how late body frames arrive meanwhile; thesis4 and ring8 "
        "(--rig for one), --seconds the waving (default 20); about 5 min",
        &EvalDepthCalibration},
+      {"import",
+       "Body trackers' files in: a two-person session (thesis4, --seconds "
+       "default 60, --sets seeds default 2) written as Azure Kinect JSON, "
+       "NTU RGB+D and body CSV files, imported (clocks from the motion or "
+       "shared), calibrated from people and fused; time taken, clock "
+       "offset errors, calibration errors and the MAE beside the same "
+       "session as trimo recorded it",
+       &EvalImport},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);

@@ -20,3 +20,6 @@ trimo_add_test(NAME trimo_formats_c3d_test SRCS c3d_test.cc DEPS trimo_formats t
 # Every reader, the scenario's included (it names motion files).
 trimo_add_fuzzer(NAME trimo_reader_fuzzer SRCS reader_fuzzer.cc
   DEPS trimo_formats trimo_sim trimo_calib)
+trimo_add_test(NAME trimo_formats_k4abt_json_test SRCS k4abt_json_test.cc DEPS trimo_formats nlohmann_json::nlohmann_json)
+trimo_add_test(NAME trimo_formats_body_csv_test SRCS body_csv_test.cc DEPS trimo_formats)
+trimo_add_test(NAME trimo_formats_session_import_test SRCS session_import_test.cc DEPS trimo_formats trimo_sim)

@@ -48,19 +48,29 @@ wire::SensorDescription DescriptionOf(const SensorTrack& track) {
   return d;
 }
 
+// Two files of one device hold the same bodies at the same instants: the
+// first 60 frames with bodies compared (frames without any, the same in
+// every file of an empty room, say nothing).
 bool SameFrames(const SensorTrack& a, const SensorTrack& b) {
-  const size_t n = std::min<size_t>({a.frames.size(), b.frames.size(), 60});
-  if (n == 0 || a.frames.size() != b.frames.size()) return false;
-  for (size_t i = 0; i < n; ++i) {
-    const BodyFrame& fa = a.frames[i];
-    const BodyFrame& fb = b.frames[i];
-    if (fa.t_client_ns != fb.t_client_ns ||
-        fa.bodies.size() != fb.bodies.size())
+  auto with_bodies = [](const SensorTrack& t) {
+    std::vector<const BodyFrame*> out;
+    for (const BodyFrame& f : t.frames) {
+      if (f.bodies.empty()) continue;
+      out.push_back(&f);
+      if (out.size() == 60) break;
+    }
+    return out;
+  };
+  const auto fa = with_bodies(a), fb = with_bodies(b);
+  if (fa.size() != fb.size() || fa.size() < 10) return false;
+  for (size_t i = 0; i < fa.size(); ++i) {
+    if (fa[i]->t_client_ns != fb[i]->t_client_ns ||
+        fa[i]->bodies.size() != fb[i]->bodies.size())
       return false;
-    for (size_t k = 0; k < fa.bodies.size(); ++k)
+    for (size_t k = 0; k < fa[i]->bodies.size(); ++k)
       for (JointType j : AllJoints())
-        if (fa.bodies[k].joints[j].position_in_sensor !=
-            fb.bodies[k].joints[j].position_in_sensor)
+        if (fa[i]->bodies[k].joints[j].position_in_sensor !=
+            fb[i]->bodies[k].joints[j].position_in_sensor)
           return false;
   }
   return true;

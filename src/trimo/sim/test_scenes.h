@@ -1,12 +1,16 @@
 #pragma once
 
+#include <algorithm>
+#include <map>
 #include <memory>
 #include <utility>
 
 #include "trimo/sim/body_model.h"
 #include "trimo/sim/rig.h"
+#include "trimo/sim/scenario.h"
 #include "trimo/sim/scene.h"
 #include "trimo/sim/sensor_sim.h"
+#include "trimo/util/time.h"
 
 namespace trimo::testing {
 
@@ -60,6 +64,26 @@ inline SimulationParams QuietParams() {
   p.skeleton.failure_rate_hz = 0;
   p.skeleton.failure_hard_rate_hz = 0;
   return p;
+}
+
+// The frames and clocks of some of a scenario's sensors, each simulated as
+// its client would (the same frames as in the whole session).
+struct SimulatedSensors {
+  std::map<uint32_t, std::vector<SimulatedBodyFrame>> frames;
+  std::map<uint32_t, ClientClock> clocks;
+};
+inline StatusOr<SimulatedSensors> SimulateSensors(
+    const Scenario& scenario, const std::vector<uint32_t>& ids) {
+  TRIMO_ASSIGN_OR_RETURN(const Scene scene, BuildScene(scenario));
+  TRIMO_ASSIGN_OR_RETURN(const Rig rig, LoadRig(scenario.rig));
+  SimulatedSensors out;
+  for (const VirtualSensor& s : rig.sensors) {
+    if (std::find(ids.begin(), ids.end(), s.id) == ids.end()) continue;
+    SensorSimulator sim(s, scenario.params, scenario.seed);
+    sim.RunUntil(scene, SecondsToNanos(scenario.seconds), &out.frames[s.id]);
+    out.clocks[s.id] = sim.clock();
+  }
+  return out;
 }
 
 }  // namespace trimo::testing

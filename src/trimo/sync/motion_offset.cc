@@ -99,6 +99,10 @@ constexpr size_t kMinChannelSteps = 30;
 struct Correlation {
   double r = std::nan("");
   size_t n = 0;  // grid steps with at least one channel in both
+  // How much the overlap says: Fisher's z of r times the square root of
+  // the overlap. An offset that pairs a looping motion's laps leaves less
+  // overlap than the true one, and so less evidence at the same r.
+  double evidence = std::nan("");
 };
 
 // The correlation of ref[i] and other[i - lag] over indices [lo, hi) of
@@ -139,7 +143,11 @@ Correlation CorrelateAt(const GridSignal& ref, const GridSignal& other,
     weighted += (sxy[c] - sx[c] * sy[c] / dn) / std::sqrt(vx * vy);
     weight += 1;
   }
-  if (weight > 0) out.r = weighted / weight;
+  if (weight > 0) {
+    out.r = weighted / weight;
+    out.evidence = std::atanh(std::clamp(out.r, -0.999, 0.999)) *
+                   std::sqrt(static_cast<double>(steps) / ref.hz);
+  }
   return out;
 }
 
@@ -306,7 +314,8 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
       Correlation c = CorrelateAt(r, o, lag, static_cast<size_t>(lo),
                                   static_cast<size_t>(hi));
       // Gaps may leave less than half the overlap seen by both.
-      if (static_cast<long>(c.n) * 2 < need_steps) c.r = std::nan("");
+      if (static_cast<long>(c.n) * 2 < need_steps)
+        c.r = c.evidence = std::nan("");
       out.emplace_back(lag, c);
     }
     return out;
@@ -314,8 +323,10 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
   auto best_of = [](const std::vector<std::pair<long, Correlation>>& v) {
     size_t best = v.size();
     for (size_t i = 0; i < v.size(); ++i) {
-      if (std::isnan(v[i].second.r)) continue;
-      if (best == v.size() || v[i].second.r > v[best].second.r) best = i;
+      if (std::isnan(v[i].second.evidence)) continue;
+      if (best == v.size() ||
+          v[i].second.evidence > v[best].second.evidence)
+        best = i;
     }
     return best;
   };
@@ -330,18 +341,25 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
         need_s, options.max_offset_s));
   }
   MotionOffset out;
-  // The rival: the best other peak (a local maximum) away from the best.
+  // The rival: the other peak (a local maximum) away from the best with
+  // the most evidence.
   const auto rival_steps =
       static_cast<long>(options.rival_distance_s * ref_c.hz);
+  double rival_evidence = 0;
   for (size_t i = 1; i + 1 < coarse.size(); ++i) {
-    const double r = coarse[i].second.r;
-    if (std::isnan(r) || std::abs(coarse[i].first - coarse[cb].first) <=
+    const double e = coarse[i].second.evidence;
+    if (std::isnan(e) || std::abs(coarse[i].first - coarse[cb].first) <=
                              rival_steps)
       continue;
-    const double left = coarse[i - 1].second.r, right = coarse[i + 1].second.r;
-    if ((std::isnan(left) || r >= left) && (std::isnan(right) || r >= right))
-      out.rival_correlation = std::max(out.rival_correlation, r);
+    const double left = coarse[i - 1].second.evidence;
+    const double right = coarse[i + 1].second.evidence;
+    if ((std::isnan(left) || e >= left) && (std::isnan(right) || e >= right) &&
+        e > rival_evidence) {
+      rival_evidence = e;
+      out.rival_correlation = coarse[i].second.r;
+    }
   }
+  const double best_evidence = coarse[cb].second.evidence;
   const long centre = coarse[cb].first * kCoarse;
   const auto fine = scan(ref, oth, centre - 2 * kCoarse, centre + 2 * kCoarse);
   const size_t best = best_of(fine);
@@ -368,7 +386,7 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
         "people?",
         out.correlation, offset_s, options.min_correlation));
   }
-  if (out.rival_correlation >= options.max_rival_ratio * out.correlation) {
+  if (rival_evidence >= options.max_rival_ratio * best_evidence) {
     return FailedPreconditionError(fmt::format(
         "the motion repeats, so several clock offsets fit about as well "
         "(correlation {:.2f} at {:+.3f} s, {:.2f} elsewhere): record motion "

@@ -36,9 +36,10 @@ struct MotionOffsetOptions {
   // shorter signal.
   double min_overlap_s = 5;
   double min_overlap_share = 0.3;
-  // Refused: a best correlation below this, or another peak of the
-  // correlation, more than rival_distance_s from the best, within this
-  // ratio of it.
+  // The offset is the one with the most evidence: Fisher's z of the
+  // correlation times the square root of the overlap (seconds). Refused: a
+  // correlation there below min_correlation, or another peak, more than
+  // rival_distance_s away, with evidence within max_rival_ratio of it.
   double min_correlation = 0.6;
   double max_rival_ratio = 0.9;
   double rival_distance_s = 0.5;
@@ -54,7 +55,7 @@ struct MotionOffset {
   // parts give on their own, at least the grid's.
   int64_t uncertainty_ns = 0;
   double correlation = 0;        // at the offset
-  double rival_correlation = 0;  // the best away from its peak
+  double rival_correlation = 0;  // at the rival peak
   double overlap_s = 0;
 };
 

@@ -6,8 +6,7 @@
 #include <tuple>
 
 #include "trimo/formats/test_data.h"
-#include "trimo/sim/scenario.h"
-#include "trimo/sim/sensor_sim.h"
+#include "trimo/sim/test_scenes.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
@@ -34,23 +33,14 @@ SimulatedPair Simulate(const std::string& motion, const std::string& rig,
     sc.people[0].enter_s = 2;
     sc.people[0].leave_s = seconds - 5;
   }
-  auto scene = BuildScene(sc);
-  EXPECT_TRUE(scene.ok()) << scene.status().message();
-  auto loaded_rig = LoadRig(rig);
-  EXPECT_TRUE(loaded_rig.ok());
+  auto sim = testing::SimulateSensors(sc, {ia, ib});
+  EXPECT_TRUE(sim.ok()) << sim.status().message();
   SimulatedPair pair;
-  ClientClock ca, cb;
-  for (const VirtualSensor& s : loaded_rig->sensors) {
-    if (s.id != ia && s.id != ib) continue;
-    SensorSimulator sim(s, sc.params, seed);
-    std::vector<SimulatedBodyFrame> out;
-    sim.RunUntil(*scene, SecondsToNanos(seconds), &out);
-    auto& list = s.id == ia ? pair.a : pair.b;
-    for (auto& f : out) list.push_back(std::move(f.frame));
-    (s.id == ia ? ca : cb) = sim.clock();
-  }
+  for (auto& f : sim->frames[ia]) pair.a.push_back(std::move(f.frame));
+  for (auto& f : sim->frames[ib]) pair.b.push_back(std::move(f.frame));
   // t_a = oa + t, t_b = ob + t (drift aside): t_a = t_b + (oa - ob).
-  pair.true_offset_s = NanosToSeconds(ca.offset_ns - cb.offset_ns);
+  pair.true_offset_s =
+      NanosToSeconds(sim->clocks[ia].offset_ns - sim->clocks[ib].offset_ns);
   return pair;
 }
 
