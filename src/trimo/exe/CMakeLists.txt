@@ -30,6 +30,8 @@ if(TRIMO_BUILD_EVALS)
 endif()
 trimo_add_script_test(NAME trimo_fuse_smoke_test SCRIPT fuse_smoke_test.sh
   ARGS ${TRIMO_DATA_DIR})
+trimo_add_script_test(NAME trimo_import_test SCRIPT import_test.sh
+  ARGS ${TRIMO_DATA_DIR})
 trimo_add_script_test(NAME trimo_c3d_test SCRIPT c3d_test.sh ARGS ${PROJECT_SOURCE_DIR})
 trimo_add_script_test(NAME trimo_mot_test SCRIPT mot_test.sh ARGS ${PROJECT_SOURCE_DIR})
 trimo_add_script_test(NAME trimo_network_4_clients_test SCRIPT network_smoke_test.sh ARGS 4)

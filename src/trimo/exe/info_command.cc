@@ -21,8 +21,16 @@ nlohmann::json ToJson(const FileInfo& info) {
   j["bodies"] = info.bodies;
   j["sensors"] = nlohmann::json::array();
   for (const auto& s : info.sensors) {
-    j["sensors"].push_back(
-        {{"id", s.id}, {"frames", s.frames}, {"depth_frames", s.depth_frames}});
+    nlohmann::json js = {
+        {"id", s.id}, {"frames", s.frames}, {"depth_frames", s.depth_frames}};
+    if (!s.model.empty()) js["model"] = s.model;
+    if (!s.clock.empty()) js["clock"] = s.clock;
+    if (s.clock_offset_s) js["clock_offset_s"] = *s.clock_offset_s;
+    if (s.clock_uncertainty_s)
+      js["clock_offset_uncertainty_s"] = *s.clock_uncertainty_s;
+    if (!s.source_file.empty()) js["source_file"] = s.source_file;
+    if (!s.source_format.empty()) js["source_format"] = s.source_format;
+    j["sensors"].push_back(js);
   }
   j["joints"] = info.joints;
   j["markers"] = info.markers;
@@ -57,8 +65,20 @@ void PrintText(const FileInfo& info) {
   if (info.height_m > 0)
     fmt::print("  head-foot   {:.3f} m (first frame)\n", info.height_m);
   for (const auto& s : info.sensors) {
-    fmt::print("  sensor {:<4} {} body frames, {} depth frames\n", s.id,
-               s.frames, s.depth_frames);
+    std::string more;
+    if (!s.model.empty()) more += ", " + s.model;
+    if (!s.source_file.empty())
+      more += fmt::format(", from {} ({})", s.source_file, s.source_format);
+    if (s.clock == "simulated" && s.clock_offset_s)
+      more += fmt::format(", simulated clock {:+.4f} s", *s.clock_offset_s);
+    else if (s.clock == "motion" && s.clock_offset_s)
+      more += fmt::format(", clock {:+.4f} s +- {:.1f} ms (from the motion)",
+                          *s.clock_offset_s,
+                          s.clock_uncertainty_s.value_or(0) * 1000);
+    else if (!s.clock.empty() && s.clock != "simulated")
+      more += ", the " + s.clock + " clock";
+    fmt::print("  sensor {:<4} {} body frames, {} depth frames{}\n", s.id,
+               s.frames, s.depth_frames, more);
   }
   for (const auto& [kind, n] : info.messages) {
     fmt::print("  messages    {:<18} {}\n", kind, n);

@@ -1,5 +1,7 @@
 #include "trimo/formats/file_info.h"
 
+#include "trimo/util/time.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -23,13 +25,22 @@ std::string Extension(const std::filesystem::path& p) {
   return e;
 }
 
+FileInfo::Sensor SensorEntry(uint32_t id, uint64_t frames,
+                             uint64_t depth_frames) {
+  FileInfo::Sensor s;
+  s.id = id;
+  s.frames = frames;
+  s.depth_frames = depth_frames;
+  return s;
+}
+
 StatusOr<FileInfo> DescribeRecording(const std::filesystem::path& path) {
   TRIMO_ASSIGN_OR_RETURN(RecordingContents contents, ReadRecording(path));
   const RecordingSummary s = Summarize(contents);
   FileInfo info;
   info.kind = "recording";
   for (const auto& [id, n] : s.body_frames_by_sensor) {
-    info.sensors.push_back({id, n, 0});
+    info.sensors.push_back(SensorEntry(id, n, 0));
     info.frames += n;
   }
   for (const auto& [sensor_id, n] : s.depth_frames_by_sensor) {
@@ -39,9 +50,33 @@ StatusOr<FileInfo> DescribeRecording(const std::filesystem::path& path) {
         std::find_if(info.sensors.begin(), info.sensors.end(),
                      [&](const FileInfo::Sensor& x) { return x.id == id; });
     if (it == info.sensors.end()) {
-      info.sensors.push_back({id, 0, n});
+      info.sensors.push_back(SensorEntry(id, 0, n));
     } else {
       it->depth_frames = n;
+    }
+  }
+  auto sensor = [&](uint32_t id) -> FileInfo::Sensor& {
+    for (FileInfo::Sensor& x : info.sensors)
+      if (x.id == id) return x;
+    info.sensors.push_back(SensorEntry(id, 0, 0));
+    return info.sensors.back();
+  };
+  for (const wire::RecordEntry& e : contents.entries) {
+    if (e.has_message() && e.message().has_handshake()) {
+      const wire::Handshake& h = e.message().handshake();
+      sensor(h.sensor_id()).model = h.sensor().model();
+    } else if (e.has_sensor_truth()) {
+      FileInfo::Sensor& x = sensor(e.sensor_truth().sensor_id());
+      x.clock = "simulated";
+      x.clock_offset_s = NanosToSeconds(e.sensor_truth().clock_offset_ns());
+    } else if (e.has_sensor_clock()) {
+      const wire::SensorClock& c = e.sensor_clock();
+      FileInfo::Sensor& x = sensor(c.sensor_id());
+      x.clock = c.method();
+      x.clock_offset_s = NanosToSeconds(c.offset_ns());
+      x.clock_uncertainty_s = NanosToSeconds(c.uncertainty_ns());
+      x.source_file = c.source_file();
+      x.source_format = c.source_format();
     }
   }
   std::sort(info.sensors.begin(), info.sensors.end(),
@@ -129,9 +164,9 @@ StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path) {
             : static_cast<double>(rec.frames.size() - 1) / kNtuFrameRateHz;
     info.bodies = rec.max_bodies;
     info.joints = kJointCount;
-    info.sensors.push_back(
-        {rec.frames.empty() ? 1 : rec.frames[0].sensor_id.value,
-         rec.frames.size(), 0});
+    info.sensors.push_back(SensorEntry(
+        rec.frames.empty() ? 1 : rec.frames[0].sensor_id.value,
+        rec.frames.size(), 0));
     result = info;
   } else if (ext == ".trc") {
     TRIMO_ASSIGN_OR_RETURN(TrcData trc, ReadTrc(path));

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,14 @@ struct FileInfo {
     uint32_t id = 0;
     uint64_t frames = 0;
     uint64_t depth_frames = 0;
+    // Recordings: what the sensor said it is, and how its clock maps to
+    // the recording's: "simulated" (the simulator's offset, t_client =
+    // offset + t_true), or an import's "reference", "shared" or "motion"
+    // (t = t_client + offset) with the file it came from.
+    std::string model;
+    std::string clock;
+    std::optional<double> clock_offset_s, clock_uncertainty_s;
+    std::string source_file, source_format;
   };
   std::string path;
   // "recording", "bvh", "asf_amc", "ntu_skeleton", "trc", "c3d"

@@ -14,8 +14,10 @@
 
 #include "trimo/calib/calibration_file.h"
 #include "trimo/formats/asf_amc.h"
+#include "trimo/formats/body_csv.h"
 #include "trimo/formats/bvh.h"
 #include "trimo/formats/c3d.h"
+#include "trimo/formats/k4abt_json.h"
 #include "trimo/formats/ntu_skeleton.h"
 #include "trimo/formats/one_bone_asf.h"
 #include "trimo/formats/recording.h"
@@ -47,6 +49,8 @@ enum Format : uint8_t {
   kCalibration,
   kRecording,
   kRig,
+  kK4abtJson,
+  kBodyCsv,
   kFormats
 };
 
@@ -108,6 +112,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::filesystem::remove(path);
       break;
     }
+    case kK4abtJson:
+      (void)ParseK4abtJson(bytes, "f.json", SensorId{1});
+      break;
+    case kBodyCsv:
+      (void)ParseBodyCsv(TextFile::FromString("f.csv", bytes), {},
+                         SensorId{1});
+      break;
     case kFormats:
       break;
   }
