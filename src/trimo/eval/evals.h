@@ -24,6 +24,8 @@ struct EvalOptions {
   std::string scenario;
   // Evaluations of given files (realism): recordings or NTU files.
   std::vector<std::string> files;
+  // consistency: a calibration file for the recording's sensors.
+  std::string calibration;
   // Told the fraction done, for long evaluations (may be empty).
   std::function<void(double)> progress;
 };
@@ -133,6 +135,15 @@ StatusOr<EvalTable> EvalFaults(const EvalOptions& options);
 // thesis4 and ring8 (--rig for one): pose errors, the server's CPU while
 // waving, body frames' lateness. --seconds: the waving (default 20).
 StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options);
+
+// How well a recording's views agree, without ground truth
+// (report/view_consistency.h): per pair of sensors and per joint the
+// distance between the same joint seen by two sensors after the
+// calibration (options.calibration, else the recording's poses) beside
+// what the pair's best rigid fit leaves, and per sensor its share of the
+// session in view and its calibration's uncertainty. options.files: the
+// one recording.
+StatusOr<EvalTable> EvalConsistency(const EvalOptions& options);
 
 // Import of body trackers' files: a two-person session (thesis4, 60 s by
 // default) written as Azure Kinect JSON, NTU and body CSV per sensor,

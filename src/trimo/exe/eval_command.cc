@@ -129,6 +129,13 @@ void RegisterEvalCommand(CLI::App& app) {
        "offset errors, calibration errors and the MAE beside the same "
        "session as trimo recorded it",
        &EvalImport},
+      {"consistency",
+       "How well a recording's views agree, without ground truth: per pair "
+       "of sensors and per joint the same joint seen by two sensors after "
+       "the calibration (--calibration FILE, else the recording's poses) "
+       "beside what the pair's best rigid fit leaves; per sensor its share "
+       "of the session in view and its calibration's uncertainty",
+       &EvalConsistency},
   };
   for (const Entry& e : kEntries) {
     auto* cmd = eval->add_subcommand(e.name, e.help);
@@ -165,6 +172,15 @@ void RegisterEvalCommand(CLI::App& app) {
       cmd->add_option("files", opts->files,
                       "Recordings (.trec) or NTU RGB+D .skeleton files to "
                       "measure; none: the simulator's reference sessions");
+    }
+    if (std::string(e.name) == "consistency") {
+      cmd->add_option("recording", opts->files,
+                      "The recording (with body frames) to measure")
+          ->required()
+          ->expected(1);
+      cmd->add_option("--calibration", opts->calibration,
+                      "Calibration file of the recording's sensors "
+                      "(default: the recording's own poses)");
     }
     cmd->add_flag("--json", *json,
                   "Print one JSON object with the rows instead of the table");

@@ -7,6 +7,7 @@
 #include "trimo/calib/calibration_file.h"
 #include "trimo/exe/commands.h"
 #include "trimo/formats/session_import.h"
+#include "trimo/report/view_consistency.h"
 #include "trimo/server/offline_calibration.h"
 #include "trimo/server/offline_fusion.h"
 #include "trimo/util/progress.h"
@@ -183,6 +184,28 @@ void RegisterImportCommand(CLI::App& app) {
                                        *s.position_uncertainty_m * 1000,
                                        *s.rotation_uncertainty_deg)
                          : std::string());
+        }
+      }
+      // How well the views agree with it: what says, without ground
+      // truth, whether the calibration fits the session.
+      auto v = MeasureViewConsistency(*rec, c->calibration);
+      if (v.ok()) {
+        j["views"] = nlohmann::json::array();
+        for (const PairAgreement& p : v->pairs)
+          j["views"].push_back({{"sensors", {p.a, p.b}},
+                                {"median_m", p.median_m},
+                                {"p90_m", p.p90_m},
+                                {"fit_median_m", p.fit_median_m},
+                                {"fit_p90_m", p.fit_p90_m}});
+        j["views_worst_ratio"] = v->worst_ratio;
+        if (!o->json) {
+          fmt::print("views agree: ");
+          for (const PairAgreement& p : v->pairs)
+            fmt::print("{}{}-{} {:.0f} mm (best fit {:.0f})",
+                       &p == &v->pairs.front() ? "" : ", ", p.a, p.b,
+                       p.median_m * 1000, p.fit_median_m * 1000);
+          fmt::print("; worst {:.2f} times the best fit's (median)\n",
+                     v->worst_ratio);
         }
       }
       if (o->fuse) {

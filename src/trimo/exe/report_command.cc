@@ -22,7 +22,7 @@ void RegisterReportCommand(CLI::App& app) {
       "plots. The recording needs fused frames (a server's, or trimo "
       "fuse's output).");
   struct Options {
-    std::string in, out, method;
+    std::string in, out, method, views, calibration;
     uint64_t person = 0;
     bool json = false, quiet = false, strict = false;
   };
@@ -35,6 +35,13 @@ void RegisterReportCommand(CLI::App& app) {
   cmd->add_option("--person", o->person,
                   "The person id to report (default: in each frame the "
                   "person with most joints)");
+  cmd->add_option("--views", o->views,
+                  "The recording with the sensors' own frames, for how well "
+                  "the views agree (default: the recording itself, as a "
+                  "server's has them; give the input of `trimo fuse`)");
+  cmd->add_option("--calibration", o->calibration,
+                  "The sensors' poses for how well the views agree (default: "
+                  "the recording's own)");
   cmd->add_flag("--json", o->json,
                 "Print the gait parameters and counts as JSON on stdout");
   AddRecordingReadFlags(cmd, &o->strict, &o->quiet);
@@ -49,6 +56,26 @@ void RegisterReportCommand(CLI::App& app) {
     options.person = o->person;
     auto report = AnalyseSession(rec, o->in, options);
     if (!report.ok()) fail(report.status());
+    std::optional<Calibration> calibration;
+    if (!o->calibration.empty())
+      calibration = ReadCalibrationOrExit("report", o->calibration);
+    {
+      const RecordingContents views =
+          o->views.empty() ? RecordingContents()
+                           : ReadRecordingOrExit("report", o->views, o->strict);
+      auto v = MeasureViewConsistency(o->views.empty() ? rec : views,
+                                      calibration);
+      if (v.ok()) {
+        report->consistency = *std::move(v);
+      } else {
+        report->consistency_problem =
+            "How well the views agree is not known: " + v.status().message() +
+            (o->views.empty() ? " (a fused recording has no sensors' frames: "
+                                "give the recording it was fused from, "
+                                "--views)"
+                              : "");
+      }
+    }
     bar.Update(0.9);
     const Status written = WriteSessionReportHtml(*report, WebDir(), o->out);
     if (!written.ok()) fail(written);
@@ -60,6 +87,16 @@ void RegisterReportCommand(CLI::App& app) {
                           {"person", report->person_id},
                           {"angle_frames", report->angles.q.size()}};
       if (report->fused_mae_m) j["fused_mae_m"] = *report->fused_mae_m;
+      if (report->consistency) {
+        j["views"] = nlohmann::json::array();
+        for (const PairAgreement& p : report->consistency->pairs)
+          j["views"].push_back({{"sensors", {p.a, p.b}},
+                                {"median_m", p.median_m},
+                                {"p90_m", p.p90_m},
+                                {"fit_median_m", p.fit_median_m},
+                                {"fit_p90_m", p.fit_p90_m}});
+        j["views_worst_ratio"] = report->consistency->worst_ratio;
+      }
       if (report->gait) {
         const GaitParameters& p = report->gait->parameters;
         j["gait"] = {{"strides", p.strides},

@@ -346,6 +346,56 @@ Status WriteSessionReportHtml(const SessionReport& r,
        "instant in server time, by the clock sync, to its arrival. (Both "
        "live sessions only.)</p>\n";
 
+  h << "<h2>How well the views agree</h2>\n";
+  if (r.consistency) {
+    const ViewConsistency& v = *r.consistency;
+    h << "<table><tr><th>sensors</th><th>points</th><th>median (mm)</th>"
+         "<th>p90 (mm)</th><th>best fit median (mm)</th><th>best fit p90 "
+         "(mm)</th><th>ratio</th></tr>\n";
+    for (const PairAgreement& p : v.pairs) {
+      h << fmt::format(
+          "<tr><td>{}-{}</td><td>{}</td><td>{:.1f}</td><td>{:.1f}</td>"
+          "<td>{:.1f}</td><td>{:.1f}</td><td>{}</td></tr>\n",
+          p.a, p.b, p.pairs, p.median_m * 1000, p.p90_m * 1000,
+          p.fit_median_m * 1000, p.fit_p90_m * 1000,
+          p.fit_median_m > 0 ? fmt::format("{:.2f}", p.median_m / p.fit_median_m)
+                             : "-");
+    }
+    h << "</table>\n<table><tr><th>joint</th><th>median (mm)</th><th>p90 "
+         "(mm)</th><th>best fit median (mm)</th></tr>\n";
+    for (const PairAgreement& p : v.joints) {
+      h << fmt::format(
+          "<tr><td>{}</td><td>{:.1f}</td><td>{:.1f}</td><td>{:.1f}</td></tr>\n",
+          HtmlEscape(p.joint), p.median_m * 1000, p.p90_m * 1000,
+          p.fit_median_m * 1000);
+    }
+    h << "</table>\n<table><tr><th>sensor</th><th>in view</th><th>position "
+         "+- (mm)</th><th>rotation +- (deg)</th></tr>\n";
+    for (const SensorConsistency& s : v.sensors) {
+      h << fmt::format(
+          "<tr><td>sensor {}</td><td>{:.0f} %</td><td>{}</td><td>{}</td></tr>\n",
+          s.id, s.in_view_share * 100,
+          s.position_uncertainty_m
+              ? fmt::format("{:.0f}", *s.position_uncertainty_m * 1000)
+              : "-",
+          s.rotation_uncertainty_deg
+              ? fmt::format("{:.2f}", *s.rotation_uncertainty_deg)
+              : "-");
+    }
+    h << "</table>\n<p class=\"note\">The same joint seen by two sensors "
+         "at the same instant (frames within 1/60 s, one person each), with "
+         "the poses of "
+      << HtmlEscape(v.poses)
+      << ", beside what the best rigid fit between the two views over the "
+         "whole session leaves: the trackers' own disagreement, which no "
+         "calibration removes. A calibration that fits leaves at most about "
+         "1.1 times it. In view: of the instants any sensor saw a body, the "
+         "share this one saw one too.</p>\n";
+  } else {
+    h << "<p class=\"note\">" << HtmlEscape(r.consistency_problem)
+      << "</p>\n";
+  }
+
   h << "<h2>Gait</h2>\n";
   if (r.gait) {
     const GaitParameters& p = r.gait->parameters;

@@ -10,6 +10,7 @@
 #include "trimo/geometry/rigid3.h"
 #include "trimo/kinematics/gait.h"
 #include "trimo/kinematics/inverse_kinematics.h"
+#include "trimo/report/view_consistency.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -60,6 +61,10 @@ struct SessionReport {
   std::string gait_problem;  // why there is no gait (a person standing)
   // The same analysis of the true joints, where the recording has them.
   std::optional<GaitAnalysis> true_gait;
+  // How well the views agree (report/view_consistency.h), where the
+  // sensors' own frames and poses are known; else why not.
+  std::optional<ViewConsistency> consistency;
+  std::string consistency_problem;
 };
 
 struct SessionReportOptions {
