@@ -45,6 +45,13 @@ assert k["sensors"][0]["format"] == "k4abt_json"
 assert len(k["calibration"]["sensors"]) == 4, k["calibration"]
 # 30 s at 30 Hz, the walker in view about 23 s of it.
 assert k["fused"]["fused_frames"] > 500, k["fused"]
+# How well the views agree after the calibration from people: every pair
+# of the 4 sensors, and the calibration (which minimises these distances)
+# within 1.1 times of what each pair's own best rigid fit leaves.
+assert len(k["views"]) == 6, k["views"]
+for v in k["views"]:
+    assert 0 < v["fit_median_m"] <= v["fit_p90_m"], v
+assert k["views_worst_ratio"] <= 1.1, k["views_worst_ratio"]
 n = json.load(open(os.path.join(d, "n.json")))
 assert n["sensors"][0]["format"] == "ntu_skeleton"
 info = json.load(open(os.path.join(d, "fused-info.json")))
