@@ -106,11 +106,13 @@ StatusOr<EvalTable> EvalBias(const EvalOptions& options);
 struct RealismTarget {
   double low = 0, high = 0;
 };
-RealismTarget RealismTargetFor(const std::string& key);
+RealismTarget RealismTargetFor(
+    const std::string& key, SensorModel model = SensorModel::kKinectV2);
 
 // One row of EvalRealism for a stream's statistics.
 nlohmann::json RealismRow(const std::string& source, const std::string& sensor,
-                          const TrackerStatistics& stats);
+                          const TrackerStatistics& stats,
+                          SensorModel model = SensorModel::kKinectV2);
 
 // The realism reference session: one person playing `motion` at the
 // origin, `sensors` sensors on a ring of `radius_m` at 1 m height looking at

@@ -5,24 +5,39 @@
 namespace trimo {
 namespace {
 
-// The simulator's default error model against the figures measured on real
-// Kinect v2 recordings (eval/realism_eval.cc): every reference session's
-// every sensor stream within the targets.
+// The simulator's default error models against the figures measured on
+// real Kinect v2 and Azure Kinect recordings (eval/realism_eval.cc): every
+// reference session's every sensor stream within its model's targets, and
+// the Azure Kinect pair's views as far apart as the real pair's. (The
+// Kinect v2 pair's views disagree more than NTU RGB+D's: docs/simulator.md.)
 TEST(EvalRealism, DefaultModelMatchesRealKinectStatistics) {
   EvalOptions options;
   options.seconds = 60;
   auto table = EvalRealism(options);
   ASSERT_TRUE(table.ok()) << table.status().ToString();
-  int measured = 0;
+  int measured = 0, pairs = 0;
   for (const nlohmann::json& row : table->rows) {
     // (Read as strings: GCC 12 at -O3 warns falsely about comparing the
     // json values with literals.)
     const std::string sensor = row.at("sensor").get<std::string>();
+    const std::string source = row.at("source").get<std::string>();
+    const std::string verdict = row.at("verdict").get<std::string>();
     if (sensor == "-") continue;  // the real reference rows
+    if (sensor.rfind("pair", 0) == 0) {
+      if (source.find("Azure") != std::string::npos) {
+        ++pairs;
+        EXPECT_EQ(verdict, "ok (Azure Kinect)") << row.dump();
+      }
+      continue;
+    }
     ++measured;
-    EXPECT_EQ(row.at("verdict").get<std::string>(), "ok") << row.dump();
+    EXPECT_EQ(verdict, source.find("Azure") != std::string::npos
+                           ? "ok (Azure Kinect)"
+                           : "ok")
+        << row.dump();
   }
-  EXPECT_EQ(measured, 3 + 4 + 3 + 4);
+  EXPECT_EQ(measured, 3 + 4 + 3 + 4 + 2 + 2 + 2);
+  EXPECT_EQ(pairs, 2);
 }
 
 TEST(EvalRealism, TargetsFollowTheRealRanges) {

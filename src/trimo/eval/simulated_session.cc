@@ -4,7 +4,7 @@ namespace trimo {
 
 StatusOr<SimulatedSession> SimulateSession(const Scenario& scenario) {
   SimulatedSession s;
-  TRIMO_ASSIGN_OR_RETURN(s.rig, LoadRig(scenario.rig));
+  TRIMO_ASSIGN_OR_RETURN(s.rig, RigOf(scenario));
   TRIMO_ASSIGN_OR_RETURN(s.scene, BuildScene(scenario));
   for (const VirtualSensor& v : s.rig.sensors) {
     SensorSimulator sim(v, scenario.params, scenario.seed);

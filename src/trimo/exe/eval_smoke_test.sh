@@ -102,10 +102,14 @@ python3 - "$dir" <<'PY'
 import json, sys, os
 d = sys.argv[1]
 ref = json.load(open(os.path.join(d, "realism.json")))
-streams = [r for r in ref["rows"] if r["sensor"] != "-"]
-assert len(streams) == 14, len(streams)
+streams = [r for r in ref["rows"]
+           if r["sensor"] != "-" and not r["sensor"].startswith("pair")]
+# thesis3 and thesis4 static and swinging, a Kinect v2 pair, two Azure pairs.
+assert len(streams) == 20, len(streams)
+pairs = [r for r in ref["rows"] if r["sensor"].startswith("pair")]
+assert len(pairs) == 3 and all(0 < p["pair_median_m"] < 0.2 for p in pairs), pairs
 real = [r for r in ref["rows"] if r["sensor"] == "-"]
-assert len(real) == 2 and real[0]["trunk_robust_m"] == 0.0002, real
+assert len(real) == 4 and real[0]["trunk_robust_m"] == 0.0002, real
 f = json.load(open(os.path.join(d, "realism_file.json")))
 rows = [r for r in f["rows"] if r["sensor"] != "-"]
 assert [r["sensor"] for r in rows] == ["1", "2", "3"], rows

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# End to end: a simulated session written out as each sensor's Azure Kinect
-# JSON, NTU and body CSV, then `trimo import --calibrate --fuse` on each:
+# End to end: a session of simulated Azure Kinects written out as each
+# sensor's body-tracking JSON, NTU and body CSV, then `trimo import
+# --calibrate --fuse` on each:
 # one recording, clocks from the motion within a third of a frame of the
 # simulator's, a calibration and a fused recording; and bad input refused
 # with exit 2, naming the file, leaving nothing behind.
@@ -11,7 +12,7 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 
 cat > "$dir/walk.json" <<JSON
-{"seconds": 30, "seed": 7, "rig": "thesis4",
+{"seconds": 30, "seed": 7, "rig": "thesis4", "sensor_model": "azure_kinect",
  "people": [{"motion": "$data/mocap/cmu/131_01.bvh", "enter_s": 2, "leave_s": 25}]}
 JSON
 "$trimo" simulate --scenario "$dir/walk.json" --out "$dir/sim.trec" --quiet > /dev/null
@@ -33,6 +34,7 @@ sim = json.load(open(os.path.join(d, "sim-info.json")))
 # The simulator's clocks: t_client = offset + t_true (drift aside), so the
 # offset of sensor k to sensor 1 is offset_1 - offset_k.
 truth = {s["id"]: s["clock_offset_s"] for s in sim["sensors"]}
+assert all(s["model"] == "sim_azure_kinect" for s in sim["sensors"]), sim
 for name in ("k", "c"):
     s = json.load(open(os.path.join(d, name + ".json")))
     assert len(s["sensors"]) == 4, s

@@ -21,7 +21,7 @@ void RegisterSimulateCommand(CLI::App& app) {
       "positions, sensor poses, clock offsets). The same seed gives the "
       "same bytes.");
   struct Options {
-    std::string scenario, rig, out, wand;
+    std::string scenario, rig, out, wand, sensor_model;
     std::vector<std::string> motions;
     double seconds = 0;
     long long seed = -1;
@@ -41,6 +41,12 @@ void RegisterSimulateCommand(CLI::App& app) {
       "--rig", o->rig,
       "Sensor layout: thesis4, thesis3, ring8, ringN, or a rig file (.json). "
       "Default: thesis4");
+  cmd->add_option("--sensor-model", o->sensor_model,
+                  "kinect_v2 (default) or azure_kinect: the sensors' depth "
+                  "cameras, ranges and body tracker errors (the error model "
+                  "starts from the model's; a scenario's params are kept "
+                  "only with its own sensor_model)")
+      ->check(CLI::IsMember({"kinect_v2", "azure_kinect"}));
   cmd->add_option("--seconds", o->seconds,
                   "Session length in seconds (default 10)")
       ->check(CLI::Range(1e-3, 86400.0));
@@ -86,6 +92,11 @@ void RegisterSimulateCommand(CLI::App& app) {
       }
     }
     if (!o->rig.empty()) scenario.rig = o->rig;
+    if (const auto m = SensorModelFromName(o->sensor_model);
+        m && *m != scenario.sensor_model) {
+      scenario.sensor_model = *m;
+      scenario.params = SimulationParamsFor(*m);
+    }
     if (o->seconds > 0) scenario.seconds = o->seconds;
     if (o->seed >= 0) scenario.seed = static_cast<uint64_t>(o->seed);
     if (o->depth_every >= 0) scenario.depth.every_n_frames = o->depth_every;

@@ -53,12 +53,9 @@ PairAgreement Agreement(uint32_t a, uint32_t b, const std::string& joint,
 StatusOr<ViewConsistency> MeasureViewConsistency(
     const RecordingContents& recording,
     const std::optional<Calibration>& calibration) {
-  ViewConsistency out;
   RecordingClocks clocks;
   std::map<uint32_t, Rigid3> recorded, truth;
-  std::map<uint32_t, std::vector<Frame>> frames;
-  // Every body frame, kept here: the frames point into it.
-  std::vector<std::pair<uint32_t, BodyFrame>> decoded;
+  std::map<uint32_t, std::vector<BodyFrame>> frames;
   for (const wire::RecordEntry& e : recording.entries) {
     clocks.Add(e);
     if (e.has_sensor_pose() && !e.sensor_pose().removed()) {
@@ -73,26 +70,42 @@ StatusOr<ViewConsistency> MeasureViewConsistency(
           e.message().handshake().sensor().simulated_truth().world_from_sensor());
     } else if (e.has_message() && e.message().has_body_frame()) {
       auto f = FromWire(e.message().body_frame());
-      if (f.ok()) decoded.emplace_back(f->sensor_id.value, std::move(*f));
+      if (f.ok()) frames[f->sensor_id.value].push_back(std::move(*f));
     }
   }
+  for (auto& [id, list] : frames)
+    for (BodyFrame& f : list)
+      f.t_client_ns = clocks.ToRecordingTime(id, f.t_client_ns);
   std::map<uint32_t, Rigid3> poses;
+  std::string source;
   if (calibration) {
     for (const SensorCalibration& s : calibration->sensors)
       poses[s.sensor_id] = s.world_from_sensor;
-    out.poses = "the calibration given";
+    source = "the calibration given";
   } else if (!recorded.empty()) {
     poses = recorded;
-    out.poses = "the poses the live session used last";
+    source = "the poses the live session used last";
   } else {
     poses = truth;
-    out.poses = "the simulator's true poses";
+    source = "the simulator's true poses";
   }
-  // Frames in the recording's time, sorted.
-  for (auto& [id, f] : decoded) {
-    frames[id].push_back(
-        {clocks.ToRecordingTime(id, f.t_client_ns),
-         f.bodies.size() == 1 ? &f.bodies[0] : nullptr});
+  TRIMO_ASSIGN_OR_RETURN(ViewConsistency out,
+                         MeasureViewAgreement(frames, poses, calibration));
+  out.poses = source;
+  return out;
+}
+
+StatusOr<ViewConsistency> MeasureViewAgreement(
+    const std::map<uint32_t, std::vector<BodyFrame>>& body_frames,
+    const std::map<uint32_t, Rigid3>& given_poses,
+    const std::optional<Calibration>& calibration) {
+  ViewConsistency out;
+  std::map<uint32_t, Rigid3> poses = given_poses;
+  std::map<uint32_t, std::vector<Frame>> frames;
+  for (const auto& [id, list] : body_frames) {
+    for (const BodyFrame& f : list)
+      frames[id].push_back(
+          {f.t_client_ns, f.bodies.size() == 1 ? &f.bodies[0] : nullptr});
   }
   for (auto& [id, list] : frames)
     std::sort(list.begin(), list.end(),

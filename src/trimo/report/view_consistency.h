@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,6 +53,14 @@ struct ViewConsistency {
   // The largest median after the calibration over the pair's best fit's.
   double worst_ratio = 0;
 };
+
+// The same of sensors' body frames already on one clock (each frame's
+// t_client_ns in the common time), with these poses; a sensor's
+// uncertainty is taken from `calibration` where given.
+StatusOr<ViewConsistency> MeasureViewAgreement(
+    const std::map<uint32_t, std::vector<BodyFrame>>& frames,
+    const std::map<uint32_t, Rigid3>& poses,
+    const std::optional<Calibration>& calibration);
 
 // Measures a recording's view agreement with `calibration`'s poses, or
 // without one the recording's own (the last a live session set, or a

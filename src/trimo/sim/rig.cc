@@ -26,6 +26,34 @@ std::vector<std::string> RigPresetNames() {
   return {"thesis4", "thesis3", "ring8", "ringN"};
 }
 
+std::string_view SensorModelName(SensorModel model) {
+  return model == SensorModel::kAzureKinect ? "azure_kinect" : "kinect_v2";
+}
+
+std::optional<SensorModel> SensorModelFromName(std::string_view name) {
+  if (name == "kinect_v2") return SensorModel::kKinectV2;
+  if (name == "azure_kinect") return SensorModel::kAzureKinect;
+  return std::nullopt;
+}
+
+void SetSensorModel(SensorModel model, VirtualSensor* sensor) {
+  sensor->model = model;
+  if (model == SensorModel::kAzureKinect) {
+    sensor->camera.fx = sensor->camera.fy = 504.0;
+    sensor->camera.cx = 320.0;
+    sensor->camera.cy = 288.0;
+    sensor->camera.width = 640;
+    sensor->camera.height = 576;
+    sensor->min_range_m = 0.5;
+    sensor->max_range_m = 3.86;
+  } else {
+    const VirtualSensor kinect;
+    sensor->camera = kinect.camera;
+    sensor->min_range_m = kinect.min_range_m;
+    sensor->max_range_m = kinect.max_range_m;
+  }
+}
+
 StatusOr<Rig> MakeRigPreset(const std::string& name) {
   const Eigen::Vector3d centre(0, 1.0, 0);
   if (name == "thesis4") return RingRig(name, 4, 2.0, 1.0, 45, centre);

@@ -1,6 +1,8 @@
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "trimo/geometry/camera.h"
@@ -10,8 +12,15 @@
 namespace trimo {
 
 // One simulated depth sensor with body tracking (Kinect v2 class).
+// The depth sensors the simulator has: their depth camera, range and body
+// tracker's errors (SimulationParamsFor).
+enum class SensorModel { kKinectV2, kAzureKinect };
+std::string_view SensorModelName(SensorModel model);  // kinect_v2, azure_kinect
+std::optional<SensorModel> SensorModelFromName(std::string_view name);
+
 struct VirtualSensor {
   uint32_t id = 1;
+  SensorModel model = SensorModel::kKinectV2;
   Rigid3 world_from_sensor;
   PinholeCamera camera;      // Kinect v2 depth intrinsics by default
   double min_range_m = 0.5;  // Kinect v2 specification
@@ -38,6 +47,11 @@ struct Rig {
 //   ringN    N sensors (1 to 64) like ring8
 std::vector<std::string> RigPresetNames();
 StatusOr<Rig> MakeRigPreset(const std::string& name);
+
+// Makes `sensor` one of `model`: its depth camera and range (Azure Kinect:
+// the narrow-field unbinned depth mode the body tracker is run on, 640 x
+// 576 pixels, f = 504 px, 0.5-3.86 m).
+void SetSensorModel(SensorModel model, VirtualSensor* sensor);
 
 // N sensors evenly around a circle of `radius_m` at `height_m`, all
 // looking at `target_in_world`, the first at azimuth `first_azimuth_deg`

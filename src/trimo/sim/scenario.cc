@@ -253,6 +253,14 @@ StatusOr<Scenario> ParseScenario(const std::string& json_text,
   if (seed < 0) return f.Error("seed", "expected a non-negative integer");
   s.seed = static_cast<uint64_t>(seed);
   TRIMO_RETURN_IF_ERROR(f.String("rig", &s.rig));
+  std::string model(SensorModelName(s.sensor_model));
+  TRIMO_RETURN_IF_ERROR(f.String("sensor_model", &model));
+  if (const auto m = SensorModelFromName(model)) {
+    s.sensor_model = *m;
+    s.params = SimulationParamsFor(*m);  // "params" below change it
+  } else {
+    return f.Error("sensor_model", "expected kinect_v2 or azure_kinect");
+  }
   TRIMO_RETURN_IF_ERROR(
       f.Number("ground_truth_rate_hz", &s.ground_truth_rate_hz));
   if (const json* people = f.Object("people")) {
@@ -315,6 +323,20 @@ StatusOr<Scenario> ReadScenario(const std::filesystem::path& path) {
   const std::string text((std::istreambuf_iterator<char>(in)),
                          std::istreambuf_iterator<char>());
   return ParseScenario(text, path.string());
+}
+
+StatusOr<Rig> RigOf(const Scenario& scenario) {
+  TRIMO_ASSIGN_OR_RETURN(Rig rig, LoadRig(scenario.rig));
+  const bool file = Lower(std::filesystem::path(scenario.rig).extension()
+                              .string()) == ".json";
+  for (VirtualSensor& v : rig.sensors) {
+    if (file) {
+      v.model = scenario.sensor_model;
+    } else {
+      SetSensorModel(scenario.sensor_model, &v);
+    }
+  }
+  return rig;
 }
 
 StatusOr<Rig> LoadRig(const std::string& preset_or_path) {

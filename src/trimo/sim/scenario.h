@@ -39,6 +39,10 @@ struct Scenario {
   double seconds = 10;
   uint64_t seed = 1;
   std::string rig = "thesis4";  // preset name or rig file
+  // Every sensor's model: a preset rig's depth cameras and ranges become
+  // the model's, and the error model starts from the model's defaults
+  // (a scenario's "params" change them from there).
+  SensorModel sensor_model = SensorModel::kKinectV2;
   std::vector<PersonScenario> people{PersonScenario()};
   std::optional<WandSpec> wand;
   DepthScenario depth;
@@ -60,6 +64,10 @@ StatusOr<Scenario> ReadScenario(const std::filesystem::path& path);
 // [{"id": 1, "position": [x, y, z], "look_at": [x, y, z], "roll_deg": 0,
 //   "intrinsics": {"fx":, "fy":, "cx":, "cy":, "width":, "height":}}]}.
 StatusOr<Rig> LoadRig(const std::string& preset_or_path);
+
+// The scenario's rig (LoadRig), its sensors of the scenario's model; a rig
+// file's sensors keep the cameras and ranges it gives.
+StatusOr<Rig> RigOf(const Scenario& scenario);
 
 // A parametric motion by name, or a mocap file (.bvh, .amc) played as a
 // ClipMotion.

@@ -113,6 +113,36 @@ TEST(Scenario, RigFilesAndPresets) {
   std::filesystem::remove_all(dir);
 }
 
+// An Azure Kinect rig: its depth camera (640 x 576, the narrow unbinned
+// mode) and range (3.86 m) on a preset's sensors, its tracker's errors as
+// the start that "params" change.
+TEST(Scenario, SensorModels) {
+  auto s = ParseScenario(
+      R"({"rig": "thesis3", "sensor_model": "azure_kinect",
+          "params": {"skeleton": {"jitter_tail_scale": 7}}})",
+      "a.json");
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s->sensor_model, SensorModel::kAzureKinect);
+  EXPECT_EQ(s->params.skeleton.jitter_tail_scale, 7);
+  // More trunk jitter than Kinect v2's, less at the hands.
+  const SkeletonErrorParams kinect;
+  EXPECT_GT(s->params.skeleton.jitter_sigma_m[0], kinect.jitter_sigma_m[0]);
+  EXPECT_LT(s->params.skeleton.jitter_sigma_m[2], kinect.jitter_sigma_m[2]);
+  auto rig = RigOf(*s);
+  ASSERT_TRUE(rig.ok());
+  for (const VirtualSensor& v : rig->sensors) {
+    EXPECT_EQ(v.model, SensorModel::kAzureKinect);
+    EXPECT_EQ(v.camera.width, 640);
+    EXPECT_EQ(v.camera.height, 576);
+    EXPECT_DOUBLE_EQ(v.max_range_m, 3.86);
+  }
+  auto bad = ParseScenario(R"({"sensor_model": "kinect_v1"})", "b.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_THAT(bad.status().message(),
+              ::testing::HasSubstr("sensor_model: expected kinect_v2 or "
+                                   "azure_kinect"));
+}
+
 TEST(Scenario, MotionsFromNamesAndMocapFiles) {
   auto walk = LoadMotion(testing::DataPath("mocap/cmu/35_01.amc").string());
   ASSERT_TRUE(walk.ok()) << walk.status().ToString();

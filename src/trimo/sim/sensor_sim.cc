@@ -67,6 +67,27 @@ constexpr uint64_t kTrackingIdBase = 72057594037927936ull;
 
 }  // namespace
 
+SimulationParams SimulationParamsFor(SensorModel model) {
+  SimulationParams p;
+  if (model != SensorModel::kAzureKinect) return p;
+  SkeletonErrorParams& k = p.skeleton;
+  // Real Azure Kinect (SDK 1.0, two synchronised devices 46 degrees apart,
+  // 2-2.5 m): robust jitter 1.2-1.9 / 1.3-1.7 / 1.7-2.4 mm (trunk, limb,
+  // extremity), its standard deviation 1.5-6.4 mm, jumps over 5 cm at most
+  // 0.2 %, bone-length std 4.3-12.9 mm, two views 17.5-28 mm apart
+  // (median) after their best rigid fit.
+  k.jitter_sigma_m = {0.0013, 0.0013, 0.0016};
+  k.jitter_tail_probability = {0.03, 0.03, 0.03};
+  k.jitter_tail_scale = 5.0;
+  k.end_jitter_shared_share = 0.5;
+  k.glitch_rate_hz = {0.0, 0.001, 0.005};
+  k.joint_drift_sigma_m = {0.004, 0.005, 0.006};
+  k.view_bone_angle_sigma_deg = 1.5;
+  k.bone_wobble_sigma_deg = 1.5;
+  k.body_drift_sigma_m = 0.007;
+  return p;
+}
+
 Status SimulationParams::Check() const {
   // Each part's message says which part: "timing: option ...".
   const std::pair<const char*, Status> parts[] = {

@@ -26,6 +26,13 @@ struct SimulationParams {
   Status Check() const;
 };
 
+// The defaults for one sensor model: Kinect v2's (the defaults above), or
+// the Azure Kinect body tracker's (docs/simulator.md, "Azure Kinect"),
+// fitted to real Azure Kinect body tracking: more jitter on the trunk,
+// far less at the hands and feet, bones that vary more, views that agree
+// better.
+SimulationParams SimulationParamsFor(SensorModel model);
+
 // A client PC's clock: t_client = offset + (1 + drift) * t_true.
 struct ClientClock {
   int64_t offset_ns = 0;

@@ -34,7 +34,7 @@ void DescribeSensorTruth(const VirtualSensor& sensor, const ClientClock& clock,
 
 void DescribeSimulatedSensor(const VirtualSensor& sensor, double frame_rate_hz,
                              wire::SensorDescription* out) {
-  out->set_model("sim_kinect_v2");
+  out->set_model(fmt::format("sim_{}", SensorModelName(sensor.model)));
   out->set_serial(fmt::format("sim-{}", sensor.id));
   wire::Intrinsics* in = out->mutable_depth_intrinsics();
   in->set_fx(sensor.camera.fx);
@@ -55,7 +55,7 @@ StatusOr<SimulationSummary> WriteSimulation(
     const std::function<void(double)>& progress) {
   if (const Status why = scenario.Check(); !why.ok())
     return InvalidArgumentError("scenario: " + why.message());
-  TRIMO_ASSIGN_OR_RETURN(Rig rig, LoadRig(scenario.rig));
+  TRIMO_ASSIGN_OR_RETURN(Rig rig, RigOf(scenario));
   TRIMO_ASSIGN_OR_RETURN(Scene scene, BuildScene(scenario));
   TRIMO_ASSIGN_OR_RETURN(
       auto writer, RecordingWriter::Create(
