@@ -106,8 +106,8 @@ StatusOr<EvalTable> EvalBias(const EvalOptions& options);
 struct RealismTarget {
   double low = 0, high = 0;
 };
-RealismTarget RealismTargetFor(
-    const std::string& key, SensorModel model = SensorModel::kKinectV2);
+RealismTarget RealismTargetFor(const std::string& key,
+                               SensorModel model = SensorModel::kKinectV2);
 
 // One row of EvalRealism for a stream's statistics.
 nlohmann::json RealismRow(const std::string& source, const std::string& sensor,

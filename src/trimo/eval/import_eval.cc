@@ -101,8 +101,7 @@ struct Outcome {
 };
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                       start)
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
       .count();
 }
 
@@ -182,10 +181,10 @@ Outcome RunImport(const SimulatedSession& session, const Variant& v,
   // rows (one per sequence number) are 1/30 s apart from 0.
   auto file_time = [&](const SimulatedBodyFrame& f) -> int64_t {
     if (v.format == "ntu") {
-      const uint64_t first = session.frames[static_cast<size_t>(
-                                                f.frame.sensor_id.value - 1)]
-                                 .front()
-                                 .frame.sequence;
+      const uint64_t first =
+          session.frames[static_cast<size_t>(f.frame.sensor_id.value - 1)]
+              .front()
+              .frame.sequence;
       return SecondsToNanos(static_cast<double>(f.frame.sequence - first) /
                             kNtuFrameRateHz);
     }
@@ -206,8 +205,8 @@ Outcome RunImport(const SimulatedSession& session, const Variant& v,
     const int64_t error = true_of(file_time(f) + s.offset_ns) - f.t_true_ns;
     out.worst_offset_error_s =
         std::max(out.worst_offset_error_s, std::abs(NanosToSeconds(error)));
-    out.worst_offset_uncertainty_s = std::max(
-        out.worst_offset_uncertainty_s, NanosToSeconds(s.uncertainty_ns));
+    out.worst_offset_uncertainty_s = std::max(out.worst_offset_uncertainty_s,
+                                              NanosToSeconds(s.uncertainty_ns));
   }
   // The imported frames, read back, at the true time of the time the
   // import gave them.
@@ -228,11 +227,11 @@ Outcome RunImport(const SimulatedSession& session, const Variant& v,
     as_imported.frames[sf.frame.sensor_id.value - 1].push_back(std::move(sf));
   }
   for (auto& list : as_imported.frames) {
-    std::stable_sort(list.begin(), list.end(),
-                     [](const SimulatedBodyFrame& a,
-                        const SimulatedBodyFrame& b) {
-                       return a.t_true_ns < b.t_true_ns;
-                     });
+    std::stable_sort(
+        list.begin(), list.end(),
+        [](const SimulatedBodyFrame& a, const SimulatedBodyFrame& b) {
+          return a.t_true_ns < b.t_true_ns;
+        });
   }
   out.mae_m = ScoredMae(as_imported, out.calibration.poses, seconds);
   return out;
@@ -332,10 +331,10 @@ StatusOr<EvalTable> EvalImport(const EvalOptions& options) {
   for (size_t n = 0; n < outcomes.size(); ++n) {
     const Job& job = jobs[n / variants.size()];
     const Variant& v = variants[n % variants.size()];
-    outcomes[n] = RunImport(
-        job.session, v, seconds,
-        root / fmt::format("{}_{}_{}", job.seed, v.format,
-                           v.shared_clock ? "shared" : "motion"));
+    outcomes[n] =
+        RunImport(job.session, v, seconds,
+                  root / fmt::format("{}_{}_{}", job.seed, v.format,
+                                     v.shared_clock ? "shared" : "motion"));
     if (options.progress)
       options.progress(static_cast<double>(n + 1) /
                        static_cast<double>(outcomes.size()));

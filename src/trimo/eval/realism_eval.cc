@@ -132,8 +132,8 @@ nlohmann::json RealismRow(const std::string& source, const std::string& sensor,
   if (s.body_frames < 3) {
     verdict = "too few frames";
   } else if (!off.empty()) {
-    verdict = model == SensorModel::kAzureKinect ? "off (Azure Kinect):"
-                                                 : "off:";
+    verdict =
+        model == SensorModel::kAzureKinect ? "off (Azure Kinect):" : "off:";
     for (const std::string& k : off) verdict += " " + k;
   }
   row["verdict"] = verdict;
@@ -208,9 +208,9 @@ Rig RealismPair(double separation_deg, double distance_m, SensorModel model) {
     const double az = (k == 0 ? -0.5 : 0.5) * separation_deg * M_PI / 180;
     VirtualSensor v;
     v.id = static_cast<uint32_t>(k + 1);
-    v.world_from_sensor = LookAt(
-        {distance_m * std::sin(az), 1.0, distance_m * std::cos(az)},
-        Eigen::Vector3d(0, 1.0, 0));
+    v.world_from_sensor =
+        LookAt({distance_m * std::sin(az), 1.0, distance_m * std::cos(az)},
+               Eigen::Vector3d(0, 1.0, 0));
     SetSensorModel(model, &v);
     rig.sensors.push_back(v);
   }
@@ -246,9 +246,9 @@ nlohmann::json PairRow(const std::string& source, const PairAgreement& p,
           {"pair_median_m", p.fit_median_m},
           {"pair_p90_m", p.fit_p90_m},
           {"verdict",
-           fmt::format("{}{}", ok ? "ok" : "off: pair_median_m",
-                       model == SensorModel::kAzureKinect ? " (Azure Kinect)"
-                                                          : "")}};
+           fmt::format(
+               "{}{}", ok ? "ok" : "off: pair_median_m",
+               model == SensorModel::kAzureKinect ? " (Azure Kinect)" : "")}};
 }
 
 }  // namespace
@@ -257,8 +257,8 @@ StatusOr<std::vector<std::vector<BodyFrame>>> SimulateRealismSession(
     const std::string& motion, int sensors, double radius_m, double seconds,
     uint64_t seed, const SimulationParams& params) {
   TRIMO_ASSIGN_OR_RETURN(
-      auto frames,
-      SimulateOn(RealismRing(sensors, radius_m), motion, seconds, seed, params));
+      auto frames, SimulateOn(RealismRing(sensors, radius_m), motion, seconds,
+                              seed, params));
   std::vector<std::vector<BodyFrame>> out;
   for (auto& list : frames) {
     out.emplace_back();
@@ -348,11 +348,10 @@ StatusOr<EvalTable> EvalRealism(const EvalOptions& options) {
       // The pairs are the real ones' layouts: the Azure Kinects 46
       // degrees apart with the person 2.25 m away, NTU RGB+D's Kinect v2
       // neighbours 45 degrees apart at 3 m.
-      const Rig rig =
-          r.sensors != 2 ? RealismRing(r.sensors, 3.0)
-          : r.model == SensorModel::kAzureKinect
-              ? RealismPair(46, 2.25, r.model)
-              : RealismPair(45, 3.0, r.model);
+      const Rig rig = r.sensors != 2 ? RealismRing(r.sensors, 3.0)
+                      : r.model == SensorModel::kAzureKinect
+                          ? RealismPair(46, 2.25, r.model)
+                          : RealismPair(45, 3.0, r.model);
       const SimulationParams params =
           scenario_params && r.model == SensorModel::kKinectV2
               ? *scenario_params
@@ -369,7 +368,8 @@ StatusOr<EvalTable> EvalRealism(const EvalOptions& options) {
                                 : fmt::format("thesis{}", r.sensors));
       for (size_t k = 0; k < streams.size(); ++k) {
         std::vector<BodyFrame> frames;
-        for (const SimulatedBodyFrame& f : streams[k]) frames.push_back(f.frame);
+        for (const SimulatedBodyFrame& f : streams[k])
+          frames.push_back(f.frame);
         table.rows.push_back(RealismRow(source, std::to_string(k + 1),
                                         MeasureTrackerStream(frames), r.model));
       }

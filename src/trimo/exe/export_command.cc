@@ -41,8 +41,7 @@ void RegisterExportCommand(CLI::App& app) {
                   "k4abt-json, ntu or sensor-csv")
       ->required()
       ->check(CLI::IsMember({"trc", "csv", "json", "bvh", "c3d", "mot",
-                             "angles-csv", "k4abt-json", "ntu",
-                             "sensor-csv"}));
+                             "angles-csv", "k4abt-json", "ntu", "sensor-csv"}));
   cmd->add_option("--out", o->out,
                   "File to write (per-sensor formats: a directory)")
       ->required();

@@ -118,33 +118,34 @@ void RegisterImportCommand(CLI::App& app) {
                         {"overlap_s", summary->overlap_s},
                         {"sensors", nlohmann::json::array()}};
     for (const ImportedSensor& s : summary->sensors) {
-      j["sensors"].push_back({{"sensor_id", s.sensor_id},
-                              {"file", s.file},
-                              {"format", s.format},
-                              {"model", s.model},
-                              {"frames", s.frames},
-                              {"frames_with_bodies", s.frames_with_bodies},
-                              {"max_bodies", s.max_bodies},
-                              {"duration_s", s.duration_s},
-                              {"clock", s.clock},
-                              {"offset_s", NanosToSeconds(s.offset_ns)},
-                              {"offset_uncertainty_s",
-                               NanosToSeconds(s.uncertainty_ns)},
-                              {"motion_correlation", s.correlation}});
+      j["sensors"].push_back(
+          {{"sensor_id", s.sensor_id},
+           {"file", s.file},
+           {"format", s.format},
+           {"model", s.model},
+           {"frames", s.frames},
+           {"frames_with_bodies", s.frames_with_bodies},
+           {"max_bodies", s.max_bodies},
+           {"duration_s", s.duration_s},
+           {"clock", s.clock},
+           {"offset_s", NanosToSeconds(s.offset_ns)},
+           {"offset_uncertainty_s", NanosToSeconds(s.uncertainty_ns)},
+           {"motion_correlation", s.correlation}});
     }
     if (!o->json) {
-      fmt::print("imported {} sensors into {} ({} records, {:.1f} s seen by "
-                 "all)\n",
-                 summary->sensors.size(), o->out, summary->records,
-                 summary->overlap_s);
+      fmt::print(
+          "imported {} sensors into {} ({} records, {:.1f} s seen by "
+          "all)\n",
+          summary->sensors.size(), o->out, summary->records,
+          summary->overlap_s);
       for (const ImportedSensor& s : summary->sensors) {
         const std::string clock =
             s.clock == "motion"
                 ? fmt::format("offset {:+.4f} s +- {:.1f} ms from the motion",
                               NanosToSeconds(s.offset_ns),
                               NanosToSeconds(s.uncertainty_ns) * 1000)
-                : s.clock == "shared" ? "the shared clock"
-                                      : "the reference clock";
+            : s.clock == "shared" ? "the shared clock"
+                                  : "the reference clock";
         fmt::print("  sensor {}: {} ({}, {}), {} frames over {:.1f} s, {}\n",
                    s.sensor_id, s.file, s.format, s.model, s.frames,
                    s.duration_s, clock);
@@ -153,8 +154,8 @@ void RegisterImportCommand(CLI::App& app) {
     if (o->calibrate) {
       auto rec = ReadRecording(o->out);
       if (!rec.ok()) fail(rec.status());
-      auto c = CalibrateRecordingOffline(*rec, o->out,
-                                         CalibrationMethod::kSkeleton);
+      auto c =
+          CalibrateRecordingOffline(*rec, o->out, CalibrationMethod::kSkeleton);
       if (!c.ok()) fail(c.status());
       const Status w = WriteCalibrationFile(c->calibration, o->calibration_out);
       if (!w.ok()) fail(w);
@@ -173,9 +174,10 @@ void RegisterImportCommand(CLI::App& app) {
       }
       j["calibration"] = jc;
       if (!o->json) {
-        fmt::print("calibrated from the people in view into {}: residual "
-                   "{:.1f} mm\n",
-                   o->calibration_out, c->calibration.residual_rms_m * 1000);
+        fmt::print(
+            "calibrated from the people in view into {}: residual "
+            "{:.1f} mm\n",
+            o->calibration_out, c->calibration.residual_rms_m * 1000);
         for (const SensorCalibration& s : c->calibration.sensors) {
           fmt::print("  sensor {}: residual {:.1f} mm, {} observations{}\n",
                      s.sensor_id, s.residual_rms_m * 1000, s.observations,

@@ -63,8 +63,8 @@ void RegisterReportCommand(CLI::App& app) {
       const RecordingContents views =
           o->views.empty() ? RecordingContents()
                            : ReadRecordingOrExit("report", o->views, o->strict);
-      auto v = MeasureViewConsistency(o->views.empty() ? rec : views,
-                                      calibration);
+      auto v =
+          MeasureViewConsistency(o->views.empty() ? rec : views, calibration);
       if (v.ok()) {
         report->consistency = *std::move(v);
       } else {

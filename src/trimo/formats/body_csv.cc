@@ -56,8 +56,7 @@ double NanosPer(BodyCsvLayout::TimeUnit unit) {
 
 std::optional<BodyCsvLayout::TimeUnit> TimeUnitOfColumn(
     const std::string& name) {
-  if (name == "time" || name == "t" || name == "timestamp" ||
-      name == "time_s")
+  if (name == "time" || name == "t" || name == "timestamp" || name == "time_s")
     return BodyCsvLayout::TimeUnit::kSeconds;
   if (name == "time_ms") return BodyCsvLayout::TimeUnit::kMilliseconds;
   if (name == "time_us" || name == "timestamp_usec")
@@ -92,7 +91,8 @@ Status ParseBodyCsvLayoutOption(const std::string& option,
     return InvalidArgumentError("no CSV layout option " + option);
   }
   static const std::map<std::string, std::string> allowed = {
-      {"units", "m or mm"}, {"axes", "kinect or k4a"},
+      {"units", "m or mm"},
+      {"axes", "kinect or k4a"},
       {"time-unit", "s, ms, us or ns"}};
   return InvalidArgumentError(fmt::format("--csv-{} {}: expected {}", option,
                                           value, allowed.at(option)));
@@ -147,7 +147,8 @@ StatusOr<SensorTrack> ParseBodyCsv(const TextFile& file,
                 : part == "z" ? jc.z
                               : jc.state;
     if (slot >= 0)
-      return file.ErrorAt(0, "two columns for " + n.substr(0, cut) + "_" + part);
+      return file.ErrorAt(0,
+                          "two columns for " + n.substr(0, cut) + "_" + part);
     slot = col;
   }
   if (time_col < 0) {
@@ -177,9 +178,9 @@ StatusOr<SensorTrack> ParseBodyCsv(const TextFile& file,
   if (joint_count == 0)
     return file.ErrorAt(0, "no joint columns (JOINT_x, JOINT_y, JOINT_z)");
   const bool k4abt = k4abt_names > 0;
-  const BodyCsvLayout::Units units = layout.units.value_or(
-      k4abt ? BodyCsvLayout::Units::kMillimetres
-            : BodyCsvLayout::Units::kMetres);
+  const BodyCsvLayout::Units units =
+      layout.units.value_or(k4abt ? BodyCsvLayout::Units::kMillimetres
+                                  : BodyCsvLayout::Units::kMetres);
   const BodyCsvLayout::Axes axes = layout.axes.value_or(
       k4abt ? BodyCsvLayout::Axes::kK4a : BodyCsvLayout::Axes::kKinectV2);
   const double ns_per_unit = NanosPer(layout.time_unit.value_or(
@@ -220,10 +221,11 @@ StatusOr<SensorTrack> ParseBodyCsv(const TextFile& file,
     const auto t_ns = static_cast<int64_t>(t_ns_d);
     if (!track.frames.empty() && t_ns < track.frames.back().t_client_ns) {
       return file.ErrorAt(
-          line, fmt::format("the clock runs backwards ({} after {})",
-                            Trim(row[static_cast<size_t>(time_col)]),
-                            static_cast<double>(track.frames.back().t_client_ns) /
-                                ns_per_unit));
+          line,
+          fmt::format("the clock runs backwards ({} after {})",
+                      Trim(row[static_cast<size_t>(time_col)]),
+                      static_cast<double>(track.frames.back().t_client_ns) /
+                          ns_per_unit));
     }
     if (track.frames.empty() || t_ns > track.frames.back().t_client_ns) {
       BodyFrame f;
@@ -243,21 +245,19 @@ StatusOr<SensorTrack> ParseBodyCsv(const TextFile& file,
       for (int a = 0; a < 3; ++a) {
         const int col = a == 0 ? jc.x : a == 1 ? jc.y : jc.z;
         TRIMO_ASSIGN_OR_RETURN(
-            const bool has,
-            cell_number(row, col, line, "a coordinate", &p[a]));
+            const bool has, cell_number(row, col, line, "a coordinate", &p[a]));
         cells += has;
       }
       if (cells == 0) continue;
       if (cells != 3) {
-        return file.ErrorAt(
-            line, fmt::format("{} has {} of its 3 coordinates", JointName(j),
-                              cells));
+        return file.ErrorAt(line, fmt::format("{} has {} of its 3 coordinates",
+                                              JointName(j), cells));
       }
       TrackingState state = TrackingState::kTracked;
       if (jc.state >= 0) {
         double s = 0;
-        TRIMO_ASSIGN_OR_RETURN(
-            const bool has, cell_number(row, jc.state, line, "a state", &s));
+        TRIMO_ASSIGN_OR_RETURN(const bool has,
+                               cell_number(row, jc.state, line, "a state", &s));
         if (has) {
           const int level = static_cast<int>(s);
           const std::optional<TrackingState> st =
@@ -300,12 +300,12 @@ StatusOr<SensorTrack> ParseBodyCsv(const TextFile& file,
       const double r = body.joints[j].position_in_sensor.norm();
       if (r < 0.1 || r > kMaxJointRangeM) {
         return file.ErrorAt(
-            line, fmt::format("{} is {:.4g} m from the sensor, which is no "
-                              "person's distance: are the units right "
-                              "(--csv-units; here {})?",
-                              JointName(j), r,
-                              units == BodyCsvLayout::Units::kMetres ? "m"
-                                                                      : "mm"));
+            line,
+            fmt::format("{} is {:.4g} m from the sensor, which is no "
+                        "person's distance: are the units right "
+                        "(--csv-units; here {})?",
+                        JointName(j), r,
+                        units == BodyCsvLayout::Units::kMetres ? "m" : "mm"));
       }
       break;
     }
@@ -334,8 +334,8 @@ std::string FormatBodyCsv(const std::vector<BodyFrame>& frames) {
     // Seconds with nine decimals: the nanosecond stamp exactly.
     const int64_t t = f.t_client_ns;
     const std::string time =
-        fmt::format("{}{}.{:09d}", t < 0 ? "-" : "", std::abs(t / 1'000'000'000),
-                    std::abs(t % 1'000'000'000));
+        fmt::format("{}{}.{:09d}", t < 0 ? "-" : "",
+                    std::abs(t / 1'000'000'000), std::abs(t % 1'000'000'000));
     if (f.bodies.empty()) {
       out += time + ",";
       for (int i = 0; i < kJointCount; ++i) out += ",,,,";

@@ -1,9 +1,8 @@
 #include "trimo/formats/body_csv.h"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include <fmt/format.h>
 
 namespace trimo {
 namespace {
@@ -12,8 +11,7 @@ using ::testing::HasSubstr;
 
 StatusOr<SensorTrack> Parse(const std::string& text,
                             const BodyCsvLayout& layout = {}) {
-  return ParseBodyCsv(TextFile::FromString("t.csv", text), layout,
-                      SensorId{3});
+  return ParseBodyCsv(TextFile::FromString("t.csv", text), layout, SensorId{3});
 }
 
 TEST(BodyCsvTest, ReadsKinectNamesInMetresWithStates) {
@@ -76,11 +74,11 @@ TEST(BodyCsvTest, ReadsAzureNamesInMillimetresAndTheirAxes) {
   auto u = Parse(text, layout);
   ASSERT_TRUE(u.ok()) << u.status().message();
   EXPECT_EQ(u->frames[0].t_client_ns, 500'000);
-  EXPECT_LT((u->frames[0].bodies[0].joints[JointType::kSpineBase]
-                 .position_in_sensor -
-             Eigen::Vector3d(0.1, -0.2, 2.0))
-                .norm(),
-            1e-12);
+  EXPECT_LT(
+      (u->frames[0].bodies[0].joints[JointType::kSpineBase].position_in_sensor -
+       Eigen::Vector3d(0.1, -0.2, 2.0))
+          .norm(),
+      1e-12);
 }
 
 TEST(BodyCsvTest, BadFilesAndOptionsAreRefusedNamingTheLine) {

@@ -1,7 +1,5 @@
 #include "trimo/formats/file_info.h"
 
-#include "trimo/util/time.h"
-
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,6 +12,7 @@
 #include "trimo/formats/recording.h"
 #include "trimo/formats/trc.h"
 #include "trimo/util/file_check.h"
+#include "trimo/util/time.h"
 
 namespace trimo {
 namespace {
@@ -164,9 +163,9 @@ StatusOr<FileInfo> DescribeFile(const std::filesystem::path& path) {
             : static_cast<double>(rec.frames.size() - 1) / kNtuFrameRateHz;
     info.bodies = rec.max_bodies;
     info.joints = kJointCount;
-    info.sensors.push_back(SensorEntry(
-        rec.frames.empty() ? 1 : rec.frames[0].sensor_id.value,
-        rec.frames.size(), 0));
+    info.sensors.push_back(
+        SensorEntry(rec.frames.empty() ? 1 : rec.frames[0].sensor_id.value,
+                    rec.frames.size(), 0));
     result = info;
   } else if (ext == ".trc") {
     TRIMO_ASSIGN_OR_RETURN(TrcData trc, ReadTrc(path));

@@ -39,8 +39,8 @@ StatusOr<std::array<int, kK4abtJointCount>> FileJointOrder(
   if (names == root.end()) return order;
   if (!names->is_array() || names->size() != kK4abtJointCount) {
     return InvalidArgumentError(fmt::format(
-        "{}: joint_names has {} entries; an Azure Kinect skeleton has {}",
-        name, names->is_array() ? names->size() : 0, kK4abtJointCount));
+        "{}: joint_names has {} entries; an Azure Kinect skeleton has {}", name,
+        names->is_array() ? names->size() : 0, kK4abtJointCount));
   }
   order.fill(-1);
   for (size_t f = 0; f < names->size(); ++f) {
@@ -56,15 +56,16 @@ StatusOr<std::array<int, kK4abtJointCount>> FileJointOrder(
   }
   for (int i = 0; i < kK4abtJointCount; ++i) {
     if (order[static_cast<size_t>(i)] < 0) {
-      return InvalidArgumentError(fmt::format(
-          "{}: joint_names lacks {}", name,
-          K4abtJointNames()[static_cast<size_t>(i)]));
+      return InvalidArgumentError(
+          fmt::format("{}: joint_names lacks {}", name,
+                      K4abtJointNames()[static_cast<size_t>(i)]));
     }
   }
   return order;
 }
 
-StatusOr<Body> ParseBody(const json& b, const std::array<int, kK4abtJointCount>& order,
+StatusOr<Body> ParseBody(const json& b,
+                         const std::array<int, kK4abtJointCount>& order,
                          const std::string& where) {
   Body body;
   const auto id = b.find("body_id");
@@ -88,8 +89,7 @@ StatusOr<Body> ParseBody(const json& b, const std::array<int, kK4abtJointCount>&
         "{}: joint_confidence_levels is not {} levels", at, kK4abtJointCount));
   }
   for (JointType j : AllJoints()) {
-    const int file_index =
-        order[static_cast<size_t>(K4abtJointOf(j))];
+    const int file_index = order[static_cast<size_t>(K4abtJointOf(j))];
     const json& p = (*positions)[static_cast<size_t>(file_index)];
     const std::string joint_at =
         fmt::format("{}, joint {}", at,
@@ -105,9 +105,8 @@ StatusOr<Body> ParseBody(const json& b, const std::array<int, kK4abtJointCount>&
     if (has_levels) {
       const json& l = (*levels)[static_cast<size_t>(file_index)];
       const std::optional<TrackingState> s =
-          l.is_number_integer()
-              ? TrackingStateOfK4abtConfidence(l.get<int>())
-              : std::nullopt;
+          l.is_number_integer() ? TrackingStateOfK4abtConfidence(l.get<int>())
+                                : std::nullopt;
       if (!s) {
         return InvalidArgumentError(joint_at + ": the confidence level " +
                                     l.dump() + " is not 0, 1, 2 or 3");
@@ -182,11 +181,10 @@ StatusOr<SensorTrack> ParseK4abtJson(std::string_view text,
       return InvalidArgumentError(where + ": no bodies array");
     if (const auto n = f.find("num_bodies");
         n != f.end() &&
-        (!n->is_number_integer() || n->get<long long>() !=
-                                        static_cast<long long>(bodies->size()))) {
-      return InvalidArgumentError(
-          fmt::format("{}: num_bodies {} but {} bodies", where, n->dump(),
-                      bodies->size()));
+        (!n->is_number_integer() ||
+         n->get<long long>() != static_cast<long long>(bodies->size()))) {
+      return InvalidArgumentError(fmt::format(
+          "{}: num_bodies {} but {} bodies", where, n->dump(), bodies->size()));
     }
     BodyFrame frame;
     frame.sensor_id = sensor_id;
@@ -226,10 +224,10 @@ std::string FormatK4abtJson(const std::vector<BodyFrame>& frames,
   root["bone_list"] = json::array();
   for (const Bone& b : Bones()) {
     root["bone_list"].push_back(
-        {std::string(K4abtJointNames()[static_cast<size_t>(
-             K4abtJointOf(b.parent))]),
-         std::string(K4abtJointNames()[static_cast<size_t>(
-             K4abtJointOf(b.child))])});
+        {std::string(
+             K4abtJointNames()[static_cast<size_t>(K4abtJointOf(b.parent))]),
+         std::string(
+             K4abtJointNames()[static_cast<size_t>(K4abtJointOf(b.child))])});
   }
   // The K4ABT joints Kinect v2 has not: what each is made from.
   struct Made {
@@ -263,9 +261,9 @@ std::string FormatK4abtJson(const std::vector<BodyFrame>& frames,
       }
       for (const Made& m : kMade) {
         const auto k = static_cast<size_t>(m.k4abt);
-        mm[k] = K4abtFromKinect(
-            (1 - m.t) * body.joints[m.a].position_in_sensor +
-            m.t * body.joints[m.b].position_in_sensor);
+        mm[k] =
+            K4abtFromKinect((1 - m.t) * body.joints[m.a].position_in_sensor +
+                            m.t * body.joints[m.b].position_in_sensor);
         level[k] = std::min(K4abtConfidenceOf(body.joints[m.a].state),
                             K4abtConfidenceOf(body.joints[m.b].state));
       }

@@ -18,14 +18,14 @@ using ::testing::HasSubstr;
 // f) mm.
 nlohmann::json OfflineProcessorJson(int frames, int bodies) {
   static const char* kNames[32] = {
-      "PELVIS",         "SPINE_NAVAL",   "SPINE_CHEST",  "NECK",
-      "CLAVICLE_LEFT",  "SHOULDER_LEFT", "ELBOW_LEFT",   "WRIST_LEFT",
-      "HAND_LEFT",      "HANDTIP_LEFT",  "THUMB_LEFT",   "CLAVICLE_RIGHT",
-      "SHOULDER_RIGHT", "ELBOW_RIGHT",   "WRIST_RIGHT",  "HAND_RIGHT",
-      "HANDTIP_RIGHT",  "THUMB_RIGHT",   "HIP_LEFT",     "KNEE_LEFT",
-      "ANKLE_LEFT",     "FOOT_LEFT",     "HIP_RIGHT",    "KNEE_RIGHT",
-      "ANKLE_RIGHT",    "FOOT_RIGHT",    "HEAD",         "NOSE",
-      "EYE_LEFT",       "EAR_LEFT",      "EYE_RIGHT",    "EAR_RIGHT"};
+      "PELVIS",         "SPINE_NAVAL",   "SPINE_CHEST", "NECK",
+      "CLAVICLE_LEFT",  "SHOULDER_LEFT", "ELBOW_LEFT",  "WRIST_LEFT",
+      "HAND_LEFT",      "HANDTIP_LEFT",  "THUMB_LEFT",  "CLAVICLE_RIGHT",
+      "SHOULDER_RIGHT", "ELBOW_RIGHT",   "WRIST_RIGHT", "HAND_RIGHT",
+      "HANDTIP_RIGHT",  "THUMB_RIGHT",   "HIP_LEFT",    "KNEE_LEFT",
+      "ANKLE_LEFT",     "FOOT_LEFT",     "HIP_RIGHT",   "KNEE_RIGHT",
+      "ANKLE_RIGHT",    "FOOT_RIGHT",    "HEAD",        "NOSE",
+      "EYE_LEFT",       "EAR_LEFT",      "EYE_RIGHT",   "EAR_RIGHT"};
   nlohmann::json root;
   root["k4abt_sdk_version"] = "1.1.2";
   root["source_file"] = "master.mkv";
@@ -52,8 +52,8 @@ nlohmann::json OfflineProcessorJson(int frames, int bodies) {
 }
 
 TEST(K4abtJsonTest, ReadsTheOfflineProcessorsLayout) {
-  auto t = ParseK4abtJson(OfflineProcessorJson(3, 2).dump(4), "a.json",
-                          SensorId{4});
+  auto t =
+      ParseK4abtJson(OfflineProcessorJson(3, 2).dump(4), "a.json", SensorId{4});
   ASSERT_TRUE(t.ok()) << t.status().message();
   EXPECT_EQ(t->format, "k4abt_json");
   EXPECT_EQ(t->model, "azure_kinect");
@@ -133,7 +133,8 @@ TEST(K4abtJsonTest, BadFilesAreRefusedNamingTheFileAndFrame) {
   {
     nlohmann::json j = OfflineProcessorJson(3, 1);
     j["frames"][2]["timestamp_usec"] = 10;
-    cases.push_back({j.dump(), "frame 2 (frame_id 2): the clock does not rise"});
+    cases.push_back(
+        {j.dump(), "frame 2 (frame_id 2): the clock does not rise"});
   }
   {
     nlohmann::json j = OfflineProcessorJson(3, 1);
@@ -179,8 +180,8 @@ TEST(K4abtJsonTest, WhatItWritesReadsBack) {
   for (JointType j : AllJoints()) {
     b.joints[j].position_in_sensor =
         Eigen::Vector3d(0.1 * Index(j) - 1, 0.05 * Index(j), 2.5);
-    b.joints[j].state = Index(j) % 3 == 0 ? TrackingState::kInferred
-                                          : TrackingState::kTracked;
+    b.joints[j].state =
+        Index(j) % 3 == 0 ? TrackingState::kInferred : TrackingState::kTracked;
   }
   b.joints[JointType::kHandTipLeft].state = TrackingState::kNotTracked;
   f.bodies = {b};

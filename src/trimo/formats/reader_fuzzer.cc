@@ -116,8 +116,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       (void)ParseK4abtJson(bytes, "f.json", SensorId{1});
       break;
     case kBodyCsv:
-      (void)ParseBodyCsv(TextFile::FromString("f.csv", bytes), {},
-                         SensorId{1});
+      (void)ParseBodyCsv(TextFile::FromString("f.csv", bytes), {}, SensorId{1});
       break;
     case kFormats:
       break;

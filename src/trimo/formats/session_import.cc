@@ -107,8 +107,7 @@ StatusOr<SensorTrack> ReadSensorTrack(const std::filesystem::path& path,
     return ReadBodyCsv(path, csv_layout, sensor_id);
   long long frame_count = 0;
   if (ParseInt(Trim(first_line), &frame_count) && frame_count >= 0) {
-    TRIMO_ASSIGN_OR_RETURN(NtuRecording ntu,
-                           ReadNtuSkeleton(path, sensor_id));
+    TRIMO_ASSIGN_OR_RETURN(NtuRecording ntu, ReadNtuSkeleton(path, sensor_id));
     SensorTrack track;
     track.format = "ntu_skeleton";
     track.model = "kinect_v2";
@@ -156,7 +155,8 @@ StatusOr<SessionImportSummary> ImportSession(
     if (s.frames_with_bodies == 0)
       return InvalidArgumentError(s.file + ": no frame has a body in it");
     s.duration_s = SpanS(t);
-    say(fmt::format("read {}: {} ({}), {} frames over {:.1f} s, {} with "
+    say(
+        fmt::format("read {}: {} ({}), {} frames over {:.1f} s, {} with "
                     "bodies",
                     s.file, t.format, t.model, s.frames, s.duration_s,
                     s.frames_with_bodies));
@@ -165,8 +165,7 @@ StatusOr<SessionImportSummary> ImportSession(
   }
   for (size_t a = 0; a < tracks.size(); ++a) {
     for (size_t b = a + 1; b < tracks.size(); ++b) {
-      if ((!tracks[a].device.empty() &&
-           tracks[a].device == tracks[b].device) ||
+      if ((!tracks[a].device.empty() && tracks[a].device == tracks[b].device) ||
           SameFrames(tracks[a], tracks[b])) {
         return InvalidArgumentError(fmt::format(
             "{} and {} are of one device ({}): import one file per sensor",
@@ -185,19 +184,20 @@ StatusOr<SessionImportSummary> ImportSession(
       s.clock = "shared";
       continue;
     }
-    auto offset = EstimateMotionOffset(reference, MotionSignalOf(tracks[i].frames),
-                                       options.motion);
+    auto offset = EstimateMotionOffset(
+        reference, MotionSignalOf(tracks[i].frames), options.motion);
     if (!offset.ok()) {
-      return Status(offset.status().code(),
-                    fmt::format("the clock offset of {} to {}: {}", s.file,
-                                summary.sensors[0].file,
-                                offset.status().message()));
+      return Status(
+          offset.status().code(),
+          fmt::format("the clock offset of {} to {}: {}", s.file,
+                      summary.sensors[0].file, offset.status().message()));
     }
     s.clock = "motion";
     s.offset_ns = offset->offset_ns;
     s.uncertainty_ns = offset->uncertainty_ns;
     s.correlation = offset->correlation;
-    say(fmt::format("clock of {}: {:+.4f} s +- {:.1f} ms to {} (motion "
+    say(
+        fmt::format("clock of {}: {:+.4f} s +- {:.1f} ms to {} (motion "
                     "correlation {:.2f})",
                     s.file, NanosToSeconds(s.offset_ns),
                     NanosToSeconds(s.uncertainty_ns) * 1000,
@@ -256,8 +256,8 @@ StatusOr<SessionImportSummary> ImportSession(
       int64_t pick_t = INT64_MAX;
       for (size_t i = 0; i < tracks.size(); ++i) {
         if (next[i] >= tracks[i].frames.size()) continue;
-        const int64_t t =
-            tracks[i].frames[next[i]].t_client_ns + summary.sensors[i].offset_ns;
+        const int64_t t = tracks[i].frames[next[i]].t_client_ns +
+                          summary.sensors[i].offset_ns;
         if (t < pick_t) {
           pick_t = t;
           pick = i;

@@ -40,7 +40,7 @@ struct ImportedSensor {
   // reference time = the file's time + offset_ns (0 for the first file).
   int64_t offset_ns = 0;
   int64_t uncertainty_ns = 0;
-  std::string clock;  // "reference", "shared", "motion"
+  std::string clock;       // "reference", "shared", "motion"
   double correlation = 0;  // "motion": of the motion at the offset
 };
 

@@ -42,8 +42,8 @@ std::vector<BodyFrame> Stamped(const std::vector<SimulatedBodyFrame>& frames,
   std::vector<BodyFrame> out;
   for (const SimulatedBodyFrame& f : frames) {
     out.push_back(f.frame);
-    out.back().t_client_ns = SecondsToNanos(10) +
-                             (shared ? f.t_true_ns : f.frame.t_client_ns);
+    out.back().t_client_ns =
+        SecondsToNanos(10) + (shared ? f.t_true_ns : f.frame.t_client_ns);
   }
   return out;
 }
@@ -62,9 +62,9 @@ TEST_F(SessionImportTest, TellsTheFormatsApartByContent) {
   WriteText(dir_ / "b.txt", FormatBodyCsv(frames));
   WriteText(dir_ / "c.txt", FormatNtuSkeleton(frames));
   WriteText(dir_ / "d.txt", "hello, world\n");
-  for (auto [file, format] : {std::pair{"a.txt", "k4abt_json"},
-                              std::pair{"b.txt", "csv"},
-                              std::pair{"c.txt", "ntu_skeleton"}}) {
+  for (auto [file, format] :
+       {std::pair{"a.txt", "k4abt_json"}, std::pair{"b.txt", "csv"},
+        std::pair{"c.txt", "ntu_skeleton"}}) {
     auto t = ReadSensorTrack(dir_ / file, {}, SensorId{5});
     ASSERT_TRUE(t.ok()) << file << ": " << t.status().message();
     EXPECT_EQ(t->format, format);
@@ -127,12 +127,12 @@ TEST_F(SessionImportTest, FindsEachFilesClockFromTheMotion) {
             FormatK4abtJson(Stamped(sim.frames.at(1), false), "1.mkv"));
   WriteText(dir_ / "2.json",
             FormatK4abtJson(Stamped(sim.frames.at(2), false), "2.mkv"));
-  auto s = ImportSession({dir_ / "1.json", dir_ / "2.json"}, dir_ / "out.trec",
-                         {});
+  auto s =
+      ImportSession({dir_ / "1.json", dir_ / "2.json"}, dir_ / "out.trec", {});
   ASSERT_TRUE(s.ok()) << s.status().message();
   EXPECT_EQ(s->sensors[1].clock, "motion");
-  const double true_offset_s = NanosToSeconds(sim.clocks.at(1).offset_ns -
-                                              sim.clocks.at(2).offset_ns);
+  const double true_offset_s =
+      NanosToSeconds(sim.clocks.at(1).offset_ns - sim.clocks.at(2).offset_ns);
   EXPECT_NEAR(NanosToSeconds(s->sensors[1].offset_ns), true_offset_s, 0.010);
   auto rec = ReadRecording(dir_ / "out.trec");
   ASSERT_TRUE(rec.ok());
@@ -163,7 +163,8 @@ TEST_F(SessionImportTest, BadSessionsAreRefusedAndLeaveNothing) {
   };
   const std::vector<Case> cases = {
       {{"one.csv", "copy.csv"}, true, "are of one device (the same frames)"},
-      {{"one.csv", "later.csv"}, true,
+      {{"one.csv", "later.csv"},
+       true,
        "do not overlap in time on their shared clock"},
       {{"one.csv", "later.csv"}, false, "cannot overlap"},
       {{"one.csv", "nobody.csv"}, true, "nobody.csv: no frame has a body"},

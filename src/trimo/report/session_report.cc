@@ -358,8 +358,9 @@ Status WriteSessionReportHtml(const SessionReport& r,
           "<td>{:.1f}</td><td>{:.1f}</td><td>{}</td></tr>\n",
           p.a, p.b, p.pairs, p.median_m * 1000, p.p90_m * 1000,
           p.fit_median_m * 1000, p.fit_p90_m * 1000,
-          p.fit_median_m > 0 ? fmt::format("{:.2f}", p.median_m / p.fit_median_m)
-                             : "-");
+          p.fit_median_m > 0
+              ? fmt::format("{:.2f}", p.median_m / p.fit_median_m)
+              : "-");
     }
     h << "</table>\n<table><tr><th>joint</th><th>median (mm)</th><th>p90 "
          "(mm)</th><th>best fit median (mm)</th></tr>\n";
@@ -373,7 +374,8 @@ Status WriteSessionReportHtml(const SessionReport& r,
          "+- (mm)</th><th>rotation +- (deg)</th></tr>\n";
     for (const SensorConsistency& s : v.sensors) {
       h << fmt::format(
-          "<tr><td>sensor {}</td><td>{:.0f} %</td><td>{}</td><td>{}</td></tr>\n",
+          "<tr><td>sensor {}</td><td>{:.0f} "
+          "%</td><td>{}</td><td>{}</td></tr>\n",
           s.id, s.in_view_share * 100,
           s.position_uncertainty_m
               ? fmt::format("{:.0f}", *s.position_uncertainty_m * 1000)
@@ -392,8 +394,7 @@ Status WriteSessionReportHtml(const SessionReport& r,
          "1.1 times it. In view: of the instants any sensor saw a body, the "
          "share this one saw one too.</p>\n";
   } else {
-    h << "<p class=\"note\">" << HtmlEscape(r.consistency_problem)
-      << "</p>\n";
+    h << "<p class=\"note\">" << HtmlEscape(r.consistency_problem) << "</p>\n";
   }
 
   h << "<h2>Gait</h2>\n";

@@ -66,8 +66,12 @@ StatusOr<ViewConsistency> MeasureViewConsistency(
           FromWire(e.sensor_truth().world_from_sensor());
     } else if (e.has_message() && e.message().has_handshake() &&
                e.message().handshake().sensor().has_simulated_truth()) {
-      truth[e.message().handshake().sensor_id()] = FromWire(
-          e.message().handshake().sensor().simulated_truth().world_from_sensor());
+      truth[e.message().handshake().sensor_id()] =
+          FromWire(e.message()
+                       .handshake()
+                       .sensor()
+                       .simulated_truth()
+                       .world_from_sensor());
     } else if (e.has_message() && e.message().has_body_frame()) {
       auto f = FromWire(e.message().body_frame());
       if (f.ok()) frames[f->sensor_id.value].push_back(std::move(*f));
@@ -122,9 +126,9 @@ StatusOr<ViewConsistency> MeasureViewAgreement(
     if (instants.empty() || t - instants.back() > kPairWindowNs)
       instants.push_back(t);
   auto nearest = [](const std::vector<Frame>& list, int64_t t) -> const Frame* {
-    auto it = std::lower_bound(
-        list.begin(), list.end(), t,
-        [](const Frame& f, int64_t x) { return f.t_ns < x; });
+    auto it =
+        std::lower_bound(list.begin(), list.end(), t,
+                         [](const Frame& f, int64_t x) { return f.t_ns < x; });
     const Frame* best = nullptr;
     for (auto c : {it, it == list.begin() ? it : std::prev(it)}) {
       if (c == list.end()) continue;

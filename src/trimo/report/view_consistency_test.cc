@@ -36,8 +36,8 @@ Session MakeSession(bool truth) {
   s.world_from_2 = LookAt({3, 1, 0}, {0, 1, 0});
   s.shift_in_2 = {0.03, 0, 0};
   if (truth) {
-    for (auto [id, pose] : {std::pair{1u, s.world_from_1},
-                            std::pair{2u, s.world_from_2}}) {
+    for (auto [id, pose] :
+         {std::pair{1u, s.world_from_1}, std::pair{2u, s.world_from_2}}) {
       wire::RecordEntry e;
       e.mutable_sensor_truth()->set_sensor_id(id);
       ToWire(pose, e.mutable_sensor_truth()->mutable_world_from_sensor());
@@ -110,8 +110,7 @@ TEST(ViewConsistencyTest, ACalibrationsErrorAddsToTheDisagreement) {
   ASSERT_TRUE(v.ok()) << v.status().message();
   // Every pair: sensor 2's point lands at the true one plus its shift in
   // the world plus the pose's error.
-  const double want =
-      (s.world_from_2.rotation * s.shift_in_2 + error).norm();
+  const double want = (s.world_from_2.rotation * s.shift_in_2 + error).norm();
   EXPECT_NEAR(v->pairs[0].median_m, want, 1e-9);
   EXPECT_LT(v->pairs[0].fit_median_m, 1e-6);
   EXPECT_GT(v->worst_ratio, 1e3);

@@ -60,8 +60,7 @@ SamplesOf(const RecordingContents& rec, const std::string& path,
       samples.push_back({w.sensor_id(),
                          NanosToSeconds(clocks.ToRecordingTime(
                              w.sensor_id(), w.t_client_ns())),
-                         0,
-                         ToEigen(w.tip_in_sensor()),
+                         0, ToEigen(w.tip_in_sensor()),
                          std::clamp(w.quality(), 0.05, 1.0)});
     } else if (skeleton && m.has_body_frame()) {
       auto f = FromWire(m.body_frame());
@@ -97,13 +96,12 @@ StatusOr<OfflineCalibration> CalibrateRecordingOffline(
     cameras[id] = s.camera;
     if (s.truth) out.truth[id] = *s.truth;
   }
-  TRIMO_ASSIGN_OR_RETURN(
-      out.calibration,
-      method == CalibrationMethod::kWand
-          ? CalibrateWithWand(got.first, cameras)
-      : method == CalibrationMethod::kTwoPosition
-          ? CalibrateTwoPosition(got.first, cameras)
-          : CalibrateFromSkeletons(got.first, cameras));
+  TRIMO_ASSIGN_OR_RETURN(out.calibration,
+                         method == CalibrationMethod::kWand
+                             ? CalibrateWithWand(got.first, cameras)
+                         : method == CalibrationMethod::kTwoPosition
+                             ? CalibrateTwoPosition(got.first, cameras)
+                             : CalibrateFromSkeletons(got.first, cameras));
   if (require_floor_marks && method == CalibrationMethod::kWand)
     TRIMO_RETURN_IF_ERROR(RequireFloorMarks(out.calibration));
   return out;

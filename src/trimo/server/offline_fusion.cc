@@ -251,10 +251,9 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
     // Client clock to server clock: as the live session had it, or by the
     // recorded exchanges, the import's offset or the simulator's clock.
     const int64_t t_capture =
-        summary.live_session
-            ? e.t_capture_server_ns()
-            : clocks.ToRecordingTime(frame->sensor_id.value,
-                                     frame->t_client_ns);
+        summary.live_session ? e.t_capture_server_ns()
+                             : clocks.ToRecordingTime(frame->sensor_id.value,
+                                                      frame->t_client_ns);
     pipeline.Push(std::move(*frame), t_capture, &instants);
     TRIMO_RETURN_IF_ERROR(write());
   }

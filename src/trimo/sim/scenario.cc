@@ -327,8 +327,9 @@ StatusOr<Scenario> ReadScenario(const std::filesystem::path& path) {
 
 StatusOr<Rig> RigOf(const Scenario& scenario) {
   TRIMO_ASSIGN_OR_RETURN(Rig rig, LoadRig(scenario.rig));
-  const bool file = Lower(std::filesystem::path(scenario.rig).extension()
-                              .string()) == ".json";
+  const bool file =
+      Lower(std::filesystem::path(scenario.rig).extension().string()) ==
+      ".json";
   for (VirtualSensor& v : rig.sensors) {
     if (file) {
       v.model = scenario.sensor_model;

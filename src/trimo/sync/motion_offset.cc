@@ -70,19 +70,19 @@ GridSignal Resample(const MotionSignal& s, double grid_hz) {
 
 // The same signal on a grid `factor` times coarser, each sample the mean
 // of the fine ones in its step.
-GridSignal Coarsen(const GridSignal& fine, int factor) {
+GridSignal Coarsen(const GridSignal& fine, long factor) {
   GridSignal g;
   g.t0_s = fine.t0_s;
-  g.hz = fine.hz / factor;
+  g.hz = fine.hz / static_cast<double>(factor);
   const size_t n = fine.v.size() / static_cast<size_t>(factor);
   g.v.resize(n);
   for (size_t i = 0; i < n; ++i) {
     for (int c = 0; c < kMotionChannels; ++c) {
       double sum = 0;
       int count = 0;
-      for (int k = 0; k < factor; ++k) {
-        const double x = fine.v[i * static_cast<size_t>(factor) +
-                                static_cast<size_t>(k)][c];
+      for (long k = 0; k < factor; ++k) {
+        const double x =
+            fine.v[i * static_cast<size_t>(factor) + static_cast<size_t>(k)][c];
         if (std::isnan(x)) continue;
         sum += x;
         ++count;
@@ -196,10 +196,9 @@ MotionSignal MotionSignalOf(const std::vector<BodyFrame>& frames) {
     const BodyFrame& f = frames[i];
     while (back < i && frames[back].t_client_ns < f.t_client_ns - baseline_ns)
       ++back;
-    const BodyFrame* before =
-        back < i ? &frames[back] : nullptr;
-    if (before && NanosToSeconds(f.t_client_ns - before->t_client_ns) >
-                      kMaxMotionGapS)
+    const BodyFrame* before = back < i ? &frames[back] : nullptr;
+    if (before &&
+        NanosToSeconds(f.t_client_ns - before->t_client_ns) > kMaxMotionGapS)
       before = nullptr;
     std::array<double, kMotionChannels> sum{};
     std::array<int, kMotionChannels> n{};
@@ -230,12 +229,10 @@ MotionSignal MotionSignalOf(const std::vector<BodyFrame>& frames) {
       add(2, distance(b, JointType::kAnkleLeft, JointType::kAnkleRight));
       add(3, distance(b, JointType::kWristLeft, JointType::kHipLeft) +
                  distance(b, JointType::kWristRight, JointType::kHipRight));
-      if (tracked(b, JointType::kHead) &&
-          tracked(b, JointType::kAnkleLeft) &&
+      if (tracked(b, JointType::kHead) && tracked(b, JointType::kAnkleLeft) &&
           tracked(b, JointType::kAnkleRight)) {
-        add(4, (at(b, JointType::kHead) -
-                0.5 * (at(b, JointType::kAnkleLeft) +
-                       at(b, JointType::kAnkleRight)))
+        add(4, (at(b, JointType::kHead) - 0.5 * (at(b, JointType::kAnkleLeft) +
+                                                 at(b, JointType::kAnkleRight)))
                    .norm());
       }
     }
@@ -254,8 +251,8 @@ Status MotionOffsetOptions::Check() const {
       CheckOption("grid_hz", grid_hz, OptionRange::Within(1, 10000)));
   TRIMO_RETURN_IF_ERROR(
       CheckOption("max_offset_s", max_offset_s, OptionRange::Within(0, 1e6)));
-  TRIMO_RETURN_IF_ERROR(
-      CheckOption("min_overlap_s", min_overlap_s, OptionRange::Within(0.5, 1e6)));
+  TRIMO_RETURN_IF_ERROR(CheckOption("min_overlap_s", min_overlap_s,
+                                    OptionRange::Within(0.5, 1e6)));
   TRIMO_RETURN_IF_ERROR(CheckOption("min_overlap_share", min_overlap_share,
                                     OptionRange::Within(0, 1)));
   TRIMO_RETURN_IF_ERROR(CheckOption("min_correlation", min_correlation,
@@ -268,9 +265,9 @@ Status MotionOffsetOptions::Check() const {
                      OptionRange::Within(0, 10));
 }
 
-StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
-                                            const MotionSignal& other,
-                                            const MotionOffsetOptions& options) {
+StatusOr<MotionOffset> EstimateMotionOffset(
+    const MotionSignal& reference, const MotionSignal& other,
+    const MotionOffsetOptions& options) {
   TRIMO_RETURN_IF_ERROR(options.Check());
   for (const MotionSignal* s : {&reference, &other}) {
     std::vector<double> speeds;
@@ -286,7 +283,7 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
     }
   }
   // The whole range on a coarse grid; then the best peak on the fine one.
-  constexpr int kCoarse = 8;
+  constexpr long kCoarse = 8;
   const GridSignal ref = Resample(reference, options.grid_hz);
   const GridSignal oth = Resample(other, options.grid_hz);
   const GridSignal ref_c = Coarsen(ref, kCoarse);
@@ -307,9 +304,8 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
       const double offset_s = base_s + static_cast<double>(lag) / r.hz;
       if (std::abs(offset_s) > options.max_offset_s) continue;
       const long lo = std::max(0L, lag);
-      const long hi =
-          std::min(static_cast<long>(r.v.size()),
-                   static_cast<long>(o.v.size()) + lag);
+      const long hi = std::min(static_cast<long>(r.v.size()),
+                               static_cast<long>(o.v.size()) + lag);
       if (hi - lo < need_steps) continue;
       Correlation c = CorrelateAt(r, o, lag, static_cast<size_t>(lo),
                                   static_cast<size_t>(hi));
@@ -324,15 +320,13 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
     size_t best = v.size();
     for (size_t i = 0; i < v.size(); ++i) {
       if (std::isnan(v[i].second.evidence)) continue;
-      if (best == v.size() ||
-          v[i].second.evidence > v[best].second.evidence)
+      if (best == v.size() || v[i].second.evidence > v[best].second.evidence)
         best = i;
     }
     return best;
   };
-  const auto coarse =
-      scan(ref_c, oth_c, -static_cast<long>(oth_c.v.size()),
-           static_cast<long>(ref_c.v.size()));
+  const auto coarse = scan(ref_c, oth_c, -static_cast<long>(oth_c.v.size()),
+                           static_cast<long>(ref_c.v.size()));
   const size_t cb = best_of(coarse);
   if (cb == coarse.size()) {
     return FailedPreconditionError(fmt::format(
@@ -348,8 +342,8 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
   double rival_evidence = 0;
   for (size_t i = 1; i + 1 < coarse.size(); ++i) {
     const double e = coarse[i].second.evidence;
-    if (std::isnan(e) || std::abs(coarse[i].first - coarse[cb].first) <=
-                             rival_steps)
+    if (std::isnan(e) ||
+        std::abs(coarse[i].first - coarse[cb].first) <= rival_steps)
       continue;
     const double left = coarse[i - 1].second.evidence;
     const double right = coarse[i + 1].second.evidence;
@@ -364,8 +358,9 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
   const auto fine = scan(ref, oth, centre - 2 * kCoarse, centre + 2 * kCoarse);
   const size_t best = best_of(fine);
   if (best == fine.size())
-    return InternalError("the motion's correlation peak vanished on the "
-                         "fine grid");
+    return InternalError(
+        "the motion's correlation peak vanished on the "
+        "fine grid");
   out.correlation = fine[best].second.r;
   double frac = 0;
   if (best > 0 && best + 1 < fine.size() &&
@@ -417,9 +412,8 @@ StatusOr<MotionOffset> EstimateMotionOffset(const MotionSignal& reference,
                          ? RefinePeak(r[k - 1], r[k], r[k + 1])
                          : 0;
     part_offsets.push_back(
-        base_s +
-        (static_cast<double>(lag - reach + static_cast<long>(k)) + f) /
-            options.grid_hz);
+        base_s + (static_cast<double>(lag - reach + static_cast<long>(k)) + f) /
+                     options.grid_hz);
   }
   const double grid_floor_s = 1.0 / options.grid_hz / std::sqrt(12.0);
   const double spread_s =

@@ -30,8 +30,8 @@ struct MotionSignal {
 MotionSignal MotionSignalOf(const std::vector<BodyFrame>& frames);
 
 struct MotionOffsetOptions {
-  double grid_hz = 120;         // the signals are resampled to this grid
-  double max_offset_s = 60;     // offsets searched: within +- this
+  double grid_hz = 120;      // the signals are resampled to this grid
+  double max_offset_s = 60;  // offsets searched: within +- this
   // The overlap an offset must leave: this long, and this share of the
   // shorter signal.
   double min_overlap_s = 5;

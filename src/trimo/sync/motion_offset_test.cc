@@ -21,8 +21,8 @@ struct SimulatedPair {
 // Two sensors of `rig` (ids `ia`, `ib`) watching one person do `motion`
 // for `seconds`, with their simulated clocks.
 SimulatedPair Simulate(const std::string& motion, const std::string& rig,
-                       uint32_t ia, uint32_t ib, double seconds,
-                       uint64_t seed, bool comes_and_goes = true) {
+                       uint32_t ia, uint32_t ib, double seconds, uint64_t seed,
+                       bool comes_and_goes = true) {
   Scenario sc;
   sc.seconds = seconds;
   sc.seed = seed;
@@ -56,8 +56,8 @@ TEST(MotionOffsetTest, FindsTheOffsetOfTwoViewsOfRealMotion) {
       const SimulatedPair p = Simulate(walk, rig, ia, ib, 30, seed);
       auto got = EstimateMotionOffset(MotionSignalOf(p.a), MotionSignalOf(p.b),
                                       MotionOffsetOptions{});
-      ASSERT_TRUE(got.ok()) << rig << " " << ia << "-" << ib << " seed "
-                            << seed << ": " << got.status().message();
+      ASSERT_TRUE(got.ok()) << rig << " " << ia << "-" << ib << " seed " << seed
+                            << ": " << got.status().message();
       const double error_s = NanosToSeconds(got->offset_ns) - p.true_offset_s;
       EXPECT_LT(std::abs(error_s), 0.010) << rig << " seed " << seed;
       EXPECT_LT(std::abs(error_s),
@@ -88,8 +88,7 @@ TEST(MotionOffsetTest, RefusesAStillPerson) {
   auto got = EstimateMotionOffset(MotionSignalOf(p.a), MotionSignalOf(p.b),
                                   MotionOffsetOptions{});
   ASSERT_FALSE(got.ok());
-  EXPECT_NE(got.status().message().find("too little motion"),
-            std::string::npos)
+  EXPECT_NE(got.status().message().find("too little motion"), std::string::npos)
       << got.status().message();
 }
 
