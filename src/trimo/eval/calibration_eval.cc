@@ -371,24 +371,13 @@ Status PeopleWalkRows(const EvalOptions& options, const std::string& rig_name,
       r.status = session.status();
       return;
     }
-    std::vector<PointSample> samples;
-    std::map<uint32_t, PinholeCamera> cameras;
-    std::map<uint32_t, Rigid3> true_poses;
-    for (size_t k = 0; k < session->rig.sensors.size(); ++k) {
-      const VirtualSensor& v = session->rig.sensors[k];
-      cameras[v.id] = v.camera;
-      true_poses[v.id] = v.world_from_sensor;
-      for (const SimulatedBodyFrame& f : session->frames[k]) {
-        if (f.frame.bodies.size() != 1) continue;
-        AppendSkeletonLandmarks(v.id, NanosToSeconds(f.t_true_ns),
-                                f.frame.bodies[0], &samples);
-      }
-    }
-    auto c = CalibrateFromSkeletons(samples, cameras);
-    if (!c.ok()) {
-      r.status = c.status();
+    auto people = CalibrateSessionFromPeople(*session);
+    if (!people.ok()) {
+      r.status = people.status();
       return;
     }
+    const Calibration* c = &people->calibration;
+    const std::map<uint32_t, Rigid3>& true_poses = people->true_poses;
     const Rigid3 true_from_estimate =
         MeasureWorldFrame(*c, true_poses).truth_from_calibrated;
     std::map<uint32_t, Rigid3> poses;

@@ -305,25 +305,12 @@ StatusOr<EvalTable> EvalImport(const EvalOptions& options) {
   // the people the same way.
   ParallelFor(jobs.size(), [&](size_t i) {
     Job& job = jobs[i];
-    std::vector<PointSample> samples;
-    std::map<uint32_t, PinholeCamera> cameras;
-    std::map<uint32_t, Rigid3> truth;
-    for (size_t k = 0; k < job.session.rig.sensors.size(); ++k) {
-      const VirtualSensor& v = job.session.rig.sensors[k];
-      cameras[v.id] = v.camera;
-      truth[v.id] = v.world_from_sensor;
-      for (const SimulatedBodyFrame& f : job.session.frames[k]) {
-        if (f.frame.bodies.size() != 1) continue;
-        AppendSkeletonLandmarks(v.id, NanosToSeconds(f.t_true_ns),
-                                f.frame.bodies[0], &samples);
-      }
-    }
-    auto c = CalibrateFromSkeletons(samples, cameras);
+    auto c = CalibrateSessionFromPeople(job.session);
     if (!c.ok()) {
       job.status = c.status();
       return;
     }
-    job.direct = Align(*c, truth);
+    job.direct = Align(c->calibration, c->true_poses);
     job.direct_mae_m = ScoredMae(job.session, job.direct.poses, seconds);
   });
   std::vector<Outcome> outcomes(jobs.size() * variants.size());

@@ -1,8 +1,10 @@
 #pragma once
 
 #include <deque>
+#include <map>
 #include <vector>
 
+#include "trimo/calib/calibration.h"
 #include "trimo/fusion/body_fusion.h"
 #include "trimo/pipeline/fusion_pipeline.h"
 #include "trimo/sim/rig.h"
@@ -23,6 +25,15 @@ struct SimulatedSession {
 };
 
 StatusOr<SimulatedSession> SimulateSession(const Scenario& scenario);
+
+// The session's sensors calibrated from the people in view (every frame
+// with one body, at its true capture time), and their true poses.
+struct PeopleCalibration {
+  Calibration calibration;
+  std::map<uint32_t, Rigid3> true_poses;
+};
+StatusOr<PeopleCalibration> CalibrateSessionFromPeople(
+    const SimulatedSession& session);
 
 // Fusion ticks at 30 Hz of true time, each sensor's view brought to the
 // tick as the live pipeline brings it (ViewAligner: from its frames up to
