@@ -17,8 +17,9 @@ StatusOr<EvalTable> EvalConsistency(const EvalOptions& options) {
     TRIMO_ASSIGN_OR_RETURN(calibration,
                            ReadCalibrationFile(options.calibration));
   }
-  TRIMO_ASSIGN_OR_RETURN(const ViewConsistency v,
+  TRIMO_ASSIGN_OR_RETURN(ViewConsistency v,
                          MeasureViewConsistency(rec, calibration));
+  AddFusedShares(rec, &v);
   EvalTable table;
   table.name = "consistency";
   table.title = fmt::format(
@@ -36,6 +37,7 @@ StatusOr<EvalTable> EvalConsistency(const EvalOptions& options) {
                    {"ratio", "median ratio", 1, 2},
                    {"mirrored_share", "mirrored %", 100, 0},
                    {"in_view_share", "in view %", 100, 0},
+                   {"fused_share", "fused %", 100, 0},
                    {"position_uncertainty_m", "+- mm", 1000, 1},
                    {"rotation_uncertainty_deg", "+- deg", 1, 2}};
   auto row = [](const std::string& part, const std::string& which,
@@ -61,6 +63,7 @@ StatusOr<EvalTable> EvalConsistency(const EvalOptions& options) {
                         {"which", std::to_string(s.id)},
                         {"pairs", s.body_frames},
                         {"in_view_share", s.in_view_share}};
+    if (s.fused_share) r["fused_share"] = *s.fused_share;
     if (s.position_uncertainty_m)
       r["position_uncertainty_m"] = *s.position_uncertainty_m;
     if (s.rotation_uncertainty_deg)
@@ -73,7 +76,9 @@ StatusOr<EvalTable> EvalConsistency(const EvalOptions& options) {
       "at most 1.1). Pairs: frames of two sensors within 1/60 s with one "
       "body each, joints both track; where one saw the person's back "
       "(mirrored), the other's left and right swapped. A sensor's points "
-      "are its frames with one body.",
+      "are its frames with one body. Fused: of the fused people's frames "
+      "in the recording (a server's), the share this sensor's view was "
+      "fused into.",
       v.worst_ratio));
   return table;
 }

@@ -66,6 +66,7 @@ void RegisterReportCommand(CLI::App& app) {
       auto v =
           MeasureViewConsistency(o->views.empty() ? rec : views, calibration);
       if (v.ok()) {
+        AddFusedShares(rec, &*v);
         report->consistency = *std::move(v);
       } else {
         report->consistency_problem =

@@ -23,6 +23,8 @@ struct FusedPerson {
   FusedBody body;
   int sensors = 0;            // how many sensors saw them
   std::vector<size_t> views;  // indices into Update's `bodies`
+  // The sensors of those views, in id order (the pipeline fills it in).
+  std::vector<uint32_t> view_sensors;
   // How sure the left/right labelling is, 0.5 (nothing tells) to 1, and
   // how often it has been turned for this person.
   double side_confidence = 0.5;

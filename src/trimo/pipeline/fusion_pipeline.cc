@@ -276,6 +276,10 @@ void FusionPipeline::FuseAt(int64_t t_ns, std::vector<FusedInstant>* out) {
       aligner_.ViewsAt(t_ns, &storage, &instant.newest_capture_ns);
   if (views.empty()) return;
   instant.people = tracker_.Update(NanosToSeconds(t_ns), views);
+  for (FusedPerson& p : instant.people) {
+    for (size_t i : p.views) p.view_sensors.push_back(views[i].sensor_id);
+    std::sort(p.view_sensors.begin(), p.view_sensors.end());
+  }
   if (options_.method != FusionMethod::kTrimo) {
     ThesisOptions thesis;
     thesis.method = options_.method == FusionMethod::kNls ? ThesisMethod::kNls
@@ -322,6 +326,7 @@ void ToWire(const FusedPerson& p, FusionMethod method,
   m->set_sensors(static_cast<uint32_t>(p.sensors));
   m->set_side_confidence(p.side_confidence);
   m->set_side_switches(static_cast<uint32_t>(p.side_switches));
+  for (uint32_t id : p.view_sensors) m->add_view_sensor_ids(id);
   for (size_t j = 0; j < static_cast<size_t>(kJointCount); ++j) {
     const FusedJoint& fj = p.body.joints[j];
     wire::FusedJointMsg* jm = m->add_joints();

@@ -370,13 +370,16 @@ Status WriteSessionReportHtml(const SessionReport& r,
           HtmlEscape(p.joint), p.median_m * 1000, p.p90_m * 1000,
           p.fit_median_m * 1000);
     }
-    h << "</table>\n<table><tr><th>sensor</th><th>in view</th><th>position "
-         "+- (mm)</th><th>rotation +- (deg)</th></tr>\n";
+    h << "</table>\n<table><tr><th>sensor</th><th>in view</th><th>fused "
+         "into</th><th>position +- (mm)</th><th>rotation +- "
+         "(deg)</th></tr>\n";
     for (const SensorConsistency& s : v.sensors) {
       h << fmt::format(
-          "<tr><td>sensor {}</td><td>{:.0f} "
-          "%</td><td>{}</td><td>{}</td></tr>\n",
+          "<tr><td>sensor {}</td><td>{:.0f} %</td><td>{}</td><td>{}</td>"
+          "<td>{}</td></tr>\n",
           s.id, s.in_view_share * 100,
+          s.fused_share ? fmt::format("{:.0f} %", *s.fused_share * 100)
+                        : std::string("-"),
           s.position_uncertainty_m
               ? fmt::format("{:.0f}", *s.position_uncertainty_m * 1000)
               : "-",
@@ -392,7 +395,8 @@ Status WriteSessionReportHtml(const SessionReport& r,
          "whole session leaves: the trackers' own disagreement, which no "
          "calibration removes. A calibration that fits leaves at most about "
          "1.1 times it. In view: of the instants any sensor saw a body, the "
-         "share this one saw one too.</p>\n";
+         "share this one saw one too. Fused into: of the fused people's "
+         "frames, the share this sensor's view was fused into.</p>\n";
   } else {
     h << "<p class=\"note\">" << HtmlEscape(r.consistency_problem) << "</p>\n";
   }

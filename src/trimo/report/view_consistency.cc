@@ -247,4 +247,22 @@ StatusOr<ViewConsistency> MeasureViewAgreement(
   return out;
 }
 
+void AddFusedShares(const RecordingContents& fused,
+                    ViewConsistency* consistency) {
+  std::map<uint32_t, uint64_t> by_sensor;
+  uint64_t people = 0;
+  for (const wire::RecordEntry& e : fused.entries) {
+    if (!e.has_fused()) continue;
+    for (const wire::FusedPersonMsg& p : e.fused().people()) {
+      ++people;
+      for (uint32_t id : p.view_sensor_ids()) ++by_sensor[id];
+    }
+  }
+  if (people == 0) return;
+  for (SensorConsistency& s : consistency->sensors) {
+    s.fused_share =
+        static_cast<double>(by_sensor[s.id]) / static_cast<double>(people);
+  }
+}
+
 }  // namespace trimo

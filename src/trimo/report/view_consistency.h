@@ -41,6 +41,9 @@ struct SensorConsistency {
   // Of the session's frame times at which any sensor saw a body, the share
   // at which this one saw one too.
   double in_view_share = 0;
+  // Of the fused people's frames (AddFusedShares), the share this
+  // sensor's view was fused into.
+  std::optional<double> fused_share;
   std::optional<double> position_uncertainty_m, rotation_uncertainty_deg;
 };
 
@@ -69,5 +72,11 @@ StatusOr<ViewConsistency> MeasureViewAgreement(
 StatusOr<ViewConsistency> MeasureViewConsistency(
     const RecordingContents& recording,
     const std::optional<Calibration>& calibration);
+
+// Each sensor's share of the fused people's frames in `fused` (a server's
+// recording, or `trimo fuse`'s output; frames of every method counted),
+// into `consistency`'s sensors. Nothing if `fused` has no fused frames.
+void AddFusedShares(const RecordingContents& fused,
+                    ViewConsistency* consistency);
 
 }  // namespace trimo

@@ -118,6 +118,31 @@ TEST(ViewConsistencyTest, ACalibrationsErrorAddsToTheDisagreement) {
   EXPECT_EQ(v->sensors[1].rotation_uncertainty_deg, 0.3);
 }
 
+// Fused frames say whose views each person was fused from: of 4 fused
+// people's frames, sensor 1 is in 3, sensor 2 in 2.
+TEST(ViewConsistencyTest, EachSensorsShareOfTheFusedFrames) {
+  Session s = MakeSession(/*truth=*/true);
+  auto v = MeasureViewConsistency(s.rec, std::nullopt);
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  AddFusedShares(s.rec, &*v);
+  EXPECT_FALSE(v->sensors[0].fused_share.has_value());  // none fused
+  RecordingContents fused;
+  const std::vector<std::vector<uint32_t>> views = {{1, 2}, {1}};
+  for (const auto& frame_views : {views, std::vector<std::vector<uint32_t>>{
+                                             {1}, {2}}}) {
+    wire::RecordEntry e;
+    for (const auto& ids : frame_views) {
+      wire::FusedPersonMsg* p = e.mutable_fused()->add_people();
+      for (uint32_t id : ids) p->add_view_sensor_ids(id);
+    }
+    fused.entries.push_back(e);
+  }
+  AddFusedShares(fused, &*v);
+  ASSERT_TRUE(v->sensors[0].fused_share.has_value());
+  EXPECT_DOUBLE_EQ(*v->sensors[0].fused_share, 0.75);
+  EXPECT_DOUBLE_EQ(*v->sensors[1].fused_share, 0.5);
+}
+
 TEST(ViewConsistencyTest, WithoutPosesItSaysWhatToGive) {
   const Session s = MakeSession(/*truth=*/false);
   auto v = MeasureViewConsistency(s.rec, std::nullopt);
