@@ -12,7 +12,8 @@
 namespace trimo {
 namespace {
 
-std::string Lower(std::string_view s) {
+// Lower case, without the spaces around (a header cell " Time ").
+std::string LowerTrimmed(std::string_view s) {
   std::string out(Trim(s));
   std::transform(out.begin(), out.end(), out.begin(),
                  [](unsigned char c) { return std::tolower(c); });
@@ -27,7 +28,7 @@ struct NamedJoint {
 };
 std::optional<NamedJoint> JointOfColumnName(const std::string& lower_name) {
   for (JointType j : AllJoints())
-    if (Lower(JointName(j)) == lower_name) return NamedJoint{j, false};
+    if (LowerTrimmed(JointName(j)) == lower_name) return NamedJoint{j, false};
   if (const std::optional<int> k = K4abtJointFromName(lower_name)) {
     for (JointType j : AllJoints())
       if (K4abtJointOf(j) == *k) return NamedJoint{j, true};
@@ -101,7 +102,7 @@ Status ParseBodyCsvLayoutOption(const std::string& option,
 bool LooksLikeBodyCsv(std::string_view first_line) {
   bool time = false, x = false;
   for (std::string_view f : SplitOn(first_line, ',')) {
-    const std::string n = Lower(f);
+    const std::string n = LowerTrimmed(f);
     time = time || TimeUnitOfColumn(n).has_value();
     x = x || (n.size() > 2 && n.substr(n.size() - 2) == "_x");
   }
@@ -119,7 +120,7 @@ StatusOr<SensorTrack> ParseBodyCsv(const TextFile& file,
   JointArray<JointColumns> joints{};
   int k4abt_names = 0, kinect_names = 0;
   for (size_t c = 0; c < header.size(); ++c) {
-    const std::string n = Lower(header[c]);
+    const std::string n = LowerTrimmed(header[c]);
     const int col = static_cast<int>(c);
     if (const auto unit = TimeUnitOfColumn(n)) {
       if (time_col >= 0)
@@ -259,7 +260,9 @@ StatusOr<SensorTrack> ParseBodyCsv(const TextFile& file,
         TRIMO_ASSIGN_OR_RETURN(const bool has,
                                cell_number(row, jc.state, line, "a state", &s));
         if (has) {
-          const int level = static_cast<int>(s);
+          // (Converted only once known to be small: a huge double does not
+          // fit an int.)
+          const int level = s >= 0 && s <= 3 ? static_cast<int>(s) : -1;
           const std::optional<TrackingState> st =
               s != level ? std::nullopt
               : k4abt    ? TrackingStateOfK4abtConfidence(level)

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -164,7 +165,9 @@ StatusOr<SensorTrack> ParseK4abtJson(std::string_view text,
     const std::string where = FrameWhere(name, i, f);
     if (!f.is_object()) return InvalidArgumentError(where + ": not an object");
     const auto t = f.find("timestamp_usec");
-    if (t == f.end() || !t->is_number_integer() || t->get<long long>() < 0) {
+    // Microseconds that fit in int64 nanoseconds (292 years).
+    if (t == f.end() || !t->is_number_integer() || t->get<long long>() < 0 ||
+        t->get<long long>() > INT64_MAX / 1000) {
       return InvalidArgumentError(where +
                                   ": no timestamp_usec (a whole number of "
                                   "microseconds, device time)");
