@@ -143,6 +143,10 @@ StatusOr<SensorTrack> ParseK4abtJson(std::string_view text,
     return InvalidArgumentError(fmt::format(
         "{}: not valid JSON at byte {} ({}): a cut or damaged file?", name,
         e.byte, e.what()));
+  } catch (const json::exception& e) {
+    // A number too large for a double, say.
+    return InvalidArgumentError(fmt::format(
+        "{}: not valid JSON ({}): a damaged file?", name, e.what()));
   }
   const auto frames = root.find("frames");
   if (!root.is_object() || frames == root.end() || !frames->is_array()) {

@@ -125,6 +125,8 @@ TEST(K4abtJsonTest, BadFilesAreRefusedNamingTheFileAndFrame) {
   cases.push_back({good.substr(0, good.size() / 2), "not valid JSON"});
   cases.push_back({R"({"version": 2, "bodies": []})", "no `frames` array"});
   cases.push_back({"[1, 2, 3]", "no `frames` array"});
+  cases.push_back({R"({"frames": [{"timestamp_usec": 9e888}]})",
+                   "not valid JSON (" /* a number past a double */});
   {
     nlohmann::json j = OfflineProcessorJson(3, 1);
     j["frames"][1]["bodies"][0]["joint_positions"].erase(31);
