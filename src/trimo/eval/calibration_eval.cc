@@ -136,26 +136,6 @@ std::map<uint32_t, PoseResult> PoseErrors(const Rig& rig, const Calibration& c,
   return out;
 }
 
-// Mean joint error of a walk fused with the given poses.
-double FusedMae(const SimulatedSession& s,
-                const std::map<uint32_t, Rigid3>& poses, double seconds) {
-  double sum = 0;
-  uint64_t n = 0;
-  ForEachTick(s, seconds, [&](double t, const std::vector<BodyView>& at_tick) {
-    std::vector<BodyView> views = at_tick;
-    for (BodyView& v : views) v.world_from_sensor = poses.at(v.sensor_id);
-    const FusedBody body = FuseBody(views, FusionOptions());
-    const JointPositions truth = s.scene.PoseInWorld(0, t);
-    for (int j = 0; j < kJointCount; ++j) {
-      const FusedJoint& fj = body.joints[j];
-      if (!fj.valid) continue;
-      sum += (fj.position - truth[j]).norm();
-      ++n;
-    }
-  });
-  return n ? sum / static_cast<double>(n) : 0;
-}
-
 Status PoseRows(const EvalOptions& options, const std::string& rig_name,
                 EvalTable& table) {
   TRIMO_ASSIGN_OR_RETURN(const Rig rig, LoadRig(rig_name));
@@ -240,7 +220,7 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
   std::map<uint32_t, Rigid3> true_poses;
   for (const VirtualSensor& s : rig.sensors)
     true_poses[s.id] = s.world_from_sensor;
-  const double true_mae = FusedMae(walk_session, true_poses, walk_s);
+  const double true_mae = FusedMaeWithPoses(walk_session, true_poses, walk_s);
   table.rows.push_back({{"part", "sensor pose"},
                         {"method", "true poses"},
                         {"rig", rig_name},
@@ -327,7 +307,7 @@ Status PoseRows(const EvalOptions& options, const std::string& rig_name,
           relative_sum / static_cast<double>(truth.size())},
          {"frame_tilt_deg", frame.tilt_deg},
          {"residual_rms_m", c.residual_rms_m},
-         {"fused_mae_m", FusedMae(walk_session, poses, walk_s)}});
+         {"fused_mae_m", FusedMaeWithPoses(walk_session, poses, walk_s)}});
     if (!m.align) table.rows.back()["frame_origin_m"] = frame.origin_m;
   }
   return Status::Ok();
@@ -396,8 +376,8 @@ Status PeopleWalkRows(const EvalOptions& options, const std::string& rig_name,
       r.worst_uncertainty_deg = std::max(
           r.worst_uncertainty_deg, sc->rotation_uncertainty_deg.value_or(0));
     }
-    r.mae_m = FusedMae(*session, poses, walk_s);
-    r.true_mae_m = FusedMae(*session, true_poses, walk_s);
+    r.mae_m = FusedMaeWithPoses(*session, poses, walk_s);
+    r.true_mae_m = FusedMaeWithPoses(*session, true_poses, walk_s);
   });
   int sensors = 0, within = 0, failed = 0;
   double worst_position = 0, worst_rotation = 0, worst_ratio = 0;

@@ -28,41 +28,6 @@ namespace {
 
 constexpr double kDeg = M_PI / 180;
 
-// The fused MAE of a session with these poses: each tick's views fused and
-// scored against the present person nearest by the pelvis.
-double ScoredMae(const SimulatedSession& s,
-                 const std::map<uint32_t, Rigid3>& poses, double seconds) {
-  double sum = 0;
-  uint64_t n = 0;
-  ForEachTick(s, seconds, [&](double t, const std::vector<BodyView>& at_tick) {
-    std::vector<BodyView> views = at_tick;
-    for (BodyView& v : views) v.world_from_sensor = poses.at(v.sensor_id);
-    const FusedBody body = FuseBody(views, FusionOptions());
-    if (!body.joints[0].valid) return;
-    const JointPositions* truth = nullptr;
-    JointPositions pose;
-    double nearest = 1e9;
-    std::vector<JointPositions> present;
-    for (size_t p = 0; p < s.scene.person_count(); ++p)
-      if (s.scene.Present(p, t)) present.push_back(s.scene.PoseInWorld(p, t));
-    for (const JointPositions& q : present) {
-      const double d = (q[0] - body.joints[0].position).norm();
-      if (d < nearest) {
-        nearest = d;
-        truth = &q;
-      }
-    }
-    if (!truth) return;
-    pose = *truth;
-    for (int j = 0; j < kJointCount; ++j) {
-      if (!body.joints[j].valid) continue;
-      sum += (body.joints[j].position - pose[j]).norm();
-      ++n;
-    }
-  });
-  return n ? sum / static_cast<double>(n) : 0;
-}
-
 // A calibration put onto the truth by the rigid transform that best fits
 // the sensors (a calibration from people has its own world frame), and
 // its worst sensor against the truth.
@@ -233,7 +198,7 @@ Outcome RunImport(const SimulatedSession& session, const Variant& v,
           return a.t_true_ns < b.t_true_ns;
         });
   }
-  out.mae_m = ScoredMae(as_imported, out.calibration.poses, seconds);
+  out.mae_m = FusedMaeWithPoses(as_imported, out.calibration.poses, seconds);
   return out;
 }
 
@@ -311,7 +276,8 @@ StatusOr<EvalTable> EvalImport(const EvalOptions& options) {
       return;
     }
     job.direct = Align(c->calibration, c->true_poses);
-    job.direct_mae_m = ScoredMae(job.session, job.direct.poses, seconds);
+    job.direct_mae_m =
+        FusedMaeWithPoses(job.session, job.direct.poses, seconds);
   });
   std::vector<Outcome> outcomes(jobs.size() * variants.size());
   // One at a time: the timings are of one job on an otherwise idle machine.

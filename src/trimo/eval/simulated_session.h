@@ -26,6 +26,14 @@ struct SimulatedSession {
 
 StatusOr<SimulatedSession> SimulateSession(const Scenario& scenario);
 
+// The mean joint error of the session fused (trimo's fusion of every
+// tick's views, ForEachTick) with these sensor poses: each fused joint
+// against the person present then (of several, the one nearest by the
+// pelvis).
+double FusedMaeWithPoses(const SimulatedSession& session,
+                         const std::map<uint32_t, Rigid3>& poses,
+                         double seconds);
+
 // The session's sensors calibrated from the people in view (every frame
 // with one body, at its true capture time), and their true poses.
 struct PeopleCalibration {
