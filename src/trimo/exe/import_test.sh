@@ -27,6 +27,12 @@ done
 test -s "$dir/k.calibration.json"
 test -s "$dir/k.fused.trec"
 "$trimo" info --json "$dir/k.fused.trec" > "$dir/fused-info.json"
+# The report of the fused session, with how well the views agree from the
+# imported frames and the calibration.
+"$trimo" report "$dir/k.fused.trec" --views "$dir/k.trec" \
+  --calibration "$dir/k.calibration.json" --out "$dir/k.html" --json --quiet \
+  > "$dir/report.json"
+grep -q "How well the views agree" "$dir/k.html"
 python3 - "$dir" <<'PY'
 import json, os, sys
 d = sys.argv[1]
@@ -56,6 +62,9 @@ for v in k["views"]:
 assert k["views_worst_ratio"] <= 1.1, k["views_worst_ratio"]
 n = json.load(open(os.path.join(d, "n.json")))
 assert n["sensors"][0]["format"] == "ntu_skeleton"
+report = json.load(open(os.path.join(d, "report.json")))
+assert len(report["views"]) == 6, report
+assert report["views_worst_ratio"] == k["views_worst_ratio"], (report, k)
 info = json.load(open(os.path.join(d, "fused-info.json")))
 assert info["messages"]["fused_frame"] > 500, info["messages"]
 PY
