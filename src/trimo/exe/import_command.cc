@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -7,6 +8,7 @@
 #include "trimo/calib/calibration_file.h"
 #include "trimo/exe/commands.h"
 #include "trimo/formats/session_import.h"
+#include "trimo/formats/text_file.h"
 #include "trimo/report/view_consistency.h"
 #include "trimo/server/offline_calibration.h"
 #include "trimo/server/offline_fusion.h"
@@ -39,6 +41,7 @@ void RegisterImportCommand(CLI::App& app) {
     std::string out;
     SessionImportOptions import;
     std::string csv_units, csv_axes, csv_time_unit;
+    std::vector<std::string> offsets;
     bool calibrate = false, fuse = false, json = false, quiet = false;
     std::string calibration_out, fused_out;
   };
@@ -50,6 +53,11 @@ void RegisterImportCommand(CLI::App& app) {
   cmd->add_flag("--shared-clock", o->import.shared_clock,
                 "The files share one clock (hardware-synchronised devices): "
                 "take their time stamps as they are");
+  cmd->add_option("--offset", o->offsets,
+                  "N:SECONDS: sensor N's clock offset to sensor 1's, known "
+                  "otherwise (sensor 1's time = sensor N's + SECONDS); "
+                  "repeat per sensor; the others are found from the motion "
+                  "(or shared)");
   cmd->add_option("--max-offset", o->import.motion.max_offset_s,
                   "Without --shared-clock: the largest clock offset between "
                   "two files searched for, seconds (default 60)")
@@ -88,6 +96,21 @@ void RegisterImportCommand(CLI::App& app) {
       const Status s =
           ParseBodyCsvLayoutOption(option, value, &o->import.csv_layout);
       if (!s.ok()) fail(s);
+    }
+    for (const std::string& given : o->offsets) {
+      const size_t colon = given.find(':');
+      long long id = 0;
+      double seconds = 0;
+      if (colon == std::string::npos ||
+          !ParseInt(given.substr(0, colon), &id) ||
+          !ParseDouble(given.substr(colon + 1), &seconds) ||
+          !std::isfinite(seconds) || std::abs(seconds) > 1e6 || id < 1 ||
+          id > 1000000)
+        fail(
+            InvalidArgumentError("--offset " + given +
+                                 ": expected N:SECONDS (sensor 2:-0.25, say)"));
+      o->import.given_offsets_ns[static_cast<uint32_t>(id)] =
+          SecondsToNanos(seconds);
     }
     if (o->fuse && !o->calibrate)
       fail(InvalidArgumentError(

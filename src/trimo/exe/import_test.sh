@@ -90,6 +90,13 @@ expect_refused "--fuse needs --calibrate" "$dir/k4abt-json/sensor1.json" \
   --out "$dir/x.trec" --fuse
 expect_refused "--csv-units cm: expected m or mm" "$dir/sensor-csv/sensor1.csv" \
   --out "$dir/x.trec" --csv-units cm
+expect_refused "--offset 2:x: expected N:SECONDS" "$dir/sensor-csv/sensor1.csv" \
+  "$dir/sensor-csv/sensor2.csv" --out "$dir/x.trec" --offset 2:x
+# An offset given is taken as it is.
+"$trimo" import "$dir"/sensor-csv/sensor1.csv "$dir"/sensor-csv/sensor2.csv \
+  --out "$dir/g.trec" --offset 2:-0.5 --json --quiet > "$dir/g.json"
+python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['sensors'][1]; \
+assert s['clock'] == 'given' and s['offset_s'] == -0.5, s" "$dir/g.json"
 test ! -e "$dir/x.trec"
 test ! -e "$dir/x.trec.part"
 # An imported recording has no poses: fusing it needs a calibration.

@@ -75,6 +75,8 @@ void PrintText(const FileInfo& info) {
       more += fmt::format(", clock {:+.4f} s +- {:.1f} ms (from the motion)",
                           *s.clock_offset_s,
                           s.clock_uncertainty_s.value_or(0) * 1000);
+    else if (s.clock == "given" && s.clock_offset_s)
+      more += fmt::format(", clock {:+.4f} s (as given)", *s.clock_offset_s);
     else if (!s.clock.empty() && s.clock != "simulated")
       more += ", the " + s.clock + " clock";
     fmt::print("  sensor {:<4} {} body frames, {} depth frames{}\n", s.id,

@@ -126,6 +126,14 @@ StatusOr<SessionImportSummary> ImportSession(
     const std::vector<std::filesystem::path>& files,
     const std::filesystem::path& out, const SessionImportOptions& options) {
   if (files.empty()) return InvalidArgumentError("no files to import");
+  for (const auto& [id, offset] : options.given_offsets_ns) {
+    if (id < 2 || id > files.size()) {
+      return InvalidArgumentError(fmt::format(
+          "an offset for sensor {}: the sensors to give one for are 2 to {} "
+          "(sensor 1's clock is the recording's)",
+          id, files.size()));
+    }
+  }
   TRIMO_RETURN_IF_ERROR(options.motion.Check());
   std::error_code ec;
   if (!options.overwrite && std::filesystem::exists(out, ec)) {
@@ -180,6 +188,12 @@ StatusOr<SessionImportSummary> ImportSession(
   summary.sensors[0].clock = "reference";
   for (size_t i = 1; i < tracks.size(); ++i) {
     ImportedSensor& s = summary.sensors[i];
+    if (auto given = options.given_offsets_ns.find(s.sensor_id);
+        given != options.given_offsets_ns.end()) {
+      s.clock = "given";
+      s.offset_ns = given->second;
+      continue;
+    }
     if (options.shared_clock) {
       s.clock = "shared";
       continue;

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct SessionImportOptions {
   // stamps are used as they are. Otherwise each file's offset to the first
   // is found from the motion the sensors saw.
   bool shared_clock = false;
+  // Offsets known otherwise (sensor id: reference time = the file's time
+  // + offset), used as they are; the others found as above.
+  std::map<uint32_t, int64_t> given_offsets_ns;
   BodyCsvLayout csv_layout;
   MotionOffsetOptions motion;
   bool overwrite = false;

@@ -142,6 +142,31 @@ TEST_F(SessionImportTest, FindsEachFilesClockFromTheMotion) {
   EXPECT_EQ(clocks.ToRecordingTime(1, 1'000), 1'000);
 }
 
+// An offset known otherwise is taken as it is, where the motion would
+// have been asked; one for the reference or a sensor not imported is
+// refused.
+TEST_F(SessionImportTest, TakesAGivenOffset) {
+  const testing::SimulatedSensors sim = Walk();
+  WriteText(dir_ / "1.csv", FormatBodyCsv(Stamped(sim.frames.at(1), false)));
+  WriteText(dir_ / "2.csv", FormatBodyCsv(Stamped(sim.frames.at(2), false)));
+  SessionImportOptions options;
+  options.given_offsets_ns[2] = -1'234'567'891;
+  auto s = ImportSession({dir_ / "1.csv", dir_ / "2.csv"}, dir_ / "out.trec",
+                         options);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s->sensors[1].clock, "given");
+  EXPECT_EQ(s->sensors[1].offset_ns, -1'234'567'891);
+  for (uint32_t bad : {1u, 3u}) {
+    SessionImportOptions wrong;
+    wrong.given_offsets_ns[bad] = 0;
+    wrong.overwrite = true;
+    auto w = ImportSession({dir_ / "1.csv", dir_ / "2.csv"}, dir_ / "out.trec",
+                           wrong);
+    ASSERT_FALSE(w.ok());
+    EXPECT_THAT(w.status().message(), HasSubstr("are 2 to 2"));
+  }
+}
+
 TEST_F(SessionImportTest, BadSessionsAreRefusedAndLeaveNothing) {
   const testing::SimulatedSensors sim = Walk();
   const std::vector<BodyFrame> one = Stamped(sim.frames.at(1), true);

@@ -276,8 +276,7 @@ StatusOr<MotionOffset> EstimateMotionOffset(
     if (speeds.size() < 10 || StdDev(speeds) < options.min_speed_std) {
       return FailedPreconditionError(fmt::format(
           "{} sees too little motion to tell the clock offset ({} moving "
-          "frames, speed spread {:.3f} m/s): record someone moving, or give "
-          "the offset",
+          "frames, speed spread {:.3f} m/s): record someone moving",
           s == &reference ? "the reference" : "the other sensor", speeds.size(),
           StdDev(speeds)));
     }
@@ -385,7 +384,7 @@ StatusOr<MotionOffset> EstimateMotionOffset(
     return FailedPreconditionError(fmt::format(
         "the motion repeats, so several clock offsets fit about as well "
         "(correlation {:.2f} at {:+.3f} s, {:.2f} elsewhere): record motion "
-        "that changes (walking in and out of view, say), or give the offset",
+        "that changes (walking in and out of view, say)",
         out.correlation, offset_s, out.rival_correlation));
   }
   // The uncertainty: each part of the overlap on its own, near the peak.
