@@ -11,11 +11,10 @@
 #include "trimo/eval/evals.h"
 #include "trimo/eval/parallel.h"
 #include "trimo/eval/simulated_session.h"
-#include "trimo/formats/body_csv.h"
-#include "trimo/formats/k4abt_json.h"
 #include "trimo/formats/ntu_skeleton.h"
 #include "trimo/formats/recording.h"
 #include "trimo/formats/recording_clocks.h"
+#include "trimo/formats/sensor_export.h"
 #include "trimo/formats/session_import.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/server/offline_calibration.h"
@@ -91,18 +90,11 @@ Outcome RunImport(const SimulatedSession& session, const Variant& v,
       frames.back().t_client_ns =
           base_ns + (v.shared_clock ? f.t_true_ns : f.frame.t_client_ns);
     }
-    std::filesystem::path path;
-    std::string text;
-    if (v.format == "k4abt-json") {
-      path = dir / fmt::format("sensor{}.json", sensor.id);
-      text = FormatK4abtJson(frames, fmt::format("sensor{}.mkv", sensor.id));
-    } else if (v.format == "ntu") {
-      path = dir / fmt::format("sensor{}.skeleton", sensor.id);
-      text = FormatNtuSkeleton(frames, sensor.camera);
-    } else {
-      path = dir / fmt::format("sensor{}.csv", sensor.id);
-      text = FormatBodyCsv(frames);
-    }
+    const auto [path, text] = FormatSensorStream(
+        v.format == "k4abt-json" ? SensorStreamFormat::kK4abtJson
+        : v.format == "ntu"      ? SensorStreamFormat::kNtuSkeleton
+                                 : SensorStreamFormat::kCsv,
+        sensor.id, frames, dir, sensor.camera);
     out.status = WriteFileAtomically(path, text);
     if (!out.status.ok()) return out;
     files.push_back(path);

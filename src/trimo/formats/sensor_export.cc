@@ -15,6 +15,23 @@
 
 namespace trimo {
 
+std::pair<std::filesystem::path, std::string> FormatSensorStream(
+    SensorStreamFormat format, uint32_t sensor_id,
+    const std::vector<BodyFrame>& frames, const std::filesystem::path& dir,
+    const PinholeCamera& depth_camera) {
+  switch (format) {
+    case SensorStreamFormat::kK4abtJson:
+      return {dir / fmt::format("sensor{}.json", sensor_id),
+              FormatK4abtJson(frames, fmt::format("sensor{}.mkv", sensor_id))};
+    case SensorStreamFormat::kNtuSkeleton:
+      return {dir / fmt::format("sensor{}.skeleton", sensor_id),
+              FormatNtuSkeleton(frames, depth_camera)};
+    case SensorStreamFormat::kCsv:
+      break;
+  }
+  return {dir / fmt::format("sensor{}.csv", sensor_id), FormatBodyCsv(frames)};
+}
+
 StatusOr<std::map<uint32_t, std::filesystem::path>> WriteSensorStreams(
     const RecordingContents& recording, SensorStreamFormat format,
     const std::filesystem::path& dir, const SensorStreamExport& options) {
@@ -57,22 +74,7 @@ StatusOr<std::map<uint32_t, std::filesystem::path>> WriteSensorStreams(
                        return a.t_client_ns < b.t_client_ns;
                      });
     for (BodyFrame& f : list) f.t_client_ns += device_base_ns;
-    std::filesystem::path path;
-    std::string text;
-    switch (format) {
-      case SensorStreamFormat::kK4abtJson:
-        path = dir / fmt::format("sensor{}.json", id);
-        text = FormatK4abtJson(list, fmt::format("sensor{}.mkv", id));
-        break;
-      case SensorStreamFormat::kNtuSkeleton:
-        path = dir / fmt::format("sensor{}.skeleton", id);
-        text = FormatNtuSkeleton(list);
-        break;
-      case SensorStreamFormat::kCsv:
-        path = dir / fmt::format("sensor{}.csv", id);
-        text = FormatBodyCsv(list);
-        break;
-    }
+    const auto [path, text] = FormatSensorStream(format, id, list, dir);
     TRIMO_RETURN_IF_ERROR(WriteFileAtomically(path, text));
     written[id] = path;
   }

@@ -3,8 +3,12 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "trimo/formats/recording.h"
+#include "trimo/geometry/camera.h"
+#include "trimo/skeleton/body_frame.h"
 #include "trimo/util/status.h"
 
 namespace trimo {
@@ -19,6 +23,14 @@ struct SensorStreamExport {
   // devices share one clock) instead of each sensor's own.
   bool recording_time = false;
 };
+
+// One sensor's frames in `format`: the file's name in `dir`
+// (sensor<N>.json, .skeleton, .csv) and its text. NTU's depth pixels come
+// from `depth_camera`.
+std::pair<std::filesystem::path, std::string> FormatSensorStream(
+    SensorStreamFormat format, uint32_t sensor_id,
+    const std::vector<BodyFrame>& frames, const std::filesystem::path& dir,
+    const PinholeCamera& depth_camera = {});
 
 // Writes one file per sensor of the recording into `dir` (created if
 // missing): sensor<N>.json, sensor<N>.skeleton or sensor<N>.csv. NTU files

@@ -10,40 +10,27 @@
 #include "trimo/formats/k4abt_json.h"
 #include "trimo/formats/ntu_skeleton.h"
 #include "trimo/formats/recording.h"
+#include "trimo/geometry/depth_sensors.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/time.h"
 
 namespace trimo {
 namespace {
 
-// What a sensor of each model is, for the recording's handshakes: the
-// depth camera's pinhole model and frame rate (Azure Kinect: the
-// narrow-field unbinned depth mode the body tracker is usually run on).
+// What a sensor of each model is, for the recording's handshakes: its
+// depth camera's pinhole model, range and frame rate.
 wire::SensorDescription DescriptionOf(const SensorTrack& track) {
+  const DepthSensorSpec spec = track.model == "azure_kinect"
+                                   ? AzureKinectDepthSpec()
+                                   : KinectV2DepthSpec();
   wire::SensorDescription d;
   d.set_model(track.model);
   d.set_serial(track.device);
-  wire::Intrinsics* k = d.mutable_depth_intrinsics();
-  if (track.model == "azure_kinect") {
-    k->set_fx(504.0);
-    k->set_fy(504.0);
-    k->set_cx(320.0);
-    k->set_cy(288.0);
-    d.set_depth_width(640);
-    d.set_depth_height(576);
-    d.set_min_range_m(0.5);
-    d.set_max_range_m(3.86);
-  } else {
-    const PinholeCamera c;
-    k->set_fx(c.fx);
-    k->set_fy(c.fy);
-    k->set_cx(c.cx);
-    k->set_cy(c.cy);
-    d.set_depth_width(static_cast<uint32_t>(c.width));
-    d.set_depth_height(static_cast<uint32_t>(c.height));
-    d.set_min_range_m(0.5);
-    d.set_max_range_m(4.5);
-  }
+  ToWire(spec.camera, d.mutable_depth_intrinsics());
+  d.set_depth_width(static_cast<uint32_t>(spec.camera.width));
+  d.set_depth_height(static_cast<uint32_t>(spec.camera.height));
+  d.set_min_range_m(spec.min_range_m);
+  d.set_max_range_m(spec.max_range_m);
   d.set_frame_rate_hz(30);
   return d;
 }

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "trimo/geometry/depth_sensors.h"
+
 namespace trimo {
 
 Rig RingRig(std::string name, int count, double radius_m, double height_m,
@@ -37,21 +39,13 @@ std::optional<SensorModel> SensorModelFromName(std::string_view name) {
 }
 
 void SetSensorModel(SensorModel model, VirtualSensor* sensor) {
+  const DepthSensorSpec spec = model == SensorModel::kAzureKinect
+                                   ? AzureKinectDepthSpec()
+                                   : KinectV2DepthSpec();
   sensor->model = model;
-  if (model == SensorModel::kAzureKinect) {
-    sensor->camera.fx = sensor->camera.fy = 504.0;
-    sensor->camera.cx = 320.0;
-    sensor->camera.cy = 288.0;
-    sensor->camera.width = 640;
-    sensor->camera.height = 576;
-    sensor->min_range_m = 0.5;
-    sensor->max_range_m = 3.86;
-  } else {
-    const VirtualSensor kinect;
-    sensor->camera = kinect.camera;
-    sensor->min_range_m = kinect.min_range_m;
-    sensor->max_range_m = kinect.max_range_m;
-  }
+  sensor->camera = spec.camera;
+  sensor->min_range_m = spec.min_range_m;
+  sensor->max_range_m = spec.max_range_m;
 }
 
 StatusOr<Rig> MakeRigPreset(const std::string& name) {
