@@ -24,17 +24,41 @@ namespace {
 
 constexpr double kDeg = M_PI / 180;
 
+// How well one fusion did on one run: the MAE over all joints, the fused
+// shoulder line's and hip line's horizontal angle against the truth's (RMS
+// over frames), and the share of fused joint samples over 10 cm off.
+struct FusionScore {
+  double mae_m = 0;
+  double shoulder_turn_rms_deg = 0, hip_turn_rms_deg = 0;
+  double over_10cm_share = 0;
+};
+
+// The fusions the sweep compares: trimo's; the same before it turned views
+// back and learned their shifts (the views as reported); and the plain
+// information-weighted mean of the views, without the robust reweighting
+// either.
+PeopleTracker::Options BeforeOptions() {
+  PeopleTracker::Options o;
+  o.fusion.facing_turn_shoulders_deg = 0;
+  o.fusion.facing_turn_hips_deg = 0;
+  o.view_shift_time_constant_s = 0;
+  return o;
+}
+PeopleTracker::Options PlainOptions() {
+  PeopleTracker::Options o = BeforeOptions();
+  o.fusion.huber_k = 1e9;
+  o.fusion.gate = 1e9;
+  return o;
+}
+
 struct Run {
   std::string rig, motion;
   uint64_t seed = 0;
-  double mae_m = 0;
-  // The same fusion with views as reported (no facing-turn correction).
-  double uncorrected_mae_m = 0;
-  // The fused shoulder line's and hip line's horizontal angle against the
-  // truth's (RMS over frames), and the share of fused joint samples over
-  // 10 cm off.
-  double shoulder_turn_rms_deg = 0, hip_turn_rms_deg = 0;
-  double over_10cm_share = 0;
+  FusionScore trimo, before, plain;
+  // Each fusion's score with the prefix of its JSON fields.
+  std::array<std::pair<std::string, const FusionScore*>, 3> Scores() const {
+    return {{{"", &trimo}, {"before_", &before}, {"plain_", &plain}}};
+  }
   double sided_mae_m = 0, mirrored_mae_m = 0;
   double mirrored_share = 0;
   int switches = 0;
@@ -49,10 +73,11 @@ struct Run {
   std::string calibration_problem;
 };
 
-// The fused body against the truth at the instant it represents, with
-// trimo's fusion options.
+// The fused body against the truth at the instant it represents: into
+// `out`, and the labelling's and the ids' measures into `run`.
 void ScoreFusion(const SimulatedSession& s, double seconds,
-                 const PeopleTracker::Options& options, Run* run) {
+                 const PeopleTracker::Options& options, FusionScore* out,
+                 Run* run) {
   PeopleTracker tracker(options);
   double sum = 0, sided = 0, mirrored = 0;
   uint64_t n = 0;
@@ -102,12 +127,13 @@ void ScoreFusion(const SimulatedSession& s, double seconds,
     ++frames;
     mirrored_frames += mirror < as_is ? 1 : 0;
   });
-  run->mae_m = n ? sum / static_cast<double>(n) : 0;
-  run->over_10cm_share =
+  FusionScore& score = *out;
+  score.mae_m = n ? sum / static_cast<double>(n) : 0;
+  score.over_10cm_share =
       n ? static_cast<double>(over_10cm) / static_cast<double>(n) : 0;
   if (turn_frames > 0) {
-    run->shoulder_turn_rms_deg = std::sqrt(shoulder_sq / turn_frames) / kDeg;
-    run->hip_turn_rms_deg = std::sqrt(hip_sq / turn_frames) / kDeg;
+    score.shoulder_turn_rms_deg = std::sqrt(shoulder_sq / turn_frames) / kDeg;
+    score.hip_turn_rms_deg = std::sqrt(hip_sq / turn_frames) / kDeg;
   }
   run->sided_mae_m = frames ? sided / frames : 0;
   run->mirrored_mae_m = frames ? mirrored / frames : 0;
@@ -221,10 +247,14 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
                    {"motion", "motion"},
                    {"seed", "seed", 1, 0},
                    {"mae_m", "MAE cm", 100, 2},
-                   {"uncorrected_mae_m", "as reported cm", 100, 2},
+                   {"before_mae_m", "before cm", 100, 2},
+                   {"plain_mae_m", "plain cm", 100, 2},
                    {"shoulder_turn_rms_deg", "shoulders deg", 1, 2},
                    {"hip_turn_rms_deg", "hips deg", 1, 2},
+                   {"before_shoulder_turn_rms_deg", "before deg", 1, 2},
                    {"over_10cm_share", "> 10 cm %", 100, 2},
+                   {"before_over_10cm_share", "before %", 100, 2},
+                   {"plain_over_10cm_share", "plain %", 100, 2},
                    {"sided_mae_m", "L/R cm", 100, 2},
                    {"mirrored_mae_m", "mirror cm", 100, 2},
                    {"mirrored_share", "mirrored %", 100, 1},
@@ -269,14 +299,11 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
         run.rig = rig;
         run.motion = std::filesystem::path(motion).filename().string();
         run.seed = scenario.seed;
-        ScoreFusion(s, seconds, PeopleTracker::Options(), &run);
+        ScoreFusion(s, seconds, PeopleTracker::Options(), &run.trimo, &run);
         {
-          Run as_reported;
-          PeopleTracker::Options plain;
-          plain.fusion.facing_turn_shoulders_deg = 0;
-          plain.fusion.facing_turn_hips_deg = 0;
-          ScoreFusion(s, seconds, plain, &as_reported);
-          run.uncorrected_mae_m = as_reported.mae_m;
+          Run other;  // its labelling measures are not shown
+          ScoreFusion(s, seconds, BeforeOptions(), &run.before, &other);
+          ScoreFusion(s, seconds, PlainOptions(), &run.plain, &other);
         }
         // Someone standing in place stands beside the floor marks while the
         // wand is waved (on the origin mark they would hide it, and the
@@ -295,8 +322,9 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
     }
   }
   for (const std::string& rig : rigs) {
-    std::vector<double> maes, uncorrected_maes;
-    double shoulder_sq = 0, hip_sq = 0, over_10cm = 0;
+    std::vector<double> maes;
+    std::map<std::string, std::vector<double>> fusion_maes;
+    std::map<std::string, double> shoulder_sq, hip_sq, over_10cm;
     int mirrored_runs = 0, calibration_failures = 0;
     double worst_mae = 0, worst_position = 0, worst_rotation = 0;
     double worst_frame = 0, worst_relative = 0;
@@ -309,12 +337,15 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
                                    r.worst_rotation_deg > 0.3;
       mirrored_runs += mirrored;
       calibration_failures += calibration_bad;
-      maes.push_back(r.mae_m);
-      uncorrected_maes.push_back(r.uncorrected_mae_m);
-      shoulder_sq += r.shoulder_turn_rms_deg * r.shoulder_turn_rms_deg;
-      hip_sq += r.hip_turn_rms_deg * r.hip_turn_rms_deg;
-      over_10cm += r.over_10cm_share;
-      worst_mae = std::max(worst_mae, r.mae_m);
+      maes.push_back(r.trimo.mae_m);
+      for (const auto& [prefix, score] : r.Scores()) {
+        fusion_maes[prefix].push_back(score->mae_m);
+        shoulder_sq[prefix] +=
+            score->shoulder_turn_rms_deg * score->shoulder_turn_rms_deg;
+        hip_sq[prefix] += score->hip_turn_rms_deg * score->hip_turn_rms_deg;
+        over_10cm[prefix] += score->over_10cm_share;
+      }
+      worst_mae = std::max(worst_mae, r.trimo.mae_m);
       worst_position = std::max(worst_position, r.worst_position_m);
       worst_rotation = std::max(worst_rotation, r.worst_rotation_deg);
       std::string verdict = "ok";
@@ -328,11 +359,6 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
       nlohmann::json row = {{"rig", r.rig},
                             {"motion", r.motion},
                             {"seed", r.seed},
-                            {"mae_m", r.mae_m},
-                            {"uncorrected_mae_m", r.uncorrected_mae_m},
-                            {"shoulder_turn_rms_deg", r.shoulder_turn_rms_deg},
-                            {"hip_turn_rms_deg", r.hip_turn_rms_deg},
-                            {"over_10cm_share", r.over_10cm_share},
                             {"sided_mae_m", r.sided_mae_m},
                             {"mirrored_mae_m", r.mirrored_mae_m},
                             {"mirrored_share", r.mirrored_share},
@@ -343,6 +369,12 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
                             {"frame_rotation_deg", r.frame_rotation_deg},
                             {"worst_relative_m", r.worst_relative_m},
                             {"verdict", verdict}};
+      for (const auto& [prefix, score] : r.Scores()) {
+        row[prefix + "mae_m"] = score->mae_m;
+        row[prefix + "shoulder_turn_rms_deg"] = score->shoulder_turn_rms_deg;
+        row[prefix + "hip_turn_rms_deg"] = score->hip_turn_rms_deg;
+        row[prefix + "over_10cm_share"] = score->over_10cm_share;
+      }
       table.rows.push_back(row);
       if (!r.calibration_problem.empty()) {
         table.notes.push_back(fmt::format("{} {} seed {}: {}", r.rig, r.motion,
@@ -350,29 +382,31 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
       }
     }
     const double median = Median(maes);
-    table.rows.push_back(
-        {{"rig", rig},
-         {"motion", "all"},
-         {"seed", fmt::format("{} runs", maes.size())},
-         {"mae_m", median},
-         {"uncorrected_mae_m", Median(uncorrected_maes)},
-         {"shoulder_turn_rms_deg",
-          maes.empty() ? 0 : std::sqrt(shoulder_sq / maes.size())},
-         {"hip_turn_rms_deg",
-          maes.empty() ? 0 : std::sqrt(hip_sq / maes.size())},
-         {"over_10cm_share", maes.empty() ? 0 : over_10cm / maes.size()},
-         {"worst_position_error_m", worst_position},
-         {"worst_rotation_error_deg", worst_rotation},
-         {"frame_rotation_deg", worst_frame},
-         {"worst_relative_m", worst_relative},
-         {"worst_mae_m", worst_mae},
-         {"worst_to_median", median > 0 ? worst_mae / median : 0},
-         {"mirrored_runs", mirrored_runs},
-         {"calibration_failures", calibration_failures},
-         {"verdict", fmt::format("{} mirrored, {} calibrations off, worst MAE "
-                                 "{:.2f}x the median",
-                                 mirrored_runs, calibration_failures,
-                                 median > 0 ? worst_mae / median : 0)}});
+    nlohmann::json summary = {
+        {"rig", rig},
+        {"motion", "all"},
+        {"seed", fmt::format("{} runs", maes.size())},
+        {"worst_position_error_m", worst_position},
+        {"worst_rotation_error_deg", worst_rotation},
+        {"frame_rotation_deg", worst_frame},
+        {"worst_relative_m", worst_relative},
+        {"worst_mae_m", worst_mae},
+        {"worst_to_median", median > 0 ? worst_mae / median : 0},
+        {"mirrored_runs", mirrored_runs},
+        {"calibration_failures", calibration_failures},
+        {"verdict", fmt::format("{} mirrored, {} calibrations off, worst MAE "
+                                "{:.2f}x the median",
+                                mirrored_runs, calibration_failures,
+                                median > 0 ? worst_mae / median : 0)}};
+    const double runs = static_cast<double>(std::max<size_t>(1, maes.size()));
+    for (const auto& [prefix, v] : fusion_maes) {
+      summary[prefix + "mae_m"] = Median(v);
+      summary[prefix + "shoulder_turn_rms_deg"] =
+          std::sqrt(shoulder_sq[prefix] / runs);
+      summary[prefix + "hip_turn_rms_deg"] = std::sqrt(hip_sq[prefix] / runs);
+      summary[prefix + "over_10cm_share"] = over_10cm[prefix] / runs;
+    }
+    table.rows.push_back(summary);
   }
   table.notes.insert(
       table.notes.begin(),
@@ -381,8 +415,10 @@ StatusOr<EvalTable> EvalSweep(const EvalOptions& options) {
           "tracker with the true poses (MAE over all joints; L/R: "
           "the sided joints against the truth as labelled and "
           "mirrored; a run is mirrored when over 5 % of its frames "
-          "are nearer the mirror; as reported: the same fusion without "
-          "turning each view back by its facing angle's predicted turn; "
+          "are nearer the mirror; before: the same fusion with the views as "
+          "reported, neither turned back by their facing angle's predicted "
+          "turn nor their learned shifts taken off; plain: the information-"
+          "weighted mean of those views without the robust reweighting; "
           "shoulders, hips: RMS of the fused line's horizontal angle "
           "against the truth's; > 10 cm: share of fused joint samples; "
           "summary rows: RMS and mean over runs); then the wand session with "

@@ -130,7 +130,11 @@ echo "eval smoke test passed"
 
 # The sweep, short: two walks on four sensors, one seed each. No run may
 # be mirrored, and the wand calibration with the walker in view must
-# place every sensor within the targets (5 mm, 0.3 degrees).
+# place every sensor within the targets (5 mm, 0.3 degrees). With side
+# views turned and limbs failing, trimo's fusion must do better than the
+# plain information-weighted mean of the views and than itself with the
+# views as reported, on the error, the share over 10 cm and the trunk's
+# turn.
 for motion in walk_arm_swing "$TRIMO_DATA_DIR/mocap/cmu/131_01.bvh"; do
   "$trimo" eval sweep --rig thesis4 --sets 1 --seconds 6 --motion "$motion" \
     --json > "$dir/sweep.json" 2>/dev/null
@@ -146,5 +150,9 @@ for r in runs:
     assert r["worst_position_error_m"] < 0.005, (r, t["notes"])
     assert r["worst_rotation_error_deg"] < 0.3, (r, t["notes"])
     assert r["verdict"] == "ok", r
+    for other in ("before_", "plain_"):
+        for measure in ("mae_m", "over_10cm_share", "shoulder_turn_rms_deg",
+                        "hip_turn_rms_deg"):
+            assert r[measure] < r[other + measure], (measure, other, r)
 PY
 done

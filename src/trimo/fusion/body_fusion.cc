@@ -52,6 +52,11 @@ JointPositions ViewJointsInWorld(const BodyView& view, bool swap_sides) {
   return p;
 }
 
+JointPositions ViewJointsAsFused(const BodyView& view, bool swapped,
+                                 const TrunkTurn& turn) {
+  return TurnedBack(ViewJointsInWorld(view, swapped), turn);
+}
+
 std::array<bool, kMaxViews> DetectSwappedViews(
     std::span<const BodyView> views, const JointPositions* reference) {
   std::array<bool, kMaxViews> swapped{};
@@ -251,22 +256,22 @@ FusedBody FuseBody(std::span<const BodyView> views,
   const size_t n = std::min<size_t>(views.size(), kMaxViews);
   out.views = static_cast<int>(n);
   out.swapped = DetectSwappedViews(views, reference);
-  // Each view's joints in world, un-swapped, and each view's pelvis.
+  // Each view's joints in world, un-swapped.
   std::array<JointPositions, kMaxViews> world;
   for (size_t i = 0; i < n; ++i)
     world[i] = ViewJointsInWorld(views[i], out.swapped[i]);
-  std::array<TrunkTurn, kMaxViews> turn{};
   auto fuse_all = [&] {
+    std::array<JointPositions, kMaxViews> turned;
+    for (size_t i = 0; i < n; ++i) {
+      turned[i] = TurnedBack(world[i], out.turns[i]);
+      for (Eigen::Vector3d& p : turned[i]) p += views[i].world_shift;
+    }
     std::array<JointView, kMaxViews> joint_views;
     for (int j = 0; j < kJointCount; ++j) {
       for (size_t i = 0; i < n; ++i) {
         const JointType source =
             out.swapped[i] ? MirrorJoint(JointAt(j)) : JointAt(j);
-        const Eigen::Vector3d& pelvis = world[i][JointType::kSpineBase];
-        const Eigen::AngleAxisd back(-turn[i].ForJoint(JointAt(j)),
-                                     Eigen::Vector3d::UnitY());
-        joint_views[i] = {pelvis + back * (world[i][j] - pelvis),
-                          views[i].world_from_sensor.translation,
+        joint_views[i] = {turned[i][j], views[i].world_from_sensor.translation,
                           views[i].body->joints[source].state};
       }
       out.joints[j] =
@@ -287,10 +292,10 @@ FusedBody FuseBody(std::span<const BodyView> views,
     JointPositions fused;
     for (int j = 0; j < kJointCount; ++j) fused[j] = out.joints[j].position;
     for (size_t i = 0; i < n; ++i) {
-      turn[i] = FacingTurnToward(fused, views[i].world_from_sensor.translation,
-                                 options.facing_turn_shoulders_deg,
-                                 options.facing_turn_hips_deg,
-                                 options.facing_turn_exponent);
+      out.turns[i] = FacingTurnToward(
+          fused, views[i].world_from_sensor.translation,
+          options.facing_turn_shoulders_deg, options.facing_turn_hips_deg,
+          options.facing_turn_exponent);
     }
     fuse_all();
   }

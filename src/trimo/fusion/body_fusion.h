@@ -9,6 +9,7 @@
 #include "trimo/geometry/camera.h"
 #include "trimo/geometry/rigid3.h"
 #include "trimo/skeleton/body_frame.h"
+#include "trimo/skeleton/facing.h"
 #include "trimo/skeleton/motion_clip.h"
 
 namespace trimo {
@@ -21,11 +22,20 @@ struct BodyView {
   PinholeCamera camera;
   const Body* body = nullptr;  // in sensor coordinates; not owned
   double t_s = 0;              // capture time, server clock
+  // Added to every joint before it is fused (world): a correction of this
+  // view's whole skeleton learned against the other views (PeopleTracker).
+  // Zero: the view as reported.
+  Eigen::Vector3d world_shift = Eigen::Vector3d::Zero();
 };
 
 // The world positions of a view's joints, in the view's own labelling or
 // with left and right exchanged.
 JointPositions ViewJointsInWorld(const BodyView& view, bool swap_sides);
+
+// A view's joints as FuseBody fuses them, before its world_shift: in
+// world, left and right exchanged when `swapped`, turned back by `turn`.
+JointPositions ViewJointsAsFused(const BodyView& view, bool swapped,
+                                 const TrunkTurn& turn);
 
 // Which views report the person's left and right swapped (a sensor that
 // sees a person's back: its tracker assumes the person faces it).
@@ -42,6 +52,8 @@ std::array<bool, kMaxViews> DetectSwappedViews(std::span<const BodyView> views,
 struct FusedBody {
   JointArray<FusedJoint> joints{};
   std::array<bool, kMaxViews> swapped{};
+  // How each view was turned back (FusionOptions::facing_turn_*).
+  std::array<TrunkTurn, kMaxViews> turns{};
   int views = 0;
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <set>
 
 #include "trimo/util/option_check.h"
@@ -22,8 +23,10 @@ Status PeopleTracker::Options::Check() const {
                                     OptionRange::NotNegative()));
   TRIMO_RETURN_IF_ERROR(CheckOption(
       "side_time_constant_s", side_time_constant_s, OptionRange::Positive()));
-  return CheckOption("side_switch_evidence", side_switch_evidence,
-                     OptionRange::Positive());
+  TRIMO_RETURN_IF_ERROR(CheckOption(
+      "side_switch_evidence", side_switch_evidence, OptionRange::Positive()));
+  return CheckOption("view_shift_time_constant_s", view_shift_time_constant_s,
+                     OptionRange::NotNegative());
 }
 
 std::vector<int> SolveAssignment(const Eigen::MatrixXd& cost, double max_cost) {
@@ -141,6 +144,64 @@ Eigen::Vector3d Pelvis(const JointPositions& p) {
 
 }  // namespace
 
+void PeopleTracker::ApplyViewShifts(const Track& track,
+                                    std::span<BodyView> views) const {
+  if (options_.view_shift_time_constant_s <= 0 || views.size() < 2) return;
+  // Only the differences are taken off: the mean over the views fused now
+  // stays where the views put it. A view not learned yet is taken as it is.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const BodyView& v : views) {
+    auto it = track.view_shifts.find(v.sensor_id);
+    if (it != track.view_shifts.end()) mean += it->second.shift;
+  }
+  mean /= static_cast<double>(views.size());
+  for (BodyView& v : views) {
+    auto it = track.view_shifts.find(v.sensor_id);
+    v.world_shift = it != track.view_shifts.end()
+                        ? Eigen::Vector3d(mean - it->second.shift)
+                        : Eigen::Vector3d::Zero();
+  }
+}
+
+void PeopleTracker::LearnViewShifts(std::span<const BodyView> views,
+                                    const FusedBody& body, double dt_s,
+                                    Track* track) const {
+  if (options_.view_shift_time_constant_s <= 0 || views.size() < 2) return;
+  // A joint further than this from the fused one is a failure of the view
+  // (or of the others), not its shift.
+  constexpr double kFarM = 0.15;
+  const double forget =
+      1 - std::exp(-std::max(0.0, dt_s) / options_.view_shift_time_constant_s);
+  const size_t n = std::min<size_t>(views.size(), kMaxViews);
+  for (size_t i = 0; i < n; ++i) {
+    const BodyView& v = views[i];
+    const JointPositions seen =
+        ViewJointsAsFused(v, body.swapped[i], body.turns[i]);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (JointType j : {JointType::kSpineBase, JointType::kSpineMid,
+                        JointType::kSpineShoulder, JointType::kHipLeft,
+                        JointType::kHipRight}) {
+      const JointType source = body.swapped[i] ? MirrorJoint(j) : j;
+      if (v.body->joints[source].state != TrackingState::kTracked ||
+          !body.joints[j].valid)
+        continue;
+      // The view as reported against the fused body: its shift less the
+      // views' mean shift, which the fused body carries.
+      const Eigen::Vector3d r = seen[j] - body.joints[j].position;
+      if (r.norm() > kFarM) continue;
+      sum += r;
+      ++count;
+    }
+    if (count == 0) continue;
+    Track::ViewShift& s = track->view_shifts[v.sensor_id];
+    ++s.frames;
+    // A plain mean until the running one's window is full.
+    const double gain = std::max(forget, 1.0 / s.frames);
+    s.shift += gain * (sum / count - s.shift);
+  }
+}
+
 std::vector<FusedPerson> PeopleTracker::Update(
     double t_s, std::span<const BodyView> bodies) {
   // Which track each body joins (-1: none yet).
@@ -176,7 +237,9 @@ std::vector<FusedPerson> PeopleTracker::Update(
   // sensor, near each other) into new people.
   for (size_t b = 0; b < bodies.size(); ++b) {
     if (owner[b] >= 0 || !HasTrunk(bodies[b])) continue;
-    Track t{next_id_++, {}, t_s, {}};
+    Track t;
+    t.id = next_id_++;
+    t.last_seen_s = t_s;
     for (auto& p : t.pose) p = Pelvis(bodies[b]);
     tracks_.push_back(t);
     const int k = static_cast<int>(tracks_.size() - 1);
@@ -208,10 +271,12 @@ std::vector<FusedPerson> PeopleTracker::Update(
         t_s - track.last_seen_s > 0.5;
     person.id = track.id;
     person.sensors = static_cast<int>(views.size());
+    ApplyViewShifts(track, views);
     person.body =
         FuseBody(views, options_.fusion, fresh ? nullptr : &track.pose);
     const Eigen::Vector3d pelvis_before = Pelvis(track.pose);
     const double dt = t_s - track.last_seen_s;
+    LearnViewShifts(views, person.body, dt, &track);
     // The left/right hypothesis and its evidence.
     const double decay =
         dt > 0 ? std::exp(-dt / options_.side_time_constant_s) : 1.0;

@@ -71,6 +71,18 @@ class PeopleTracker {
     // About half a second of a walker's contrary evidence from an unsure
     // start; several seconds of it against a well-founded labelling.
     double side_switch_evidence = 10.0;
+    // A tracker's skeleton is shifted as a whole by centimetres, in each
+    // view differently (docs/simulator.md). Where a view's shift differs
+    // from the others' is learned against the fused body (the view's trunk
+    // less the fused one: SpineBase, SpineMid, SpineShoulder and the hips,
+    // each Tracked and within 15 cm; a running mean over this time
+    // constant) and taken off, so that a joint fused from some of the views
+    // lies where one fused from all of them would: the hips' line, say,
+    // when a side view reports the far hip Inferred. The views' mean shift
+    // stays: nothing in body frames tells it from the person standing
+    // elsewhere. Learning each joint's own error instead did worse
+    // (docs/accuracy.md). 0: the views as reported.
+    double view_shift_time_constant_s = 1.0;
 
     // OK, or an error naming the first option out of its range (the
     // fusion's included).
@@ -85,14 +97,26 @@ class PeopleTracker {
 
  private:
   struct Track {
-    uint64_t id;
-    JointPositions pose;
-    double last_seen_s;
+    uint64_t id = 0;
+    JointPositions pose{};
+    double last_seen_s = 0;
     std::map<uint32_t, uint64_t> tracking_ids;  // sensor -> its tracking id
     Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // pelvis, m/s
     double side_evidence = 0;  // for the labelling as it is
     int side_switches = 0;
+    // Per sensor: its view's learned shift (world) and how many frames
+    // went into it.
+    struct ViewShift {
+      Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+      int frames = 0;
+    };
+    std::map<uint32_t, ViewShift> view_shifts;
   };
+  // Sets each view's world_shift from the track's learned shifts, then,
+  // once fused, learns them from the fused body.
+  void ApplyViewShifts(const Track& track, std::span<BodyView> views) const;
+  void LearnViewShifts(std::span<const BodyView> views, const FusedBody& body,
+                       double dt_s, Track* track) const;
   Options options_;
   std::vector<Track> tracks_;
   uint64_t next_id_ = 1;

@@ -310,4 +310,68 @@ TEST(PeopleTracker, AWalkerOutOfEveryViewForTwoSecondsKeepsTheirId) {
 }
 
 }  // namespace
+// Three sensors at one distance from a still person, each seeing the whole
+// skeleton shifted its own way. With all three, any fusion gives the truth
+// plus their mean shift; a joint one of them does not report comes out
+// nearer the other two, unless each view's shift against the others has
+// been learned and taken off.
+TEST(PeopleTracker, ALearnedViewShiftPutsAJointSomeViewsMissWhereAllWould) {
+  const JointPositions truth = StandingPose();
+  const std::array<Eigen::Vector3d, 3> shifts = {
+      Eigen::Vector3d(0.09, 0, 0), Eigen::Vector3d(0, 0, 0.03),
+      Eigen::Vector3d(-0.02, 0.02, 0)};
+  const Eigen::Vector3d mean_shift = (shifts[0] + shifts[1] + shifts[2]) / 3;
+  std::vector<VirtualSensor> sensors;
+  std::array<Body, 3> bodies;
+  for (int k = 0; k < 3; ++k) {
+    const double azimuth = (k - 1) * M_PI / 3;
+    sensors.push_back(testing::SensorAt(
+        {2.5 * std::sin(azimuth), 1.1, 2.5 * std::cos(azimuth)},
+        static_cast<uint32_t>(k + 1)));
+    bodies[k].tracking_id = 7;
+    for (int j = 0; j < kJointCount; ++j) {
+      bodies[k].joints[j] = {
+          sensors[k].world_from_sensor.Inverse() * (truth[j] + shifts[k]),
+          TrackingState::kTracked};
+    }
+  }
+  // The first view, the one shifted most, does not see the left hand.
+  bodies[0].joints[JointType::kHandLeft].state = TrackingState::kNotTracked;
+  const auto fused_hand_after = [&](double time_constant_s) {
+    PeopleTracker::Options options;
+    options.fusion.facing_turn_shoulders_deg = 0;
+    options.fusion.depth_bias_m = {0, 0, 0};
+    options.view_shift_time_constant_s = time_constant_s;
+    PeopleTracker tracker(options);
+    Eigen::Vector3d hand = Eigen::Vector3d::Zero();
+    for (int frame = 0; frame < 90; ++frame) {
+      const double t = frame / 30.0;
+      std::vector<BodyView> views;
+      for (int k = 0; k < 3; ++k) {
+        views.push_back({sensors[k].id, sensors[k].world_from_sensor,
+                         sensors[k].camera, &bodies[k], t});
+      }
+      const auto people = tracker.Update(t, views);
+      EXPECT_EQ(people.size(), 1u);
+      if (people.empty()) continue;
+      hand = people[0].body.joints[JointType::kHandLeft].position;
+      // The joints every view sees stay at the truth plus the mean shift.
+      EXPECT_NEAR((people[0].body.joints[JointType::kHead].position -
+                   truth[JointType::kHead] - mean_shift)
+                      .norm(),
+                  0, 0.003);
+    }
+    return hand;
+  };
+  const Eigen::Vector3d all_views = truth[JointType::kHandLeft] + mean_shift;
+  // As reported: the mean of the other two views' shifts.
+  const Eigen::Vector3d two_views =
+      truth[JointType::kHandLeft] + (shifts[1] + shifts[2]) / 2;
+  // (Within 5 mm: the views' weights differ a little with their distance
+  // to the hand.)
+  EXPECT_LT((fused_hand_after(0) - two_views).norm(), 0.005);
+  EXPECT_GT((fused_hand_after(0) - all_views).norm(), 0.03);
+  EXPECT_LT((fused_hand_after(1.0) - all_views).norm(), 0.005);
+}
+
 }  // namespace trimo
