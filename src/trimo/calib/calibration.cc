@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <optional>
 #include <random>
 #include <set>
 
@@ -776,6 +778,106 @@ StatusOr<Calibration> CalibrateWithWand(
   }
   return MakeCalibration(s, world_from_ref, sensors, CalibrationMethod::kWand,
                          kind, frame);
+}
+
+Status LevelWithPeople(std::span<const PointSample> landmarks,
+                       Calibration* calibration) {
+  // An upright person's spine is at most this far from vertical in a
+  // sensor's view (a bend, a lean, a tracker's wobble): a body lying or
+  // bending further says nothing of up.
+  constexpr double kUprightCos = 0.9;  // about 25 degrees
+  constexpr size_t kMinUpright = 30;   // a second of one sensor's frames
+  // Every landmark in the calibration's world, by sensor and instant.
+  struct Instant {
+    std::optional<Eigen::Vector3d> shoulders, ankles, pelvis, feet;
+  };
+  std::map<std::pair<uint32_t, double>, Instant> instants;
+  for (const PointSample& p : landmarks) {
+    const SensorCalibration* s = calibration->Find(p.sensor_id);
+    if (s == nullptr || !p.in_sensor.allFinite()) continue;
+    Instant& in = instants[{p.sensor_id, p.t_s}];
+    const Eigen::Vector3d world = s->world_from_sensor * p.in_sensor;
+    if (p.track == kSkeletonTrackSpineShoulder) in.shoulders = world;
+    if (p.track == kSkeletonTrackMidAnkles) in.ankles = world;
+    if (p.track == kSkeletonTrackSpineBase) in.pelvis = world;
+    if (p.track == kSkeletonTrackMidFeet) in.feet = world;
+  }
+  // Up from every sensor's own sense of the person's spine: first as the
+  // plain mean, then again from the spines within 25 degrees of it.
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  for (const auto& [key, in] : instants)
+    if (in.shoulders && in.ankles)
+      up += (*in.shoulders - *in.ankles).normalized();
+  if (up.norm() == 0) {
+    return FailedPreconditionError(
+        "no sensor saw a person's spine and ankles while the wand was waved: "
+        "nothing to level the world by");
+  }
+  up.normalize();
+  Eigen::Vector3d upright = Eigen::Vector3d::Zero();
+  size_t upright_n = 0;
+  for (const auto& [key, in] : instants) {
+    if (!in.shoulders || !in.ankles) continue;
+    const Eigen::Vector3d d = (*in.shoulders - *in.ankles).normalized();
+    if (d.dot(up) < kUprightCos) continue;
+    upright += d;
+    ++upright_n;
+  }
+  if (upright_n < kMinUpright) {
+    return FailedPreconditionError(fmt::format(
+        "the sensors saw a person upright in {} frames while the wand was "
+        "waved (at least {} are needed to level the world by)",
+        upright_n, kMinUpright));
+  }
+  up = upright.normalized();
+  std::vector<double> feet;
+  Eigen::Vector3d pelvis = Eigen::Vector3d::Zero();
+  size_t pelvis_n = 0;
+  for (const auto& [key, in] : instants) {
+    if (in.feet) feet.push_back(in.feet->dot(up));
+    if (in.pelvis) {
+      pelvis += *in.pelvis;
+      ++pelvis_n;
+    }
+  }
+  if (feet.empty() || pelvis_n == 0) {
+    return FailedPreconditionError(
+        "no sensor saw a person's feet and pelvis while the wand was waved: "
+        "nothing to find the floor by");
+  }
+  // The 5th percentile: a foot on the floor, not one that glitched below.
+  const size_t low = feet.size() / 20;
+  std::nth_element(feet.begin(), feet.begin() + static_cast<long>(low),
+                   feet.end());
+  const double floor = feet[low];
+  pelvis /= static_cast<double>(pelvis_n);
+  const Eigen::Vector3d origin = pelvis - (pelvis.dot(up) - floor) * up;
+  const SensorCalibration& reference = calibration->sensors.front();
+  Eigen::Vector3d z =
+      reference.world_from_sensor.rotation * Eigen::Vector3d::UnitZ();
+  z -= z.dot(up) * up;
+  if (z.norm() < 0.1) {
+    return FailedPreconditionError(fmt::format(
+        "sensor {} looks straight up or down: no level direction to take +z "
+        "from",
+        reference.sensor_id));
+  }
+  z.normalize();
+  Eigen::Matrix3d old_from_new;
+  old_from_new.col(0) = up.cross(z);
+  old_from_new.col(1) = up;
+  old_from_new.col(2) = z;
+  const Rigid3 new_from_old = Rigid3(old_from_new, origin).Inverse();
+  for (SensorCalibration& s : calibration->sensors)
+    s.world_from_sensor = new_from_old * s.world_from_sensor;
+  calibration->world_frame = WorldFrame::kPerson;
+  calibration->world_frame_description = fmt::format(
+      "from the people in view (no floor marks found): up along their spines "
+      "in {} frames, floor at their feet, origin under their mean pelvis, +z "
+      "along sensor {}'s view; set the wand tip on the floor at the origin, "
+      "+x and +z for a frame of your own",
+      upright_n, reference.sensor_id);
+  return Status::Ok();
 }
 
 Status RequireFloorMarks(const Calibration& c) {

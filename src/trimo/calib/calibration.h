@@ -206,6 +206,20 @@ StatusOr<Calibration> CalibrateFromSkeletons(
     const std::map<uint32_t, PinholeCamera>& sensors,
     const CalibrationOptions& options = {});
 
+// A calibration whose world frame is one sensor's camera space (the wand's
+// floor marks were not found), levelled by the people its sensors saw
+// meanwhile: `landmarks` are body landmarks (AppendSkeletonLandmarks) in
+// each sensor's space, at server time. Up is the mean direction from the
+// mid-ankles to the spine at the shoulders; the floor lies at the feet (a
+// low percentile of the mid-feet's heights, which a glitching foot does
+// not pull down); the origin on the floor under the mean pelvis; +z along
+// the reference sensor's view, made level. The sensors' poses relative to
+// each other are kept. FailedPrecondition naming what is missing when no
+// sensor saw a person upright for long enough (the calibration is then
+// left as it is).
+Status LevelWithPeople(std::span<const PointSample> landmarks,
+                       Calibration* calibration);
+
 // Still periods of one trajectory (sorted by time): their mean positions,
 // in order.
 struct Rest {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "trimo/calib/calibration.h"
+#include "trimo/calib/world_frame_error.h"
 #include "trimo/sim/scenario.h"
 #include "trimo/sim/sensor_sim.h"
 #include "trimo/sim/test_scenes.h"
@@ -93,6 +94,68 @@ TEST(SkeletonCalibrationTest, AWalkPlacesEverySensorWithinItsUncertainty) {
                                        *one->rotation_uncertainty_deg))
         << "sensor " << truth.id;
   }
+}
+
+// The sensors placed right relative to each other but in the first
+// sensor's camera space: what a wand calibration gives without its floor
+// marks.
+Calibration InFirstSensorsSpace(const Rig& rig) {
+  Calibration c;
+  c.world_frame = WorldFrame::kReferenceSensor;
+  const Rigid3 first_from_world =
+      rig.sensors.front().world_from_sensor.Inverse();
+  for (const VirtualSensor& s : rig.sensors) {
+    SensorCalibration sc;
+    sc.sensor_id = s.id;
+    sc.intrinsics = s.camera;
+    sc.world_from_sensor = first_from_world * s.world_from_sensor;
+    c.sensors.push_back(sc);
+  }
+  return c;
+}
+
+// Levelled by a person walking the circle about the origin, with every
+// error of the tracker model: up within the fallback's 1.5 degrees, the
+// origin (the walk's centre, on the floor) within its 20 cm, and the
+// sensors relative to each other untouched.
+TEST(LevelWithPeopleTest, AWalkerGivesUpAndTheFloor) {
+  const Session s = Landmarks("walk_arm_swing", SimulationParams());
+  ASSERT_FALSE(s.samples.empty());
+  Calibration c = InFirstSensorsSpace(s.rig);
+  const Calibration before = c;
+  ASSERT_TRUE(LevelWithPeople(s.samples, &c).ok());
+  EXPECT_EQ(c.world_frame, WorldFrame::kPerson);
+  EXPECT_NE(c.world_frame_description.find("no floor marks"),
+            std::string::npos);
+  std::map<uint32_t, Rigid3> truth;
+  for (const VirtualSensor& v : s.rig.sensors)
+    truth[v.id] = v.world_from_sensor;
+  const WorldFrameError e = MeasureWorldFrame(c, truth);
+  EXPECT_LT(e.tilt_deg, 1.5);
+  EXPECT_LT(e.origin_m, 0.2);
+  for (size_t a = 0; a < c.sensors.size(); ++a) {
+    for (size_t b = a + 1; b < c.sensors.size(); ++b) {
+      const auto relative = [&](const Calibration& k) {
+        return (k.sensors[a].world_from_sensor.Inverse() *
+                k.sensors[b].world_from_sensor)
+            .translation;
+      };
+      EXPECT_NEAR((relative(c) - relative(before)).norm(), 0, 1e-9);
+    }
+  }
+}
+
+TEST(LevelWithPeopleTest, NobodyInViewLeavesTheCalibrationAsItIs) {
+  auto rig = LoadRig("thesis4");
+  ASSERT_TRUE(rig.ok());
+  Calibration c = InFirstSensorsSpace(*rig);
+  const Status level = LevelWithPeople({}, &c);
+  EXPECT_EQ(level.code(), StatusCode::kFailedPrecondition);
+  EXPECT_NE(std::string(level.message()).find("nothing to level"),
+            std::string::npos)
+      << level.message();
+  EXPECT_EQ(c.world_frame, WorldFrame::kReferenceSensor);
+  EXPECT_TRUE(c.sensors.front().world_from_sensor.translation.isZero());
 }
 
 }  // namespace

@@ -407,6 +407,9 @@ void CaptureServer::OnHandshake(Client& c, const wire::Handshake& h) {
 
 namespace {
 constexpr size_t kMaxPendingSyncs = 8;  // unanswered time-sync requests
+// Body landmarks kept while calibrating: about 12 a body and frame, so
+// several minutes of several sensors seeing a person.
+constexpr size_t kMaxPersonSamples = 500000;
 }  // namespace
 
 double SyncIntervalS(const CaptureServerOptions& o, double since_start_s) {
@@ -754,6 +757,11 @@ void CaptureServer::OnBodyFrame(Client& c, BodyFrame frame, int64_t arrival_ns,
     }
     if (since_s >= 2.0) c.report.sync_error_steady_abs_s.Add(std::abs(error_s));
   }
+  if (calibrating_ && person_samples_.size() < kMaxPersonSamples) {
+    const double t_s = NanosToSeconds(t_capture - session_start_ns_);
+    for (const Body& body : frame.bodies)
+      AppendSkeletonLandmarks(c.report.sensor_id, t_s, body, &person_samples_);
+  }
   if (!t_capture_ns) return;  // not fused
   instants_.clear();
   if (!fusion_.Push(std::move(frame), t_capture, &instants_)) return;
@@ -894,6 +902,7 @@ void CaptureServer::SendToAll(const wire::Envelope& m) {
 void CaptureServer::StartCalibration(double planned_s) {
   calibrating_ = true;
   wand_samples_.clear();
+  person_samples_.clear();
   const int64_t now = SteadyNowNanos();
   bool depth = false;
   for (auto& [key, c] : clients_) {
@@ -982,6 +991,17 @@ StatusOr<Calibration> CaptureServer::FinishCalibration() {
       Calibration c,
       CalibrateWithWand(wand_samples_, Cameras(), WandSolveOptions()));
   if (options_.require_floor_marks) TRIMO_RETURN_IF_ERROR(RequireFloorMarks(c));
+  // Never a camera's own frame when people were in view: their spines give
+  // up and their feet the floor.
+  if (c.world_frame == WorldFrame::kReferenceSensor) {
+    const std::string camera_frame = c.world_frame_description;
+    if (Status level = LevelWithPeople(person_samples_, &c); !level.ok()) {
+      c.world_frame_description =
+          fmt::format("{}; not levelled by people either: {}", camera_frame,
+                      level.message());
+    }
+  }
+  person_samples_.clear();
   if (!options_.calibration_out.empty())
     TRIMO_RETURN_IF_ERROR(WriteCalibrationFile(c, options_.calibration_out));
   options_.calibration = c;

@@ -353,6 +353,9 @@ class CaptureServer {
   LatencyStats latency_;
   bool calibrating_ = false;
   std::vector<PointSample> wand_samples_;
+  // The people's body landmarks while calibrating: what levels the world
+  // when the wand's floor marks are not found (LevelWithPeople).
+  std::vector<PointSample> person_samples_;
   std::unique_ptr<DepthWandFinder> depth_wand_finder_;
   uint64_t depth_wand_calibration_ = 0;  // the finder's, for this one
   // Results the finder posts check it before touching the server.
