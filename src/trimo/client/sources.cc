@@ -224,12 +224,13 @@ void SimSource::OnCommand(const wire::Command& c, int64_t steady_now_ns) {
     const double duration = c.duration_s() > 0 ? c.duration_s() : 20;
     const double background_s = c.background_s() > 0 ? c.background_s() : 1.0;
     // The simulated user: wand out of view for a second (the background),
-    // the floor marks, then waving it through the volume.
+    // the floor marks (unless told not to), then waving it through the
+    // volume.
     WandSpec wand;
     wand.waved = true;
     wand.tip_centre = {0, 1.1, 0};
     wand.enter_s = t0 + background_s;
-    wand.AddFloorMarks(t0 + background_s + 0.5);
+    if (options_.marks_floor) wand.AddFloorMarks(t0 + background_s + 0.5);
     wand.leave_s = t0 + duration;
     scene_.SetWand(wand);
     if (!renderer_) {

@@ -26,6 +26,9 @@ struct SimSourceOptions {
   // The client finds the wand itself (else it can only send depth frames,
   // as a bridge from a vendor's SDK does, and the server finds it).
   bool detects_wand = true;
+  // When the server calibrates, the simulated user sets the wand on the
+  // floor marks before waving it (docs/calibration.md).
+  bool marks_floor = true;
   // The simulated client clock's spread (negative: the simulator's
   // defaults, +-3 s and 20 ppm).
   double clock_max_offset_s = -1;

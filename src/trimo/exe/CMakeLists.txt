@@ -48,11 +48,13 @@ trimo_add_script_test(NAME trimo_reconnect_test SCRIPT reconnect_test.sh
   ARGS ${PROJECT_SOURCE_DIR} TIMEOUT 120)
 trimo_add_script_test(NAME trimo_demo_test SCRIPT demo_test.sh TIMEOUT 300)
 trimo_add_script_test(NAME trimo_calibrate_live_test SCRIPT calibrate_live_test.sh TIMEOUT 180)
+trimo_add_script_test(NAME trimo_calibrate_no_marks_test SCRIPT calibrate_no_marks_test.sh TIMEOUT 240)
 if(TRIMO_BUILD_TESTS)
   # Four clients rendering depth frames: beside the demo test under the
   # sanitizers they find the wand at a fifth of their rate, too few
   # positions to calibrate from in 20 s.
-  set_tests_properties(trimo_calibrate_live_test PROPERTIES RUN_SERIAL TRUE)
+  set_tests_properties(trimo_calibrate_live_test trimo_calibrate_no_marks_test
+    PROPERTIES RUN_SERIAL TRUE)
 endif()
 # Depth at 10 Hz: at 5 Hz the floor marks' rests are a few frames each,
 # and with the machine busy one run in several came out near the 5 mm

@@ -30,8 +30,10 @@ void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
   // positions as it is.
   const bool realigned = c.world_frame == WorldFrame::kPerson ||
                          c.world_frame == WorldFrame::kReferenceSensor;
+  const WorldFrameError frame_error =
+      truth.empty() ? WorldFrameError{} : MeasureWorldFrame(c, truth);
   const Rigid3 aligned =
-      realigned ? MeasureWorldFrame(c, truth).truth_from_calibrated : Rigid3();
+      realigned ? frame_error.truth_from_calibrated : Rigid3();
   if (json) {
     nlohmann::json j = {
         {"method", CalibrationMethodName(c.method)},
@@ -42,6 +44,10 @@ void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
         {"residual_rms_m", c.residual_rms_m},
         {"out", out},
         {"sensors", nlohmann::json::array()}};
+    if (!truth.empty()) {
+      j["world_frame_tilt_deg"] = frame_error.tilt_deg;
+      j["world_frame_origin_m"] = frame_error.origin_m;
+    }
     for (const SensorCalibration& s : c.sensors) {
       nlohmann::json js = {{"sensor_id", s.sensor_id},
                            {"residual_rms_m", s.residual_rms_m},
@@ -68,6 +74,12 @@ void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
   fmt::print("calibration ({}): {}\n", CalibrationMethodName(c.method),
              c.world_frame_description);
   fmt::print("  solver: {}\n", c.solver_report);
+  if (!truth.empty()) {
+    fmt::print(
+        "  world frame against the simulator's truth: up {:.2f} deg off, "
+        "origin {:.0f} mm off\n",
+        frame_error.tilt_deg, frame_error.origin_m * 1000);
+  }
   for (const SensorCalibration& s : c.sensors) {
     std::string truth_part;
     auto t = truth.find(s.sensor_id);

@@ -290,6 +290,10 @@ void RegisterClientCommand(CLI::App& app) {
   cmd->add_flag("!--no-wand-detection", o->sim.detects_wand,
                 "sim: find no wand in its own depth frames; send them for the "
                 "server to search, as a bridge from a vendor's SDK does");
+  cmd->add_flag("!--no-floor-marks", o->sim.marks_floor,
+                "sim: when the server calibrates, the simulated user waves "
+                "the wand without first setting it on the floor marks (for "
+                "testing the server's world frame without them)");
   cmd->add_flag("--triggered", o->sim.triggered,
                 "sim: capture at the same instants as every other sensor "
                 "(as if triggered together; by default each has its own "

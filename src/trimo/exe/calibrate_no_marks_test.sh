@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# End to end: live `trimo calibrate` with four simulated clients (thesis4)
+# whose user waves the wand without setting it on the floor marks, while a
+# person walks. The calibration is not left in a camera's space: the
+# people level it (up along their spines, the floor at their feet), the
+# JSON says the marks were not found, and the frame is within the
+# fallback's targets of the truth (1.5 degrees, 20 cm). With
+# --require-floor-marks the same session fails, writes nothing and says
+# how to mark the floor.
+set -euo pipefail
+trimo="$1"
+source "$(dirname "$0")/test_server.sh"
+
+# calibrate_session NAME ARGS...: one session, its stdout in $dir/NAME.json,
+# its stderr in $dir/NAME.err, its exit status in $status.
+calibrate_session() {
+  local name="$1"; shift
+  timeout 90 "$trimo" calibrate --port 0 --bind 127.0.0.1 --token live \
+    --clients 4 --seconds 15 --json "$@" \
+    > "$dir/$name.json" 2> "$dir/$name.err" &
+  server_pid=$!
+  wait_listening "$dir/$name.err"
+  pids=()
+  for sensor in 0 1 2 3; do
+    "$trimo" client --server "127.0.0.1:$port" --token live --source sim \
+      --rig thesis4 --sensor "$sensor" --seconds 60 --no-reconnect \
+      --no-floor-marks > /dev/null 2> "$dir/$name-client-$sensor.err" &
+    pids+=($!)
+  done
+  status=0
+  wait "$server_pid" || status=$?
+  server_pid=""
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+}
+
+calibrate_session levelled --out "$dir/levelled.calibration.json"
+[ "$status" -eq 0 ] || { echo "calibrate failed ($status):"; cat "$dir/levelled.json" "$dir/levelled.err"; exit 1; } >&2
+python3 - "$dir/levelled.json" "$dir/levelled.calibration.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["floor_marks_found"] is False, j
+assert j["world_frame"] == "person", j
+assert "from the people in view" in j["world_frame_description"], j
+assert j["world_frame_tilt_deg"] < 1.5, j
+assert j["world_frame_origin_m"] < 0.2, j
+f = json.load(open(sys.argv[2]))
+assert f["world_frame"] == "person", f
+print(f"levelled by people: up {j['world_frame_tilt_deg']:.2f} deg off, "
+      f"origin {1000 * j['world_frame_origin_m']:.0f} mm off")
+PY
+
+calibrate_session refused --out "$dir/refused.calibration.json" \
+  --require-floor-marks
+[ "$status" -ne 0 ] || { echo "--require-floor-marks accepted a session without them" >&2; exit 1; }
+grep -q "floor marks were not found" "$dir/refused.err"
+grep -q "1 m along +x" "$dir/refused.err"
+[ ! -e "$dir/refused.calibration.json" ] || { echo "a refused calibration was written" >&2; exit 1; }
+echo "calibrate without floor marks test passed"
