@@ -780,6 +780,32 @@ StatusOr<Calibration> CalibrateWithWand(
                          kind, frame);
 }
 
+Status CheckFloorMarks(std::span<const PointSample> samples,
+                       const std::map<uint32_t, PinholeCamera>& sensors,
+                       const CalibrationOptions& options) {
+  CalibrationOptions closed_form = options;
+  closed_form.refine = false;
+  TRIMO_ASSIGN_OR_RETURN(Solution s,
+                         SolvePoses(samples, sensors, closed_form, "wand",
+                                    /*precision_weights=*/true));
+  const auto path = Trajectory(s, 0);
+  const std::vector<Rest> rests =
+      FindRests(path, options.rest_min_s, options.rest_radius_m);
+  if (FindFloorMarks(rests, path, options.tip_radius_m)) return Status::Ok();
+  constexpr std::string_view kWhatToDo =
+      "hold the wand's tip still on the floor at the origin, then 1 m along "
+      "+x, then 1 m along +z, 2 s on each";
+  if (rests.size() < 3) {
+    return FailedPreconditionError(fmt::format(
+        "the floor marks are not found yet ({} of the 3 still periods): {}",
+        rests.size(), kWhatToDo));
+  }
+  return FailedPreconditionError(fmt::format(
+      "the floor marks are not found yet ({} still periods, no three of them "
+      "on the floor about 1 m apart at right angles): {}",
+      rests.size(), kWhatToDo));
+}
+
 Status LevelWithPeople(std::span<const PointSample> landmarks,
                        Calibration* calibration) {
   // An upright person's spine is at most this far from vertical in a

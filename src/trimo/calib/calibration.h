@@ -169,6 +169,15 @@ Status CheckWandPlacement(std::span<const PointSample> samples,
                           const std::map<uint32_t, PinholeCamera>& sensors,
                           const CalibrationOptions& options = {});
 
+// Whether the wand samples so far hold the floor marks: CheckWandPlacement's
+// closed-form placement, then the rests of the wand's path as
+// CalibrateWithWand looks for them. Ok, or FailedPrecondition saying what
+// was found and what the user should do (waving on and asking for the
+// marks again may help), or the placement's own error.
+Status CheckFloorMarks(std::span<const PointSample> samples,
+                       const std::map<uint32_t, PinholeCamera>& sensors,
+                       const CalibrationOptions& options = {});
+
 // The thesis's two-position method (section 3.4.2): every sensor upright
 // (its y axis the world's up); the first two floor marks (the wand held
 // still at two places) define the world origin and the axis through them

@@ -230,7 +230,8 @@ void SimSource::OnCommand(const wire::Command& c, int64_t steady_now_ns) {
     wand.waved = true;
     wand.tip_centre = {0, 1.1, 0};
     wand.enter_s = t0 + background_s;
-    if (options_.marks_floor) wand.AddFloorMarks(t0 + background_s + 0.5);
+    if (options_.floor_marks == SimSourceOptions::FloorMarking::kAtStart)
+      wand.AddFloorMarks(t0 + background_s + 0.5);
     wand.leave_s = t0 + duration;
     scene_.SetWand(wand);
     if (!renderer_) {
@@ -258,6 +259,17 @@ void SimSource::OnCommand(const wire::Command& c, int64_t steady_now_ns) {
                              : "finding the wand");
   } else if (c.kind() == wire::Command::STOP_CALIBRATION) {
     calibrating_ = false;
+  } else if (c.kind() == wire::Command::FLOOR_MARKS && scene_.wand() &&
+             options_.floor_marks != SimSourceOptions::FloorMarking::kNever) {
+    // The user does as asked: the three marks again, 2 s on each, from
+    // the time the server gave every client.
+    WandSpec wand = *scene_.wand();
+    const double start_s = NanosToSeconds(c.marks_from_session_ns());
+    wand.AddFloorMarks(start_s, 2.0);
+    wand.leave_s = std::max(wand.leave_s, start_s + 3 * 2.5);
+    scene_.SetWand(wand);
+    spdlog::info("sensor {}: the floor marks again from {:.1f} s", sensor_.id,
+                 start_s);
   }
 }
 

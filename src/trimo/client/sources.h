@@ -27,8 +27,10 @@ struct SimSourceOptions {
   // as a bridge from a vendor's SDK does, and the server finds it).
   bool detects_wand = true;
   // When the server calibrates, the simulated user sets the wand on the
-  // floor marks before waving it (docs/calibration.md).
-  bool marks_floor = true;
+  // floor marks (docs/calibration.md): before waving it and again when the
+  // server asks (kAtStart), only when asked (kWhenAsked), or never.
+  enum class FloorMarking { kAtStart, kWhenAsked, kNever };
+  FloorMarking floor_marks = FloorMarking::kAtStart;
   // The simulated client clock's spread (negative: the simulator's
   // defaults, +-3 s and 20 ppm).
   double clock_max_offset_s = -1;

@@ -20,6 +20,7 @@
 #include <random>
 #include <string_view>
 
+#include "trimo/calib/world_frame_error.h"
 #include "trimo/exe/commands.h"
 #include "trimo/formats/export.h"
 #include "trimo/protocol/convert.h"
@@ -447,6 +448,12 @@ int RunDemo(const DemoOptions& o) {
     summary["calibration_world_frame"] = calib->world_frame_description;
     summary["floor_marks_found"] =
         calib->world_frame == WorldFrame::kFloorMarks;
+    summary["world_frame"] = WorldFrameName(calib->world_frame);
+    if (!true_poses.empty()) {
+      const WorldFrameError e = MeasureWorldFrame(*calib, true_poses);
+      summary["world_frame_tilt_deg"] = e.tilt_deg;
+      summary["world_frame_origin_m"] = e.origin_m;
+    }
   }
   summary["fused_frames"] = fused.size();
   summary["mean_mae_m"] = all_n ? all_sum / all_n : 0;
@@ -502,8 +509,17 @@ int RunDemo(const DemoOptions& o) {
         lr["switches"].get<uint32_t>(), lr["mean_confidence"].get<double>());
     fmt::print("  calibration residual: {:.1f} mm RMS\n",
                summary["calibration_rms_m"].get<double>() * 1000);
-    if (calib)
-      fmt::print("  world frame: {}\n", calib->world_frame_description);
+    if (calib) {
+      fmt::print("  world frame: {}", calib->world_frame_description);
+      if (summary.contains("world_frame_tilt_deg")) {
+        fmt::print(
+            " (against the simulator's truth: up {:.2f} deg off, "
+            "origin {:.0f} mm off)",
+            summary["world_frame_tilt_deg"].get<double>(),
+            summary["world_frame_origin_m"].get<double>() * 1000);
+      }
+      fmt::print("\n");
+    }
     fmt::print(
         "  latency p99: arrival to fusion {:.2f} ms, arrival to fused "
         "{:.2f} ms, capture to fused {:.2f} ms\n",

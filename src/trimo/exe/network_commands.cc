@@ -290,10 +290,18 @@ void RegisterClientCommand(CLI::App& app) {
   cmd->add_flag("!--no-wand-detection", o->sim.detects_wand,
                 "sim: find no wand in its own depth frames; send them for the "
                 "server to search, as a bridge from a vendor's SDK does");
-  cmd->add_flag("!--no-floor-marks", o->sim.marks_floor,
-                "sim: when the server calibrates, the simulated user waves "
-                "the wand without first setting it on the floor marks (for "
-                "testing the server's world frame without them)");
+  cmd->add_option("--floor-marks", o->sim.floor_marks,
+                  "sim: when the server calibrates, the simulated user sets "
+                  "the wand on the floor marks at the start and again when "
+                  "asked (start, the default), only when the server asks "
+                  "(asked), or never (never): for testing the server "
+                  "without them")
+      ->transform(CLI::CheckedTransformer(
+          std::map<std::string, SimSourceOptions::FloorMarking>{
+              {"start", SimSourceOptions::FloorMarking::kAtStart},
+              {"asked", SimSourceOptions::FloorMarking::kWhenAsked},
+              {"never", SimSourceOptions::FloorMarking::kNever}},
+          CLI::ignore_case));
   cmd->add_flag("--triggered", o->sim.triggered,
                 "sim: capture at the same instants as every other sensor "
                 "(as if triggered together; by default each has its own "

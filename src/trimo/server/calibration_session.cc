@@ -19,6 +19,11 @@ constexpr auto kTick = std::chrono::milliseconds(100);
 // milliseconds (more under load), and 2 s more of waving adds about 30
 // positions per sensor at 15 depth frames a second.
 constexpr double kPlacementCheckEveryS = 2;
+// Asked for the floor marks again, the user begins this long after the
+// request (every client has it by then), takes about 7.5 s for the three,
+// and is asked again after this long if they are still not found.
+constexpr double kMarksLeadS = 1.0;
+constexpr double kAskForMarksEveryS = 12;
 
 }  // namespace
 
@@ -68,8 +73,8 @@ void CalibrationSession::Finish(StatusOr<Calibration> result) {
 }
 
 std::string CalibrationSession::WhyExtendedOnce(std::string why) {
-  if (why.empty() || told_why_extended_) return "";
-  told_why_extended_ = true;
+  if (why.empty() || why == told_why_extended_) return "";
+  told_why_extended_ = why;
   return why;
 }
 
@@ -125,12 +130,23 @@ void CalibrationSession::Step() {
       bool ready = in_stage >= options_.wave_s && enough;
       if (ready && in_stage < limit) {
         // Enough positions per sensor, but they may not be shared enough
-        // between sensors: only a solve tells, and waving on can help.
+        // between sensors, and the floor marks may be missing: only a
+        // solve tells, and waving on (and asking for the marks) can help.
         if (last_placement_check_ns_ == 0 ||
             NanosToSeconds(now - last_placement_check_ns_) >=
                 kPlacementCheckEveryS) {
           last_placement_check_ns_ = now;
-          const Status placed = server_.CheckCalibrationPlacement();
+          Status placed = server_.CheckCalibrationPlacement();
+          if (placed.ok() && options_.ask_for_floor_marks) {
+            placed = server_.CheckCalibrationFloorMarks();
+            if (placed.code() == StatusCode::kFailedPrecondition &&
+                (last_marks_asked_ns_ == 0 ||
+                 NanosToSeconds(now - last_marks_asked_ns_) >=
+                     kAskForMarksEveryS)) {
+              last_marks_asked_ns_ = now;
+              server_.AskForFloorMarks(kMarksLeadS);
+            }
+          }
           placement_problem_ = placed.code() == StatusCode::kFailedPrecondition
                                    ? placed.message()
                                    : "";

@@ -25,7 +25,12 @@ struct CalibrationSessionOptions {
   double max_wave_s = 0;
   double connect_timeout_s = 0;  // 0: wait for the sensors for ever
   double progress_every_s = 1;   // how often a Progress event comes
-  bool fuse_after = true;        // fusion on once calibrated
+  // Past wave_s, waving also goes on (up to max_wave_s) while the floor
+  // marks are not found, and the clients' users are asked to set the wand
+  // on them again (a FLOOR_MARKS command, every 12 s while they are
+  // missing).
+  bool ask_for_floor_marks = true;
+  bool fuse_after = true;  // fusion on once calibrated
 
   // An error naming the first option out of its range.
   Status Check() const;
@@ -82,7 +87,7 @@ class CalibrationSession {
   enum class Stage { kWaiting, kSettling, kWaving, kDone };
   void Step();
   void Finish(StatusOr<Calibration> result);
-  // `why` the first time there is one, then "".
+  // `why` when it differs from the last one told, else "".
   std::string WhyExtendedOnce(std::string why);
 
   CaptureServer& server_;
@@ -96,7 +101,8 @@ class CalibrationSession {
   // The last placement check while extending, and what it found missing.
   int64_t last_placement_check_ns_ = 0;
   std::string placement_problem_;
-  bool told_why_extended_ = false;
+  std::string told_why_extended_;
+  int64_t last_marks_asked_ns_ = 0;
   std::optional<StatusOr<Calibration>> result_;
   std::map<uint32_t, Rigid3> simulated_poses_;
 };

@@ -979,6 +979,21 @@ Status CaptureServer::CheckCalibrationPlacement() const {
   return CheckWandPlacement(wand_samples_, Cameras(), WandSolveOptions());
 }
 
+Status CaptureServer::CheckCalibrationFloorMarks() const {
+  return CheckFloorMarks(wand_samples_, Cameras(), WandSolveOptions());
+}
+
+void CaptureServer::AskForFloorMarks(double lead_s) {
+  const int64_t now = SteadyNowNanos() - session_start_ns_;
+  wire::Envelope m;
+  wire::Command* command = m.mutable_command();
+  command->set_kind(wire::Command::FLOOR_MARKS);
+  command->set_command_id(next_command_++);
+  command->set_t_session_ns(now);
+  command->set_marks_from_session_ns(now + SecondsToNanos(lead_s));
+  SendToAll(m);
+}
+
 StatusOr<Calibration> CaptureServer::FinishCalibration() {
   calibrating_ = false;
   if (depth_wand_finder_) depth_wand_finder_->End();

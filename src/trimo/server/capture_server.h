@@ -243,6 +243,12 @@ class CaptureServer {
   // Whether the wand positions so far place every connected sensor
   // (CheckWandPlacement): ok, or what is missing.
   Status CheckCalibrationPlacement() const;
+  // Whether the wand positions so far hold the floor marks
+  // (CheckFloorMarks): ok, or what is missing and what to do.
+  Status CheckCalibrationFloorMarks() const;
+  // Asks every client's user to set the wand on the floor marks again,
+  // from `lead_s` from now (a FLOOR_MARKS command).
+  void AskForFloorMarks(double lead_s);
   // Stops the clients' wand detection, solves, writes the calibration file
   // (if configured) and gives fusion the new poses.
   StatusOr<Calibration> FinishCalibration();

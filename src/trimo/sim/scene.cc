@@ -35,7 +35,11 @@ Eigen::Vector3d WandSpec::TipAt(double t_s) const {
   for (size_t i = 0; i < rests.size(); ++i) {
     const WandRest& r = rests[i];
     if (t_s >= r.start_s && t_s < r.end_s) return r.tip;
-    if (i == 0 && t_s >= r.start_s - kMove && t_s < r.start_s) {
+    // The first rest of a group (the floor marks, and the same marks asked
+    // for again later) is approached from the waving path.
+    const bool first_of_group =
+        i == 0 || rests[i - 1].end_s + kMove < r.start_s;
+    if (first_of_group && t_s >= r.start_s - kMove && t_s < r.start_s) {
       // Brought from the waving path to the first rest.
       const double f = (t_s - (r.start_s - kMove)) / kMove;
       const double smooth = f * f * (3 - 2 * f);
