@@ -347,6 +347,7 @@ TEST(PeopleTracker, ALearnedViewShiftPutsAJointSomeViewsMissWhereAllWould) {
     for (int frame = 0; frame < 90; ++frame) {
       const double t = frame / 30.0;
       std::vector<BodyView> views;
+      views.reserve(3);
       for (int k = 0; k < 3; ++k) {
         views.push_back({sensors[k].id, sensors[k].world_from_sensor,
                          sensors[k].camera, &bodies[k], t});
