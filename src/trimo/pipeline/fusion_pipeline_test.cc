@@ -43,6 +43,9 @@ FusionPipelineOptions Unbiased() {
   // The views are the truth: no side view is turned toward its sensor.
   o.tracker.fusion.facing_turn_shoulders_deg = 0;
   o.tracker.fusion.facing_turn_hips_deg = 0;
+  // Nor shifted: no view's shift to learn (learning would take in the
+  // first period's views, which are not brought to the instant yet).
+  o.tracker.view_shift_time_constant_s = 0;
   return o;
 }
 
