@@ -440,6 +440,19 @@ StatusOr<Solution> SolvePoses(std::span<const PointSample> samples,
           "keep other round things out of view while waving",
           next, most, what, inliers, o.min_samples));
     }
+    // A wand's tip is found within millimetres: a sensor whose shared
+    // positions mostly disagree with the pose the rest agree on has taken
+    // something else for it (a swinging hand) most of the time, and that
+    // pose may be the hand's coincidence with the tip. (A tracker's
+    // landmarks disagree by centimetres from view to view: not for them.)
+    if (precision_weights && 2 * static_cast<size_t>(inliers) < a.size()) {
+      return FailedPreconditionError(fmt::format(
+          "sensor {} shares {} {} positions with the sensors already placed, "
+          "but only {} of them agree on one pose: it has taken something else "
+          "for the {} (a hand, a round lamp) in most of its frames; keep "
+          "other round things out of its view and wave where it sees the {}",
+          next, a.size(), what, inliers, what, what));
+    }
     s.ref_from_sensor[next] = fit;
   }
   if (o.refine) {

@@ -126,6 +126,40 @@ TEST(CalibrationTest, WrongDetectionsInRunsDoNotMoveThePoses) {
   }
 }
 
+// The same hand taken for the wand in most of the sensor's frames: what
+// agrees with the others is a minority, and the pose it gives may be a
+// coincidence of the hand's path with the tip's. Refused, naming the
+// sensor, rather than placed.
+TEST(CalibrationTest, ASensorThatMostlySawSomethingElseIsNamed) {
+  const Rig rig = *MakeRigPreset("thesis4");
+  auto samples = WandSamples(rig, WavedWandWithMarks(), 25, 11);
+  const VirtualSensor& victim = rig.sensors[1];
+  const Rigid3 sensor_from_world = victim.world_from_sensor.Inverse();
+  int replaced = 0, total = 0;
+  for (PointSample& p : samples) {
+    if (p.sensor_id != victim.id) continue;
+    ++total;
+    if (p.t_s < 10.0) continue;
+    const Eigen::Vector3d hand(0.8 * std::sin(2.1 * p.t_s), 1.0,
+                               1.2 + 0.3 * std::cos(1.3 * p.t_s));
+    p.in_sensor = sensor_from_world * hand;
+    ++replaced;
+  }
+  ASSERT_GT(2 * replaced, total);
+  for (bool closed_form : {false, true}) {
+    const Status s = closed_form
+                         ? CheckWandPlacement(samples, Cameras(rig))
+                         : CalibrateWithWand(samples, Cameras(rig)).status();
+    EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition) << s.message();
+    const std::string message(s.message());
+    EXPECT_NE(message.find("sensor " + std::to_string(victim.id) + " shares"),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find("taken something else"), std::string::npos)
+        << message;
+  }
+}
+
 // Floor marks partly hidden (a person beside the mark, the wand's shaft
 // and the hand over the tip): while the tip rests on each mark, only one
 // sensor sees it, a different one for each mark, and that one in two
