@@ -151,7 +151,7 @@ TEST(CalibrationTest, ASensorThatMostlySawSomethingElseIsNamed) {
                          ? CheckWandPlacement(samples, Cameras(rig))
                          : CalibrateWithWand(samples, Cameras(rig)).status();
     EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition) << s.message();
-    const std::string message(s.message());
+    const std::string& message = s.message();
     EXPECT_NE(message.find("sensor " + std::to_string(victim.id) + " shares"),
               std::string::npos)
         << message;
