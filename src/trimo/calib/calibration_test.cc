@@ -95,8 +95,29 @@ TEST(CalibrationTest, MovingWandRecoversEveryPoseInTheWorldFrame) {
   }
 }
 
-// A person in the room: one sensor takes a hand, swinging 1-2 m from the
-// wand, for the wand in a third of its frames (runs of a second at a
+// `victim` takes a hand, swinging 1-2 m from the wand, for the wand at the
+// samples' times `when` says. How many of its samples there are, and how
+// many were replaced.
+template <typename When>
+std::pair<int, int> TakeAHandForTheWand(const VirtualSensor& victim,
+                                        std::vector<PointSample>* samples,
+                                        When&& when) {
+  const Rigid3 sensor_from_world = victim.world_from_sensor.Inverse();
+  int replaced = 0, total = 0;
+  for (PointSample& p : *samples) {
+    if (p.sensor_id != victim.id) continue;
+    ++total;
+    if (!when(p.t_s)) continue;
+    const Eigen::Vector3d hand(0.8 * std::sin(2.1 * p.t_s), 1.0,
+                               1.2 + 0.3 * std::cos(1.3 * p.t_s));
+    p.in_sensor = sensor_from_world * hand;
+    ++replaced;
+  }
+  return {total, replaced};
+}
+
+// A person in the room: one sensor takes a hand for the wand in a third
+// of its frames (runs of a second at a
 // time, as while the wand is hidden behind the person).
 TEST(CalibrationTest, WrongDetectionsInRunsDoNotMoveThePoses) {
   for (const char* name : {"thesis4", "ring8"}) {
@@ -104,18 +125,10 @@ TEST(CalibrationTest, WrongDetectionsInRunsDoNotMoveThePoses) {
     const Rig rig = *MakeRigPreset(name);
     auto samples = WandSamples(rig, WavedWandWithMarks(), 25, 11);
     const VirtualSensor& victim = rig.sensors[1];
-    const Rigid3 sensor_from_world = victim.world_from_sensor.Inverse();
-    int replaced = 0, total = 0;
-    for (PointSample& p : samples) {
-      if (p.sensor_id != victim.id) continue;
-      ++total;
-      // The marks stay clean (the floor frame is tested elsewhere).
-      if (p.t_s < 5.0 || std::fmod(p.t_s, 3.0) > 1.0) continue;
-      const Eigen::Vector3d hand(0.8 * std::sin(2.1 * p.t_s), 1.0,
-                                 1.2 + 0.3 * std::cos(1.3 * p.t_s));
-      p.in_sensor = sensor_from_world * hand;
-      ++replaced;
-    }
+    // The marks stay clean (the floor frame is tested elsewhere).
+    const auto [total, replaced] = TakeAHandForTheWand(
+        victim, &samples,
+        [](double t) { return t >= 5.0 && std::fmod(t, 3.0) <= 1.0; });
     ASSERT_GT(replaced, total / 4);
     auto c = CalibrateWithWand(samples, Cameras(rig));
     ASSERT_TRUE(c.ok()) << c.status().message();
@@ -134,17 +147,8 @@ TEST(CalibrationTest, ASensorThatMostlySawSomethingElseIsNamed) {
   const Rig rig = *MakeRigPreset("thesis4");
   auto samples = WandSamples(rig, WavedWandWithMarks(), 25, 11);
   const VirtualSensor& victim = rig.sensors[1];
-  const Rigid3 sensor_from_world = victim.world_from_sensor.Inverse();
-  int replaced = 0, total = 0;
-  for (PointSample& p : samples) {
-    if (p.sensor_id != victim.id) continue;
-    ++total;
-    if (p.t_s < 10.0) continue;
-    const Eigen::Vector3d hand(0.8 * std::sin(2.1 * p.t_s), 1.0,
-                               1.2 + 0.3 * std::cos(1.3 * p.t_s));
-    p.in_sensor = sensor_from_world * hand;
-    ++replaced;
-  }
+  const auto [total, replaced] =
+      TakeAHandForTheWand(victim, &samples, [](double t) { return t >= 10.0; });
   ASSERT_GT(2 * replaced, total);
   for (bool closed_form : {false, true}) {
     const Status s = closed_form
