@@ -809,11 +809,11 @@ Status CheckFloorMarks(std::span<const PointSample> samples,
       "hold the wand's tip still on the floor at the origin, then 1 m along "
       "+x, then 1 m along +z, 2 s on each";
   if (rests.size() < 3) {
-    return FailedPreconditionError(fmt::format(
+    return NotFoundError(fmt::format(
         "the floor marks are not found yet ({} of the 3 still periods): {}",
         rests.size(), kWhatToDo));
   }
-  return FailedPreconditionError(fmt::format(
+  return NotFoundError(fmt::format(
       "the floor marks are not found yet ({} still periods, no three of them "
       "on the floor about 1 m apart at right angles): {}",
       rests.size(), kWhatToDo));

@@ -169,11 +169,11 @@ Status CheckWandPlacement(std::span<const PointSample> samples,
                           const std::map<uint32_t, PinholeCamera>& sensors,
                           const CalibrationOptions& options = {});
 
-// Whether the wand samples so far hold the floor marks: CheckWandPlacement's
-// closed-form placement, then the rests of the wand's path as
-// CalibrateWithWand looks for them. Ok, or FailedPrecondition saying what
-// was found and what the user should do (waving on and asking for the
-// marks again may help), or the placement's own error.
+// Whether the wand samples so far place every sensor and hold the floor
+// marks: CheckWandPlacement's closed-form placement (its error, if it
+// fails), then the rests of the wand's path as CalibrateWithWand looks for
+// them. Ok, or NotFound saying what was found of the marks and what the
+// user should do (waving on and asking for the marks again may help).
 Status CheckFloorMarks(std::span<const PointSample> samples,
                        const std::map<uint32_t, PinholeCamera>& sensors,
                        const CalibrationOptions& options = {});

@@ -136,20 +136,21 @@ void CalibrationSession::Step() {
             NanosToSeconds(now - last_placement_check_ns_) >=
                 kPlacementCheckEveryS) {
           last_placement_check_ns_ = now;
-          Status placed = server_.CheckCalibrationPlacement();
-          if (placed.ok() && options_.ask_for_floor_marks) {
-            placed = server_.CheckCalibrationFloorMarks();
-            if (placed.code() == StatusCode::kFailedPrecondition &&
-                (last_marks_asked_ns_ == 0 ||
-                 NanosToSeconds(now - last_marks_asked_ns_) >=
-                     kAskForMarksEveryS)) {
-              last_marks_asked_ns_ = now;
-              server_.AskForFloorMarks(kMarksLeadS);
-            }
+          const Status placed = options_.ask_for_floor_marks
+                                    ? server_.CheckCalibrationFloorMarks()
+                                    : server_.CheckCalibrationPlacement();
+          if (placed.code() == StatusCode::kNotFound &&
+              (last_marks_asked_ns_ == 0 ||
+               NanosToSeconds(now - last_marks_asked_ns_) >=
+                   kAskForMarksEveryS)) {
+            last_marks_asked_ns_ = now;
+            server_.AskForFloorMarks(kMarksLeadS);
           }
-          placement_problem_ = placed.code() == StatusCode::kFailedPrecondition
-                                   ? placed.message()
-                                   : "";
+          placement_problem_ =
+              placed.code() == StatusCode::kFailedPrecondition ||
+                      placed.code() == StatusCode::kNotFound
+                  ? placed.message()
+                  : "";
           if (!placement_problem_.empty()) {
             last_progress_ns_ = now;
             e.kind = Event::Kind::kExtended;

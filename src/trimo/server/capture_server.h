@@ -243,8 +243,9 @@ class CaptureServer {
   // Whether the wand positions so far place every connected sensor
   // (CheckWandPlacement): ok, or what is missing.
   Status CheckCalibrationPlacement() const;
-  // Whether the wand positions so far hold the floor marks
-  // (CheckFloorMarks): ok, or what is missing and what to do.
+  // Whether the wand positions so far place every sensor and hold the
+  // floor marks (CheckFloorMarks, one closed-form placement for both): ok,
+  // the placement's error, or NotFound: what is missing of the marks.
   Status CheckCalibrationFloorMarks() const;
   // Asks every client's user to set the wand on the floor marks again,
   // from `lead_s` from now (a FLOOR_MARKS command).
