@@ -12,6 +12,7 @@ distance). With --hogs K, K processes keep the CPU busy beside the demo
 """
 import argparse
 import json
+import os
 import multiprocessing
 import subprocess
 import sys
@@ -37,7 +38,8 @@ def main():
             for _ in range(a.hogs)]
     for h in hogs:
         h.start()
-    print(f"{'seed':>4}  {'frame':<16} {'up deg':>7} {'origin mm':>9}  ok")
+    print(f"{'seed':>4}  {'frame':<16} {'up deg':>7} {'origin mm':>9}  "
+          f"{'load':>5}  ok")
     found = within = 0
     worst_tilt = worst_origin = 0.0
     try:
@@ -62,8 +64,11 @@ def main():
             within += ok
             worst_tilt = max(worst_tilt, tilt)
             worst_origin = max(worst_origin, origin)
+            # The machine's load over the last minute: what the run shared
+            # the CPU with (hogs, a build, other runs).
+            load = os.getloadavg()[0]
             print(f"{seed:>4}  {frame:<16} {tilt:7.2f} {1000 * origin:9.0f}  "
-                  f"{'yes' if ok else 'NO'}", flush=True)
+                  f"{load:5.2f}  {'yes' if ok else 'NO'}", flush=True)
     finally:
         for h in hogs:
             h.terminate()

@@ -609,6 +609,7 @@ constexpr std::pair<WorldFrame, std::string_view> kWorldFrameNames[] = {
     {WorldFrame::kFloorMarks, "floor-marks"},
     {WorldFrame::kStillPositions, "still-positions"},
     {WorldFrame::kPerson, "person"},
+    {WorldFrame::kFloorPlane, "floor-plane"},
     {WorldFrame::kReferenceSensor, "reference-sensor"},
 };
 
@@ -891,6 +892,22 @@ Status LevelWithPeople(std::span<const PointSample> landmarks,
   const double floor = feet[low];
   pelvis /= static_cast<double>(pelvis_n);
   const Eigen::Vector3d origin = pelvis - (pelvis.dot(up) - floor) * up;
+  TRIMO_RETURN_IF_ERROR(RebaseWorld(up, origin, calibration));
+  calibration->world_frame = WorldFrame::kPerson;
+  calibration->world_frame_description = fmt::format(
+      "from the people in view (no floor marks found): up along their spines "
+      "in {} frames, floor at their feet, origin under their mean pelvis, +z "
+      "along sensor {}'s view; set the wand tip on the floor at the origin, "
+      "+x and +z for a frame of your own",
+      upright_n, calibration->sensors.front().sensor_id);
+  return Status::Ok();
+}
+
+Status RebaseWorld(const Eigen::Vector3d& up_in, const Eigen::Vector3d& origin,
+                   Calibration* calibration) {
+  if (calibration->sensors.empty())
+    return FailedPreconditionError("the calibration places no sensor");
+  const Eigen::Vector3d up = up_in.normalized();
   const SensorCalibration& reference = calibration->sensors.front();
   Eigen::Vector3d z =
       reference.world_from_sensor.rotation * Eigen::Vector3d::UnitZ();
@@ -909,13 +926,6 @@ Status LevelWithPeople(std::span<const PointSample> landmarks,
   const Rigid3 new_from_old = Rigid3(old_from_new, origin).Inverse();
   for (SensorCalibration& s : calibration->sensors)
     s.world_from_sensor = new_from_old * s.world_from_sensor;
-  calibration->world_frame = WorldFrame::kPerson;
-  calibration->world_frame_description = fmt::format(
-      "from the people in view (no floor marks found): up along their spines "
-      "in {} frames, floor at their feet, origin under their mean pelvis, +z "
-      "along sensor {}'s view; set the wand tip on the floor at the origin, "
-      "+x and +z for a frame of your own",
-      upright_n, reference.sensor_id);
   return Status::Ok();
 }
 

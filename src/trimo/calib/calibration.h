@@ -62,9 +62,11 @@ enum class WorldFrame {
   kFloorMarks,       // the wand tip set on the floor at the origin, +x, +z
   kStillPositions,   // the first two still wand positions (two-position)
   kPerson,           // up along a person's spine, floor at their feet
+  kFloorPlane,       // the floor plane in the sensors' depth images
   kReferenceSensor,  // one sensor's camera space: nothing else was found
 };
-// "floor-marks", "still-positions", "person", "reference-sensor".
+// "floor-marks", "still-positions", "person", "floor-plane",
+// "reference-sensor".
 std::string_view WorldFrameName(WorldFrame frame);
 std::optional<WorldFrame> WorldFrameNamed(std::string_view name);
 
@@ -228,6 +230,15 @@ StatusOr<Calibration> CalibrateFromSkeletons(
 // left as it is).
 Status LevelWithPeople(std::span<const PointSample> landmarks,
                        Calibration* calibration);
+
+// Puts a calibration's world on a new up and origin (both in its current
+// world): +y along `up`, the origin at `origin`, +z along the reference
+// (first) sensor's view made level, +x = y x z. The sensors' poses
+// relative to each other are kept. FailedPrecondition when the reference
+// sensor looks straight along `up` (no level direction to take +z from);
+// the calibration is then left as it is.
+Status RebaseWorld(const Eigen::Vector3d& up, const Eigen::Vector3d& origin,
+                   Calibration* calibration);
 
 // Still periods of one trajectory (sorted by time): their mean positions,
 // in order.

@@ -192,6 +192,21 @@ void SimSource::TakeDue(int64_t steady_now_ns,
       out->push_back(std::move(m));
     } else if (!scene_.WandPresent(t)) {
       detector_->AddBackground(view);
+      // The floor, once per calibration, from a frame without the wand:
+      // the server levels the world by it if the floor marks are missed.
+      if (!floor_sent_) {
+        if (auto floor = FitFloorPlane(view, sensor_.camera); floor.ok()) {
+          wire::Envelope m;
+          wire::WandObservation* w = m.mutable_wand_observation();
+          w->set_sensor_id(sensor_.id);
+          w->set_t_client_ns(t_client_ns);
+          w->set_sequence(++wand_sequence_);
+          w->set_found(false);
+          ToWire(*floor, w->mutable_floor());
+          out->push_back(std::move(m));
+          floor_sent_ = true;
+        }
+      }
     } else {
       // Where this sensor's body tracker last saw people: not the wand.
       detector_->SetPeople(last_bodies_);
@@ -239,6 +254,7 @@ void SimSource::OnCommand(const wire::Command& c, int64_t steady_now_ns) {
           sensor_, RoomSpec::WithClutter(), scenario_.params.depth);
     }
     detector_ = std::make_unique<WandDetector>(sensor_.camera, WandGeometry());
+    floor_sent_ = false;
     send_depth_ = c.wand_input() == wire::DEPTH_FRAMES;
     calibration_rate_hz_ =
         send_depth_ && c.depth_rate_hz() > 0

@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "trimo/calib/floor_plane.h"
 #include "trimo/calib/wand_detect.h"
 #include "trimo/client/sensor_client.h"
 #include "trimo/sim/depth_render.h"
@@ -94,6 +95,7 @@ class SimSource : public FrameSource {
   std::unique_ptr<WandDetector> detector_;
   bool calibrating_ = false;
   bool send_depth_ = false;  // this calibration: depth frames, not tips
+  bool floor_sent_ = false;  // this calibration's floor plane
   double calibration_rate_hz_ = 15;
   int64_t next_wand_ns_ = 0;  // session time
   uint64_t wand_sequence_ = 0;

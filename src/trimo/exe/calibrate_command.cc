@@ -29,6 +29,7 @@ void Print(const Calibration& c, const std::map<uint32_t, Rigid3>& truth,
   // the sensors onto the true ones; one from floor marks or still
   // positions as it is.
   const bool realigned = c.world_frame == WorldFrame::kPerson ||
+                         c.world_frame == WorldFrame::kFloorPlane ||
                          c.world_frame == WorldFrame::kReferenceSensor;
   const WorldFrameError frame_error =
       truth.empty() ? WorldFrameError{} : MeasureWorldFrame(c, truth);
@@ -185,7 +186,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
       const Status w = WriteCalibrationFile(c->calibration, o->out);
       if (!w.ok()) fail(w);
       Print(c->calibration, c->truth, o->out, o->json);
-      std::exit(kExitOk);
+      std::exit(ExitCodeForWorldFrame(c->calibration));
     }
     auto token = ResolveToken(o->token, o->token_file);
     if (!token.ok())
@@ -277,7 +278,7 @@ void RegisterCalibrateCommand(CLI::App& app) {
     if (!result) fail(UnavailableError("stopped before calibrating"));
     if (!result->ok()) fail(result->status());
     Print(**result, session.simulated_poses(), o->out, o->json);
-    std::exit(kExitOk);
+    std::exit(ExitCodeForWorldFrame(**result));
   });
 }
 

@@ -5,9 +5,9 @@
 # - A user who sets the wand on them when asked: the session waves on,
 #   says what to do, asks, and finds them.
 # - A user who never does: the calibration is not left in a camera's
-#   space. The people level it (up along their spines, the floor at their
-#   feet), the JSON says the marks were not found, and the frame is within
-#   the fallback's targets of the truth (1.5 degrees, 20 cm). With
+#   space. The floor the clients' depth images show levels it, the JSON
+#   and the exit status (3) say the marks were not found, and the frame is
+#   within the fallback's targets of the truth (1.5 degrees, 20 cm). With
 #   --require-floor-marks the same session fails, writes nothing and says
 #   how to mark the floor.
 set -euo pipefail
@@ -61,18 +61,18 @@ trap - ERR
 fi
 
 calibrate_session levelled never --out "$dir/levelled.calibration.json" --json
-[ "$status" -eq 0 ] || { echo "calibrate failed ($status):"; cat "$dir/levelled.out" "$dir/levelled.err"; exit 1; } >&2
+[ "$status" -eq 3 ] || { echo "calibrate without floor marks exited $status, not 3:"; cat "$dir/levelled.out" "$dir/levelled.err"; exit 1; } >&2
 python3 - "$dir/levelled.out" "$dir/levelled.calibration.json" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
 assert j["floor_marks_found"] is False, j
-assert j["world_frame"] == "person", j
-assert "from the people in view" in j["world_frame_description"], j
+assert j["world_frame"] == "floor-plane", j
+assert "the floor in the depth images of sensors" in j["world_frame_description"], j
 assert j["world_frame_tilt_deg"] < 1.5, j
 assert j["world_frame_origin_m"] < 0.2, j
 f = json.load(open(sys.argv[2]))
-assert f["world_frame"] == "person", f
-print(f"levelled by people: up {j['world_frame_tilt_deg']:.2f} deg off, "
+assert f["world_frame"] == "floor-plane", f
+print(f"levelled by the floor: up {j['world_frame_tilt_deg']:.2f} deg off, "
       f"origin {1000 * j['world_frame_origin_m']:.0f} mm off")
 PY
 

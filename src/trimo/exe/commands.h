@@ -36,6 +36,20 @@ void RegisterImportCommand(CLI::App& app);
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailed = 1;
 inline constexpr int kExitBadInput = 2;
+// Done, but a wand calibration's world frame is a fallback (the floor in
+// the depth images, the people, a camera's own): its floor marks were not
+// found. `calibrate`, `demo` and `server --calibrate-seconds` end so; the
+// JSON's floor_marks_found says the same.
+inline constexpr int kExitNoFloorMarks = 3;
+
+// kExitNoFloorMarks for a wand calibration whose world frame is not its
+// floor marks', else kExitOk (the other methods have no floor marks).
+inline int ExitCodeForWorldFrame(const Calibration& c) {
+  return c.method == CalibrationMethod::kWand &&
+                 c.world_frame != WorldFrame::kFloorMarks
+             ? kExitNoFloorMarks
+             : kExitOk;
+}
 
 // The exit code for a failed job: 2 for bad options or input (invalid,
 // missing, not usable as given, an output that exists, a wrong token), 1

@@ -538,7 +538,8 @@ int RunDemo(const DemoOptions& o) {
       fmt::print("    {:<12} {}\n", k, v.get<std::string>());
     if (!export_problem.empty()) fmt::print("  export: {}\n", export_problem);
   }
-  return fused.empty() ? kExitFailed : kExitOk;
+  if (fused.empty()) return kExitFailed;
+  return calib ? ExitCodeForWorldFrame(*calib) : kExitOk;
 }
 
 }  // namespace

@@ -10,15 +10,20 @@ set -euo pipefail
 trimo="$1"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
+# Exit 3: done, but the floor marks were missed (only allowed under the
+# sanitizers, below).
+status=0
 timeout 300 "$trimo" demo --seconds 6 --calibration-seconds 18 --no-viewer \
-  --out "$dir/out" --json > "$dir/summary.json" 2> "$dir/demo.err" || {
-  echo "demo failed: $(tail -20 "$dir/demo.err")" >&2; exit 1; }
+  --out "$dir/out" --json > "$dir/summary.json" 2> "$dir/demo.err" || status=$?
+if [ "$status" -ne 0 ] && { [ "$status" -ne 3 ] || [ -z "${TRIMO_SANITIZED:-}" ]; }; then
+  echo "demo failed ($status): $(tail -20 "$dir/demo.err")" >&2; exit 1
+fi
 # The demo's steps and progress are for stdout (here left to the JSON),
 # never repeated in the log.
 if grep -E "calibrating: the wand|wand positions \(view covered\)|fused frames$" "$dir/demo.err"; then
   echo "the demo's progress was written to the log as well" >&2; exit 1
 fi
-python3 - "$dir/summary.json" <<'PY'
+DEMO_STATUS=$status python3 - "$dir/summary.json" <<'PY'
 import json, os, sys
 s = json.load(open(sys.argv[1]))
 for key in ["sensors", "sync_p99_ms", "calibration_rms_m", "mean_mae_m",
@@ -32,6 +37,8 @@ assert 0.001 < s["calibration_rms_m"] < 0.02, s["calibration_rms_m"]
 # Whether the world frame is the floor marks', said in the JSON (and the
 # poses below are only that close when it is).
 assert isinstance(s["floor_marks_found"], bool), s
+# The exit status says the same: 3 when the marks were missed.
+assert s["floor_marks_found"] == (os.environ["DEMO_STATUS"] == "0"), s
 if not os.environ.get("TRIMO_SANITIZED"):
     assert s["floor_marks_found"], s["calibration_world_frame"]
     for sensor in s["sensors"]:

@@ -175,6 +175,8 @@ void RegisterServerCommand(CLI::App& app) {
     // stops the server.
     std::function<void()> stop_server;
     std::optional<Status> refused;
+    int world_frame_exit = kExitOk;
+    std::optional<Calibration> calibrated;  // this run's live calibration
     CalibrationSessionOptions co;
     co.sensors = o->calibrate_clients;
     co.wave_s = std::max(o->calibrate_seconds, 1.0);
@@ -195,9 +197,11 @@ void RegisterServerCommand(CLI::App& app) {
             }
             server.set_fuse(true);
           } else if (e.kind == Kind::kSolved) {
+            const Calibration& c = **e.result;
             spdlog::info("calibrated: {:.1f} mm RMS, written to {}",
-                         (*e.result)->residual_rms_m * 1000,
-                         o->server.calibration_out);
+                         c.residual_rms_m * 1000, o->server.calibration_out);
+            world_frame_exit = ExitCodeForWorldFrame(c);
+            calibrated = c;
           }
         });
     if (o->calibrate_seconds > 0) calibration.Start();
@@ -226,9 +230,20 @@ void RegisterServerCommand(CLI::App& app) {
     io.run();
     const auto reports = server.Reports();
     if (o->json) {
-      const nlohmann::json j = ServerReportJson(server);
+      nlohmann::json j = ServerReportJson(server);
+      if (calibrated) {
+        j["world_frame"] = WorldFrameName(calibrated->world_frame);
+        j["world_frame_description"] = calibrated->world_frame_description;
+        j["floor_marks_found"] =
+            calibrated->world_frame == WorldFrame::kFloorMarks;
+      }
       std::cout << j.dump(2) << "\n";
     } else {
+      if (calibrated) {
+        fmt::print("world frame ({}): {}\n",
+                   WorldFrameName(calibrated->world_frame),
+                   calibrated->world_frame_description);
+      }
       for (const auto& [key, r] : reports) {
         fmt::print(
             "client {} {} sensor {}: {} body frames, clock offset {:+.6f} s, "
@@ -239,7 +254,7 @@ void RegisterServerCommand(CLI::App& app) {
       }
     }
     if (refused) std::exit(ExitCodeFor(refused->code()));
-    std::exit(kExitOk);
+    std::exit(world_frame_exit);
   });
 }
 

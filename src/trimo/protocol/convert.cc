@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace trimo {
@@ -89,6 +90,26 @@ void ToWire(const WandDetection& d, wire::WandObservation* out) {
   out->set_pixel_count(static_cast<uint32_t>(d.pixel_count));
   out->set_pixel_u(d.pixel_u);
   out->set_pixel_v(d.pixel_v);
+}
+
+void ToWire(const FloorPlane& plane, wire::FloorPlane* out) {
+  SetVec3(plane.normal, out->mutable_normal());
+  out->set_offset_m(plane.offset_m);
+  out->set_inliers(static_cast<uint32_t>(std::max(0, plane.inliers)));
+  out->set_rms_m(plane.rms_m);
+}
+
+std::optional<FloorPlane> FromWire(const wire::FloorPlane& plane) {
+  FloorPlane out;
+  out.normal = ToEigen(plane.normal());
+  out.offset_m = plane.offset_m();
+  out.inliers = static_cast<int>(std::min<uint32_t>(plane.inliers(), 1u << 30));
+  out.rms_m = plane.rms_m();
+  if (!out.normal.allFinite() || !std::isfinite(out.offset_m) ||
+      std::abs(out.normal.norm() - 1) > 0.01 || std::abs(out.offset_m) > 100)
+    return std::nullopt;
+  out.normal.normalize();
+  return out;
 }
 
 std::string DepthToWireBytes(std::span<const uint16_t> depth_mm) {

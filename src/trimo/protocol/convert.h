@@ -1,10 +1,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "trimo/calib/floor_plane.h"
 #include "trimo/calib/wand_detect.h"
 #include "trimo/geometry/camera.h"
 #include "trimo/geometry/rigid3.h"
@@ -42,6 +44,11 @@ int64_t TrueTimeOfSimulatedStamp(const wire::SensorTruth& truth,
 // What a wand detection found (found; if so the tip, quality and pixels);
 // the sensor, time stamp and sequence are the caller's.
 void ToWire(const WandDetection& detection, wire::WandObservation* out);
+
+// A floor plane on the wire and back: nothing when it is not finite or its
+// normal is not a direction (a hostile or broken client's).
+void ToWire(const FloorPlane& plane, wire::FloorPlane* out);
+std::optional<FloorPlane> FromWire(const wire::FloorPlane& plane);
 
 // Checks a depth frame's size against its declared width and height.
 Status ValidateDepthFrame(const wire::DepthFrame& frame);

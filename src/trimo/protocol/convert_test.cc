@@ -74,6 +74,30 @@ TEST(Convert, UnknownTrackingStateIsRefused) {
   EXPECT_FALSE(FromWire(w).ok());
 }
 
+TEST(Convert, FloorPlaneRoundTripsAndGarbageIsRefused) {
+  FloorPlane plane;
+  plane.normal = Eigen::Vector3d(0.1, 0.98, -0.17).normalized();
+  plane.offset_m = 1.25;
+  plane.inliers = 4000;
+  plane.rms_m = 0.004;
+  wire::FloorPlane w;
+  ToWire(plane, &w);
+  const std::optional<FloorPlane> back = FromWire(w);
+  ASSERT_TRUE(back);
+  EXPECT_LT((back->normal - plane.normal).norm(), 1e-12);
+  EXPECT_DOUBLE_EQ(back->offset_m, 1.25);
+  EXPECT_EQ(back->inliers, 4000);
+  // A normal that is no direction, or a NaN, from a broken client.
+  wire::FloorPlane zero = w;
+  zero.mutable_normal()->set_x(0);
+  zero.mutable_normal()->set_y(0);
+  zero.mutable_normal()->set_z(0);
+  EXPECT_FALSE(FromWire(zero));
+  wire::FloorPlane nan = w;
+  nan.set_offset_m(std::nan(""));
+  EXPECT_FALSE(FromWire(nan));
+}
+
 TEST(Convert, DepthFrameSizeMustMatch) {
   wire::DepthFrame d;
   d.set_width(512);

@@ -551,6 +551,7 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       if (w.found())
         AddWandPosition(c, w.t_client_ns(), ToEigen(w.tip_in_sensor()),
                         w.quality());
+      if (w.has_floor()) AddFloorPlane(c, w.floor());
       return;
     }
     case wire::Envelope::kClientStatus:
@@ -836,6 +837,19 @@ void CaptureServer::AddWandPosition(Client& c, int64_t t_client_ns,
   }
 }
 
+void CaptureServer::AddFloorPlane(Client& c, const wire::FloorPlane& plane) {
+  if (!calibrating_) return;
+  const std::optional<FloorPlane> floor = FromWire(plane);
+  if (!floor) {
+    spdlog::warn(
+        "sensor {}: its floor plane is not a plane (normal not a unit "
+        "vector, or not finite); left out",
+        c.report.sensor_id);
+    return;
+  }
+  floor_planes_[c.report.sensor_id] = *floor;
+}
+
 void CaptureServer::FindWandInDepth(Client& c, const wire::DepthFrame& frame) {
   if (!calibrating_ || c.wand_input != wire::DEPTH_FRAMES ||
       !depth_wand_finder_ || !ClockKnown(c))
@@ -873,7 +887,21 @@ void CaptureServer::OnDepthWandResult(const DepthWandResult& r) {
     c->said_unusable_depth = true;
     return;
   }
-  if (r.background) return;
+  if (r.background) {
+    if (!r.floor) return;
+    // Recorded as a client's would be: `trimo calibrate` on the recording
+    // levels by it too.
+    wire::Envelope m;
+    wire::WandObservation* w = m.mutable_wand_observation();
+    w->set_sensor_id(r.sensor_id);
+    w->set_t_client_ns(r.t_client_ns);
+    w->set_sequence(r.sequence);
+    w->set_found(false);
+    ToWire(*r.floor, w->mutable_floor());
+    Record(*c, m);
+    AddFloorPlane(*c, w->floor());
+    return;
+  }
   // Recorded as the client's would be, so that `trimo calibrate` on the
   // recording solves again from the same positions.
   wire::Envelope m;
@@ -903,6 +931,7 @@ void CaptureServer::StartCalibration(double planned_s) {
   calibrating_ = true;
   wand_samples_.clear();
   person_samples_.clear();
+  floor_planes_.clear();
   const int64_t now = SteadyNowNanos();
   bool depth = false;
   for (auto& [key, c] : clients_) {
@@ -1006,17 +1035,11 @@ StatusOr<Calibration> CaptureServer::FinishCalibration() {
       Calibration c,
       CalibrateWithWand(wand_samples_, Cameras(), WandSolveOptions()));
   if (options_.require_floor_marks) TRIMO_RETURN_IF_ERROR(RequireFloorMarks(c));
-  // Never a camera's own frame when people were in view: their spines give
-  // up and their feet the floor.
-  if (c.world_frame == WorldFrame::kReferenceSensor) {
-    const std::string camera_frame = c.world_frame_description;
-    if (Status level = LevelWithPeople(person_samples_, &c); !level.ok()) {
-      c.world_frame_description =
-          fmt::format("{}; not levelled by people either: {}", camera_frame,
-                      level.message());
-    }
-  }
+  // Never a camera's own frame: the floor the depth images show gives up
+  // and the floor; without it, the people in view.
+  LevelWithoutFloorMarks(floor_planes_, person_samples_, &c);
   person_samples_.clear();
+  floor_planes_.clear();
   if (!options_.calibration_out.empty())
     TRIMO_RETURN_IF_ERROR(WriteCalibrationFile(c, options_.calibration_out));
   options_.calibration = c;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "trimo/calib/calibration.h"
+#include "trimo/calib/floor_plane.h"
 #include "trimo/formats/recording.h"
 #include "trimo/kinematics/live_kinematics.h"
 #include "trimo/net/connection.h"
@@ -298,6 +299,9 @@ class CaptureServer {
   // and, while calibrating, a calibration sample).
   void AddWandPosition(Client& c, int64_t t_client_ns,
                        const Eigen::Vector3d& tip, double quality);
+  // The floor a client's (or the server's finder's) depth frame showed,
+  // while calibrating: kept for levelling the world without floor marks.
+  void AddFloorPlane(Client& c, const wire::FloorPlane& plane);
   // Takes one frame from a client's allowance (refilled at `rate_hz` since
   // it was last looked at); false if there is none left.
   bool TakeAllowance(Client& c, bool depth, int64_t now_ns);
@@ -363,6 +367,8 @@ class CaptureServer {
   // The people's body landmarks while calibrating: what levels the world
   // when the wand's floor marks are not found (LevelWithPeople).
   std::vector<PointSample> person_samples_;
+  // Each sensor's floor plane this calibration, in its camera space.
+  std::map<uint32_t, FloorPlane> floor_planes_;
   std::unique_ptr<DepthWandFinder> depth_wand_finder_;
   uint64_t depth_wand_calibration_ = 0;  // the finder's, for this one
   // Results the finder posts check it before touching the server.

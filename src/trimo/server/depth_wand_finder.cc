@@ -152,6 +152,12 @@ DepthWandResult DepthWandFinder::Process(const DepthWandJob& job,
   if (job.t_server_ns < background_until_ns) {
     sensor.detector->AddBackground(view);
     r.background = true;
+    if (!sensor.floor_found) {
+      if (auto floor = FitFloorPlane(view, job.camera); floor.ok()) {
+        r.floor = *floor;
+        sensor.floor_found = true;
+      }
+    }
     return r;
   }
   sensor.detector->SetPeople(job.people);

@@ -7,10 +7,12 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "trimo/calib/floor_plane.h"
 #include "trimo/calib/wand_detect.h"
 #include "trimo/geometry/camera.h"
 #include "trimo/skeleton/body_frame.h"
@@ -40,6 +42,9 @@ struct DepthWandResult {
   int64_t t_client_ns = 0;
   uint64_t sequence = 0;
   bool background = false;  // taken into the background model
+  // The floor the first background frame of the sensor that shows one
+  // shows (once per calibration and sensor).
+  std::optional<FloorPlane> floor;
   WandDetection detection;  // when not background
   std::string unusable;     // why the frame could not be used, if so
 };
@@ -98,6 +103,7 @@ class DepthWandFinder {
   struct Sensor {
     std::unique_ptr<WandDetector> detector;
     PinholeCamera camera;
+    bool floor_found = false;
   };
   void Run();
   DepthWandResult Process(const DepthWandJob& job, Sensor& sensor,

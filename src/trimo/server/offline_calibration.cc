@@ -4,6 +4,7 @@
 #include <utility>
 #include <vector>
 
+#include "trimo/calib/floor_plane.h"
 #include "trimo/formats/recording_clocks.h"
 #include "trimo/protocol/convert.h"
 #include "trimo/util/time.h"
@@ -16,12 +17,20 @@ struct RecordedSensor {
   std::optional<Rigid3> truth;
 };
 
-// Samples of a recording for one method: recorded wand observations, or
-// body landmarks, in the recording's time by its clocks.
-StatusOr<
-    std::pair<std::vector<PointSample>, std::map<uint32_t, RecordedSensor>>>
-SamplesOf(const RecordingContents& rec, const std::string& path,
-          CalibrationMethod method) {
+// What a recording holds for one method: recorded wand observations, or
+// body landmarks, in the recording's time by its clocks; for the wand also
+// what levels the world without floor marks (the floors the sensors' depth
+// showed, and the people's landmarks meanwhile).
+struct RecordedSamples {
+  std::vector<PointSample> samples;
+  std::map<uint32_t, RecordedSensor> sensors;
+  std::map<uint32_t, FloorPlane> floor_planes;
+  std::vector<PointSample> person_landmarks;
+};
+
+StatusOr<RecordedSamples> SamplesOf(const RecordingContents& rec,
+                                    const std::string& path,
+                                    CalibrationMethod method) {
   std::map<uint32_t, RecordedSensor> sensors;
   RecordingClocks clocks;
   for (const wire::RecordEntry& e : rec.entries) {
@@ -49,27 +58,34 @@ SamplesOf(const RecordingContents& rec, const std::string& path,
     return FailedPreconditionError(path +
                                    " names no sensors (no handshakes or sensor "
                                    "truth records)");
-  std::vector<PointSample> samples;
+  RecordedSamples out;
+  std::vector<PointSample>& samples = out.samples;
   for (const wire::RecordEntry& e : rec.entries) {
     if (!e.has_message()) continue;
     const wire::Envelope& m = e.message();
     const bool skeleton = method == CalibrationMethod::kSkeleton;
     if (!skeleton && m.has_wand_observation()) {
       const wire::WandObservation& w = m.wand_observation();
-      if (!w.found() || !sensors.count(w.sensor_id())) continue;
+      if (!sensors.count(w.sensor_id())) continue;
+      if (w.has_floor()) {
+        if (auto floor = FromWire(w.floor()))
+          out.floor_planes[w.sensor_id()] = *floor;
+      }
+      if (!w.found()) continue;
       samples.push_back({w.sensor_id(),
                          NanosToSeconds(clocks.ToRecordingTime(
                              w.sensor_id(), w.t_client_ns())),
                          0, ToEigen(w.tip_in_sensor()),
                          std::clamp(w.quality(), 0.05, 1.0)});
-    } else if (skeleton && m.has_body_frame()) {
+    } else if (m.has_body_frame()) {
       auto f = FromWire(m.body_frame());
       if (!f.ok() || f->bodies.size() != 1) continue;
       if (!sensors.count(f->sensor_id.value)) continue;
       AppendSkeletonLandmarks(f->sensor_id.value,
                               NanosToSeconds(clocks.ToRecordingTime(
                                   f->sensor_id.value, f->t_client_ns)),
-                              f->bodies[0], &samples);
+                              f->bodies[0],
+                              skeleton ? &samples : &out.person_landmarks);
     }
   }
   if (samples.empty()) {
@@ -81,7 +97,8 @@ SamplesOf(const RecordingContents& rec, const std::string& path,
                   "`trimo calibrate --port` or `trimo server "
                   "--calibrate-seconds`, or use --method skeleton");
   }
-  return std::pair(std::move(samples), std::move(sensors));
+  out.sensors = std::move(sensors);
+  return out;
 }
 
 }  // namespace
@@ -89,21 +106,25 @@ SamplesOf(const RecordingContents& rec, const std::string& path,
 StatusOr<OfflineCalibration> CalibrateRecordingOffline(
     const RecordingContents& recording, const std::string& name,
     CalibrationMethod method, bool require_floor_marks) {
-  TRIMO_ASSIGN_OR_RETURN(auto got, SamplesOf(recording, name, method));
+  TRIMO_ASSIGN_OR_RETURN(RecordedSamples got,
+                         SamplesOf(recording, name, method));
   std::map<uint32_t, PinholeCamera> cameras;
   OfflineCalibration out;
-  for (const auto& [id, s] : got.second) {
+  for (const auto& [id, s] : got.sensors) {
     cameras[id] = s.camera;
     if (s.truth) out.truth[id] = *s.truth;
   }
   TRIMO_ASSIGN_OR_RETURN(out.calibration,
                          method == CalibrationMethod::kWand
-                             ? CalibrateWithWand(got.first, cameras)
+                             ? CalibrateWithWand(got.samples, cameras)
                          : method == CalibrationMethod::kTwoPosition
-                             ? CalibrateTwoPosition(got.first, cameras)
-                             : CalibrateFromSkeletons(got.first, cameras));
+                             ? CalibrateTwoPosition(got.samples, cameras)
+                             : CalibrateFromSkeletons(got.samples, cameras));
   if (require_floor_marks && method == CalibrationMethod::kWand)
     TRIMO_RETURN_IF_ERROR(RequireFloorMarks(out.calibration));
+  if (method == CalibrationMethod::kWand)
+    LevelWithoutFloorMarks(got.floor_planes, got.person_landmarks,
+                           &out.calibration);
   return out;
 }
 
