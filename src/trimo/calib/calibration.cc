@@ -794,15 +794,24 @@ StatusOr<Calibration> CalibrateWithWand(
                          kind, frame);
 }
 
-Status CheckFloorMarks(std::span<const PointSample> samples,
-                       const std::map<uint32_t, PinholeCamera>& sensors,
-                       const CalibrationOptions& options) {
+StatusOr<WandPath> FusedWandPath(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options) {
   CalibrationOptions closed_form = options;
   closed_form.refine = false;
   TRIMO_ASSIGN_OR_RETURN(Solution s,
                          SolvePoses(samples, sensors, closed_form, "wand",
                                     /*precision_weights=*/true));
-  const auto path = Trajectory(s, 0);
+  return WandPath{s.reference, Trajectory(s, 0)};
+}
+
+Status CheckFloorMarks(std::span<const PointSample> samples,
+                       const std::map<uint32_t, PinholeCamera>& sensors,
+                       const CalibrationOptions& options) {
+  TRIMO_ASSIGN_OR_RETURN(const WandPath wand,
+                         FusedWandPath(samples, sensors, options));
+  const auto& path = wand.points;
   const std::vector<Rest> rests =
       FindRests(path, options.rest_min_s, options.rest_radius_m);
   if (FindFloorMarks(rests, path, options.tip_radius_m)) return Status::Ok();

@@ -180,6 +180,20 @@ Status CheckFloorMarks(std::span<const PointSample> samples,
                        const std::map<uint32_t, PinholeCamera>& sensors,
                        const CalibrationOptions& options = {});
 
+// The wand's path as the floor marks are looked for in it: every sensor
+// placed in closed form (CheckWandPlacement's solve), at each instant of
+// the common time grid the mean of the sensors' views that agree with
+// their median (within 5 cm), in the reference sensor's camera space.
+// For diagnosing a session whose marks were missed (`trimo eval
+// floor-marks`).
+struct WandPath {
+  uint32_t reference_sensor = 0;
+  std::vector<std::pair<double, Eigen::Vector3d>> points;  // time-sorted
+};
+StatusOr<WandPath> FusedWandPath(std::span<const PointSample> samples,
+                                 const std::map<uint32_t, PinholeCamera>& sensors,
+                                 const CalibrationOptions& options = {});
+
 // The thesis's two-position method (section 3.4.2): every sensor upright
 // (its y axis the world's up); the first two floor marks (the wand held
 // still at two places) define the world origin and the axis through them

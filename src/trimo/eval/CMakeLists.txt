@@ -2,7 +2,7 @@
 trimo_add_library(NAME trimo_eval
   SRCS table.cc clock_error_row.cc solver_eval.cc session_eval.cc sync_eval.cc sync_loopback_eval.cc
        calibration_eval.cc realism_eval.cc bias_eval.cc sweep_eval.cc alignment_eval.cc kinematics_eval.cc faults_eval.cc
-       depth_calibration_eval.cc import_eval.cc consistency_eval.cc
+       depth_calibration_eval.cc floor_marks_eval.cc import_eval.cc consistency_eval.cc
        simulated_session.cc
   DEPS trimo_report trimo_client trimo_server trimo_pipeline trimo_kinematics trimo_calib trimo_fusion trimo_sync trimo_formats trimo_sim trimo_util nlohmann_json::nlohmann_json
   PRIVATE_DEPS fmt::fmt)

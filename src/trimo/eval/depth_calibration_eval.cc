@@ -30,6 +30,9 @@ struct Way {
   std::string name;
   WandDetectionSite site;
   double depth_rate_hz;  // server: frames asked for; client: searched
+  // The simulated user sets the wand on the floor marks (else never: the
+  // world frame is a fallback's, levelled by the floor in the depth).
+  bool floor_marks = true;
 };
 
 // How late three things were while the wand was waved: a message for the
@@ -52,7 +55,7 @@ Lateness LatenessOf(const LogHistogram& seconds) {
 }
 
 struct WayResult {
-  bool floor_marks = false;  // the world frame from the floor marks
+  WorldFrame world_frame = WorldFrame::kReferenceSensor;
   double worst_mm = 0, worst_deg = 0, mean_positions = 0;
   // The world frame against the true one (eval/world_frame_error.h).
   double frame_tilt_deg = 0, frame_origin_m = 0;
@@ -113,6 +116,8 @@ StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
     sim.seconds = wave_s + 60;  // until the server ends the session
     sim.wand_rate_hz =
         way.site == WandDetectionSite::kClient ? way.depth_rate_hz : 15;
+    if (!way.floor_marks)
+      sim.floor_marks = SimSourceOptions::FloorMarking::kNever;
     sources.push_back(sim);
   }
   SimClientThreads clients(server.port(), so.token, std::move(sources));
@@ -161,12 +166,12 @@ StatusOr<WayResult> RunWay(const EvalOptions& options, const std::string& rig,
   if (!session.result()) return InternalError("the session never ended");
   TRIMO_ASSIGN_OR_RETURN(const Calibration c, *session.result());
   const std::map<uint32_t, Rigid3>& truth = session.simulated_poses();
-  // Without the floor marks the poses are in the first sensor's frame:
-  // they are compared with the truth relative to that sensor, so that the
-  // row still says how well the sensors are placed relative to each other.
-  out.floor_marks = c.world_frame == WorldFrame::kFloorMarks;
+  // Without the floor marks the poses are in a fallback's frame: they are
+  // compared with the truth relative to the first sensor, so that the row
+  // still says how well the sensors are placed relative to each other.
+  out.world_frame = c.world_frame;
   Rigid3 truth_from_calibrated;
-  if (!out.floor_marks && !c.sensors.empty() &&
+  if (c.world_frame != WorldFrame::kFloorMarks && !c.sensors.empty() &&
       truth.count(c.sensors[0].sensor_id) > 0)
     truth_from_calibrated = truth.at(c.sensors[0].sensor_id) *
                             c.sensors[0].world_from_sensor.Inverse();
@@ -222,7 +227,11 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
       {"client (15 Hz)", WandDetectionSite::kClient, 15},
       {"client (10 Hz)", WandDetectionSite::kClient, 10},
       {"server, depth 5 Hz", WandDetectionSite::kServer, 5},
-      {"server, depth 10 Hz", WandDetectionSite::kServer, 10}};
+      {"server, depth 10 Hz", WandDetectionSite::kServer, 10},
+      {"client (15 Hz), no floor marks", WandDetectionSite::kClient, 15,
+       false},
+      {"server, depth 5 Hz, no floor marks", WandDetectionSite::kServer, 5,
+       false}};
   size_t done = 0;
   for (const std::string& rig_name : rigs) {
     TRIMO_ASSIGN_OR_RETURN(const Rig rig, LoadRig(rig_name));
@@ -230,15 +239,22 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
       if (options.progress)
         options.progress(static_cast<double>(done++) /
                          static_cast<double>(rigs.size() * ways.size()));
-      TRIMO_ASSIGN_OR_RETURN(
-          const WayResult r,
-          RunWay(options, rig_name, static_cast<int>(rig.sensors.size()), way,
-                 wave_s));
+      const StatusOr<WayResult> run = RunWay(
+          options, rig_name, static_cast<int>(rig.sensors.size()), way, wave_s);
+      if (!run.ok()) {
+        // A calibration the solver refused is a result too: the row says
+        // so, the note says why, the other ways still run.
+        t.rows.push_back(
+            {{"rig", rig_name}, {"way", way.name}, {"world", "failed"}});
+        t.notes.push_back(fmt::format("{}, {}: {}", rig_name, way.name,
+                                      run.status().message()));
+        continue;
+      }
+      const WayResult& r = *run;
       nlohmann::json row = {
           {"rig", rig_name},
           {"way", way.name},
-          {"world",
-           r.floor_marks ? "floor marks" : "a sensor's (marks missed)"},
+          {"world", WorldFrameName(r.world_frame)},
           {"worst_mm", r.worst_mm},
           {"worst_deg", r.worst_deg},
           {"frame_tilt_deg", r.frame_tilt_deg},
@@ -262,7 +278,10 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
       "extension.");
   t.notes.push_back(
       "Pose errors are in the floor marks' frame; where the marks were "
-      "missed (the log says why), relative to the first sensor.");
+      "missed or never set (the rows 'no floor marks'), relative to the "
+      "first sensor. frame tilt and origin: the world frame against the "
+      "truth (the floor marks', or the fallback's: floor-plane, the floor "
+      "in the depth images).");
   t.notes.push_back(
       "server cores: CPU seconds a second of the server's io thread and its "
       "wand finder's thread while the wand is waved (the clients' rendering "
@@ -280,7 +299,8 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
   t.notes.push_back(
       "Targets: every sensor within 5 mm and 0.3 deg; with depth at 5 Hz "
       "from 4 sensors at most one core, and no body frame delayed by more "
-      "than 5 ms by it.");
+      "than 5 ms by it; the world frame within 0.5 deg and 5 cm (floor "
+      "marks) or 1.5 deg and 20 cm (a fallback).");
   return t;
 }
 

@@ -138,6 +138,13 @@ StatusOr<EvalTable> EvalFaults(const EvalOptions& options);
 // waving, body frames' lateness. --seconds: the waving (default 20).
 StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options);
 
+// Why the wand's floor marks are missed: one simulated user per run (the
+// marks, then waving) with each cause a live session meets put in turn (a
+// walker, a loaded client, a clock known late, a hurried user); per cause
+// the runs whose marks were found and right, and why each missed mark was
+// missed. thesis4 and ring8 (--rig for one), --sets runs (default 6).
+StatusOr<EvalTable> EvalFloorMarks(const EvalOptions& options);
+
 // How well a recording's views agree, without ground truth
 // (report/view_consistency.h): per pair of sensors and per joint the
 // distance between the same joint seen by two sensors after the

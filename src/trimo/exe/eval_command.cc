@@ -119,8 +119,16 @@ void RegisterEvalCommand(CLI::App& app) {
        "server in their depth frames (5 and 10 Hz), live on loopback with "
        "a person walking: pose errors, the server's CPU while the wand is "
        "waved, how late body frames arrive meanwhile; thesis4 and ring8 "
-       "(--rig for one), --seconds the waving (default 20); about 5 min",
+       "(--rig for one), --seconds the waving (default 20); with and "
+       "without the floor marks; about 8 min",
        &EvalDepthCalibration},
+      {"floor-marks",
+       "Why wand floor marks are missed: the marks seen through rendered "
+       "depth with each cause put in turn (a walker, a loaded client, a "
+       "clock known late, a hurried user); per cause the runs whose marks "
+       "were found and why each missed mark was; thesis4 and ring8 (--rig "
+       "for one), --sets runs (default 6); about 5 min",
+       &EvalFloorMarks},
       {"import",
        "Body trackers' files in: a two-person session (thesis4, --seconds "
        "default 60, --sets seeds default 2) written as Azure Kinect JSON, "
