@@ -40,6 +40,39 @@ struct Solution {
   std::string solver_report;  // the last refinement's summary
 };
 
+// One sensor's wand samples (time-sorted) without brief wrong detections:
+// a sample, or a run of them, that lies farther from the samples before
+// and after it than the tip can move meanwhile, where those two agree with
+// each other, within max_jump_window_s. Such a run is something else taken
+// for the tip (a hand, a head) for a frame or a few; interpolated with the
+// true tip it would break a floor mark's rest in two, and lift the
+// instants between into the air.
+std::vector<const PointSample*> WithoutBriefJumps(
+    const std::vector<const PointSample*>& list, const CalibrationOptions& o) {
+  constexpr double kSlackM = 0.05;  // detection error and a moving hand's
+  auto reachable = [&](const PointSample& a, const PointSample& b) {
+    return (b.in_sensor - a.in_sensor).norm() <=
+           o.max_tip_speed_mps * std::abs(b.t_s - a.t_s) + kSlackM;
+  };
+  std::vector<const PointSample*> out;
+  out.reserve(list.size());
+  const size_t n = list.size();
+  for (size_t i = 0; i < n; ++i) {
+    const PointSample& p = *list[i];
+    bool jump = false;
+    for (size_t a = i; a-- > 0 && !jump;) {
+      if (p.t_s - list[a]->t_s > o.max_jump_window_s) break;
+      if (reachable(*list[a], p)) continue;
+      for (size_t b = i + 1; b < n && !jump; ++b) {
+        if (list[b]->t_s - p.t_s > o.max_jump_window_s) break;
+        jump = !reachable(p, *list[b]) && reachable(*list[a], *list[b]);
+      }
+    }
+    if (!jump) out.push_back(list[i]);
+  }
+  return out;
+}
+
 // Interpolates every sensor's samples of every track onto one time grid.
 std::vector<Instance> MatchByTime(std::span<const PointSample> samples,
                                   const CalibrationOptions& o, double* t0_out,
@@ -61,6 +94,7 @@ std::vector<Instance> MatchByTime(std::span<const PointSample> samples,
               [](const PointSample* a, const PointSample* b) {
                 return a->t_s < b->t_s;
               });
+    if (key.second == 0) list = WithoutBriefJumps(list, o);
     for (size_t i = 0; i + 1 < list.size(); ++i) {
       const PointSample& a = *list[i];
       const PointSample& b = *list[i + 1];
@@ -649,6 +683,8 @@ Status CalibrationOptions::Check() const {
       {"grid_rate_hz", grid_rate_hz, {0, 1000, true, false}},
       {"max_gap_s", max_gap_s, {0, 10, true, false}},
       {"max_still_gap_s", max_still_gap_s, {0, 10, true, false}},
+      {"max_tip_speed_mps", max_tip_speed_mps, OptionRange::Positive()},
+      {"max_jump_window_s", max_jump_window_s, OptionRange::NotNegative()},
       {"min_samples", static_cast<double>(min_samples),
        OptionRange::AtLeast(3)},
       {"huber_m", huber_m, OptionRange::Positive()},

@@ -101,6 +101,13 @@ struct CalibrationOptions {
   // few a second, at the same instants for every sensor): interpolated
   // across up to this long instead of max_gap_s.
   std::map<uint32_t, double> sensor_max_gap_s;
+  // A sensor's wand samples that jump away from the tip and back within
+  // max_jump_window_s, farther than the tip moves at max_tip_speed_mps
+  // (plus 5 cm), are left out: something else taken for the tip for a
+  // frame or a few (a hand, the head of a person walking by) must not
+  // split a floor mark's rest.
+  double max_tip_speed_mps = 4;
+  double max_jump_window_s = 0.4;
   int min_samples = 30;  // per sensor, shared with the others
   double huber_m = 0.01;
   double tip_radius_m = 0.04;
@@ -190,9 +197,10 @@ struct WandPath {
   uint32_t reference_sensor = 0;
   std::vector<std::pair<double, Eigen::Vector3d>> points;  // time-sorted
 };
-StatusOr<WandPath> FusedWandPath(std::span<const PointSample> samples,
-                                 const std::map<uint32_t, PinholeCamera>& sensors,
-                                 const CalibrationOptions& options = {});
+StatusOr<WandPath> FusedWandPath(
+    std::span<const PointSample> samples,
+    const std::map<uint32_t, PinholeCamera>& sensors,
+    const CalibrationOptions& options = {});
 
 // The thesis's two-position method (section 3.4.2): every sensor upright
 // (its y axis the world's up); the first two floor marks (the wand held

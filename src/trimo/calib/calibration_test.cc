@@ -245,6 +245,65 @@ TEST(CalibrationTest, MarksSeenInFewFramesStillGiveTheWorldFrame) {
   EXPECT_EQ(lost->world_frame, WorldFrame::kReferenceSensor);
 }
 
+TEST(CalibrationTest, BriefWrongDetectionsDoNotSplitAFloorMark) {
+  // A hurried user holds each mark 0.7 s, a walker hides it from two of
+  // the four sensors, and each of the other two takes something else (the
+  // walker's head, 2 m off) for the tip in two frames of the hold: what
+  // `trimo eval floor-marks` met. The sensors search 15 depth frames a
+  // second. Interpolated with the true tip, those frames make the two
+  // views disagree and cut the hold shorter than the rest rule's 0.5 s.
+  const Rig rig = *MakeRigPreset("thesis4");
+  WandSpec wand;
+  wand.waved = true;
+  wand.tip_centre = {0, 1.1, 0};
+  wand.AddFloorMarks(0.5, 0.7);
+  std::vector<PointSample> samples;
+  int k = 0;
+  for (const PointSample& p : WandSamples(rig, wand, 20, 6)) {
+    if (k++ % 2 != 0) continue;  // 15 Hz
+    bool hidden = false;
+    for (size_t m = 0; m < wand.rests.size(); ++m) {
+      const WandRest& r = wand.rests[m];
+      // Mark m hidden from sensors m + 1 and m + 2 (of 1-4).
+      hidden = hidden || (p.t_s >= r.start_s - 0.3 && p.t_s < r.end_s + 0.3 &&
+                          (p.sensor_id == m + 1 || p.sensor_id == m + 2));
+    }
+    if (!hidden) samples.push_back(p);
+  }
+  // Of the two sensors that see a mark, the first errs early in the hold,
+  // the second late (two frames each): what is left between is shorter
+  // than the rest rule.
+  int replaced = 0;
+  for (size_t m = 0; m < wand.rests.size(); ++m) {
+    const WandRest& r = wand.rests[m];
+    int which = 0;
+    for (const VirtualSensor& s : rig.sensors) {
+      if (s.id == m + 1 || s.id == m + 2) continue;  // hidden
+      const double start = which++ == 0 ? r.start_s + 0.05 : r.end_s - 0.2;
+      int n = 0;
+      for (PointSample& p : samples) {
+        if (p.sensor_id != s.id || p.t_s < start || n >= 2) continue;
+        p.in_sensor = s.world_from_sensor.Inverse() *
+                      (r.tip + Eigen::Vector3d(0.3, 1.6, 0.8));
+        ++n;
+        ++replaced;
+      }
+    }
+  }
+  ASSERT_EQ(replaced, 12);
+  auto c = CalibrateWithWand(samples, Cameras(rig));
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->world_frame, WorldFrame::kFloorMarks)
+      << c->world_frame_description;
+  ExpectEveryPoseWithinTargets(rig, *c);
+  // Kept in, the jumps split the holds and the marks are lost.
+  CalibrationOptions kept;
+  kept.max_jump_window_s = 0;
+  auto lost = CalibrateWithWand(samples, Cameras(rig), kept);
+  ASSERT_TRUE(lost.ok()) << lost.status().message();
+  EXPECT_NE(lost->world_frame, WorldFrame::kFloorMarks);
+}
+
 TEST(CalibrationTest, TwoPositionIsExactForUprightSensorsOnly) {
   // Held still at 1 m height (every sensor sees it there), at the origin
   // and 1 m along +x.

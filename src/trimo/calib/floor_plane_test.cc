@@ -22,7 +22,8 @@ double DegreesBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 // The true floor (world y = 0) in a sensor's camera space.
 FloorPlane TrueFloor(const VirtualSensor& s) {
   FloorPlane f;
-  f.normal = s.world_from_sensor.rotation.conjugate() * Eigen::Vector3d::UnitY();
+  f.normal =
+      s.world_from_sensor.rotation.conjugate() * Eigen::Vector3d::UnitY();
   f.offset_m = s.world_from_sensor.translation.y();
   return f;
 }
@@ -32,8 +33,8 @@ FloorPlane FitRendered(const VirtualSensor& sensor, const Scene& scene,
   DepthRenderer renderer(sensor, RoomSpec::WithClutter(), DepthNoiseParams());
   std::mt19937_64 rng(seed);
   const DepthImage img = renderer.Render(scene, 0, rng);
-  auto plane = FitFloorPlane({img.width, img.height, img.depth_mm},
-                             sensor.camera);
+  auto plane =
+      FitFloorPlane({img.width, img.height, img.depth_mm}, sensor.camera);
   EXPECT_TRUE(plane.ok()) << plane.status().message();
   return plane.ok() ? *plane : FloorPlane{};
 }
@@ -87,7 +88,8 @@ TEST(FloorPlaneTest, LevelsACalibrationInACameraFrameOntoTheFloor) {
   const Scene scene = testing::OnePersonScene(StandingPose());
   Calibration c;
   c.world_frame = WorldFrame::kReferenceSensor;
-  const Rigid3 ref_from_world = rig->sensors.front().world_from_sensor.Inverse();
+  const Rigid3 ref_from_world =
+      rig->sensors.front().world_from_sensor.Inverse();
   std::map<uint32_t, Rigid3> truth;
   std::map<uint32_t, FloorPlane> planes;
   for (const VirtualSensor& s : rig->sensors) {

@@ -228,8 +228,7 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
       {"client (10 Hz)", WandDetectionSite::kClient, 10},
       {"server, depth 5 Hz", WandDetectionSite::kServer, 5},
       {"server, depth 10 Hz", WandDetectionSite::kServer, 10},
-      {"client (15 Hz), no floor marks", WandDetectionSite::kClient, 15,
-       false},
+      {"client (15 Hz), no floor marks", WandDetectionSite::kClient, 15, false},
       {"server, depth 5 Hz, no floor marks", WandDetectionSite::kServer, 5,
        false}};
   size_t done = 0;
@@ -251,18 +250,17 @@ StatusOr<EvalTable> EvalDepthCalibration(const EvalOptions& options) {
         continue;
       }
       const WayResult& r = *run;
-      nlohmann::json row = {
-          {"rig", rig_name},
-          {"way", way.name},
-          {"world", WorldFrameName(r.world_frame)},
-          {"worst_mm", r.worst_mm},
-          {"worst_deg", r.worst_deg},
-          {"frame_tilt_deg", r.frame_tilt_deg},
-          {"frame_origin_m", r.frame_origin_m},
-          {"positions", r.mean_positions},
-          {"server_cores", r.server_cores},
-          {"finder_ms", r.finder_ms_per_frame},
-          {"finder_dropped", r.finder_dropped}};
+      nlohmann::json row = {{"rig", rig_name},
+                            {"way", way.name},
+                            {"world", WorldFrameName(r.world_frame)},
+                            {"worst_mm", r.worst_mm},
+                            {"worst_deg", r.worst_deg},
+                            {"frame_tilt_deg", r.frame_tilt_deg},
+                            {"frame_origin_m", r.frame_origin_m},
+                            {"positions", r.mean_positions},
+                            {"server_cores", r.server_cores},
+                            {"finder_ms", r.finder_ms_per_frame},
+                            {"finder_dropped", r.finder_dropped}};
       for (size_t k = 0; k < std::size(kLateness); ++k) {
         const std::string key = kLateness[k].key;
         row[key + "_p99_ms"] = r.lateness[k].p99_ms;

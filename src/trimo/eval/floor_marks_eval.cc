@@ -31,9 +31,9 @@
 namespace trimo {
 namespace {
 
-constexpr double kRateHz = 15;     // depth frames searched, as a client
-constexpr double kStartS = 2.0;    // the calibration's start, session time
-constexpr double kWaveAfterS = 6;  // waving after the last mark
+constexpr double kRateHz = 15;      // depth frames searched, as a client
+constexpr double kStartS = 2.0;     // the calibration's start, session time
+constexpr double kWaveAfterS = 10;  // waving after the last mark
 
 enum class Cause { kNone, kLoaded, kLateClock };
 
@@ -52,8 +52,8 @@ struct Rendered {
 };
 
 StatusOr<Rendered> Render(const Rig& rig, const std::string& rig_name,
-                          const std::string& motion, uint64_t seed,
-                          bool walker, double hold_s) {
+                          const std::string& motion, uint64_t seed, bool walker,
+                          double hold_s) {
   Scenario scenario;
   scenario.rig = rig_name;
   scenario.seed = seed;
@@ -115,7 +115,7 @@ std::vector<PointSample> WithCause(const Rendered& r, Cause cause,
 }
 
 struct RunResult {
-  std::string failed;  // the calibration's error, if it failed
+  std::string failed;        // the calibration's error, if it failed
   int found = 0, right = 0;  // 0 or 1 for a run; summed over runs
   int hidden = 0, unsteady = 0, not_chosen = 0;
 };
@@ -144,8 +144,7 @@ RunResult Judge(const Rig& rig, const Rendered& r,
   }
   // Each true mark in the path's frame (the reference sensor's, placed in
   // closed form: near enough the truth for a 5 cm test).
-  const Rigid3 ref_from_world =
-      truth.at(path->reference_sensor).Inverse();
+  const Rigid3 ref_from_world = truth.at(path->reference_sensor).Inverse();
   const std::vector<Rest> rests =
       FindRests(path->points, options.rest_min_s, options.rest_radius_m);
   for (const WandRest& m : r.marks) {
@@ -193,14 +192,14 @@ StatusOr<EvalTable> EvalFloorMarks(const EvalOptions& options) {
       options.rig.empty() ? std::vector<std::string>{"thesis4", "ring8"}
                           : std::vector<std::string>{options.rig};
   const int runs = options.sets > 0 ? options.sets : 6;
-  const std::string motion =
-      options.motion.empty() ? (DataDir() / "mocap/cmu/35_01.amc").string()
-                             : options.motion;
+  const std::string motion = options.motion.empty()
+                                 ? (DataDir() / "mocap/cmu/35_01.amc").string()
+                                 : options.motion;
   const std::vector<Condition> conditions = {
       {"nobody in the room", false, 1.5, Cause::kNone},
       {"a person walking", true, 1.5, Cause::kNone},
-      {"walking, a loaded client (40 % of frames skipped in runs)", true,
-       1.5, Cause::kLoaded},
+      {"walking, a loaded client (40 % of frames skipped in runs)", true, 1.5,
+       Cause::kLoaded},
       {"walking, one sensor's clock known 3 s late", true, 1.5,
        Cause::kLateClock},
       {"walking, each mark held 0.7 s", true, 0.7, Cause::kNone}};
@@ -226,8 +225,7 @@ StatusOr<EvalTable> EvalFloorMarks(const EvalOptions& options) {
                                     cond.mark_hold_s));
         }
         const Rendered& r = rendered.at(key);
-        const std::vector<PointSample> samples =
-            WithCause(r, cond.cause, seed);
+        const std::vector<PointSample> samples = WithCause(r, cond.cause, seed);
         const RunResult one = Judge(rig, r, samples);
         RunResult& sum = sums[c];
         if (!one.failed.empty()) {
