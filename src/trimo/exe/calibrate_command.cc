@@ -165,9 +165,10 @@ void RegisterCalibrateCommand(CLI::App& app) {
   AddWandDetectionOptions(cmd, &o->server.wand_detection,
                           &o->server.depth_rate_hz);
   cmd->add_flag("--require-floor-marks", o->server.require_floor_marks,
-                "Fail (nothing written) rather than fall back to a "
-                "sensor's camera space when the wand's floor marks are not "
-                "found");
+                "Fail (nothing written) rather than fall back to the floor "
+                "in the depth images or the people in view when the wand's "
+                "floor marks are not found (without it such a calibration "
+                "is written and the exit status is 3)");
   cmd->add_flag("--json", o->json, "Print the result as JSON on stdout");
   cmd->add_flag("--strict", o->strict,
                 "With a recording: refuse a damaged one (exit 2) instead of "

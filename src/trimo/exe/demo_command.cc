@@ -559,8 +559,10 @@ void RegisterDemoCommand(CLI::App& app) {
                   "How long the wand is shown and waved (default 20)")
       ->check(CLI::Range(10.0, 600.0));
   cmd->add_flag("--require-floor-marks", o->require_floor_marks,
-                "Stop rather than capture in a sensor's camera "
-                "space when the calibration does not find the floor marks");
+                "Stop rather than capture in a fallback frame (the floor in "
+                "the depth images, the people in view) when the calibration "
+                "does not find the floor marks (without it the demo goes on "
+                "and its exit status is 3)");
   cmd->add_flag("!--no-viewer", o->viewer, "Do not serve the live viewer");
   cmd->add_option("--viewer-port", o->viewer_port,
                   "Port of the viewer (default 8080; 0: any free one)");

@@ -13,7 +13,10 @@ trap 'rm -rf "$dir"' EXIT
 # Exit 3: done, but the floor marks were missed (only allowed under the
 # sanitizers, below).
 status=0
-timeout 300 "$trimo" demo --seconds 6 --calibration-seconds 18 --no-viewer \
+# In a session of its own, so that its clients are told from any other
+# demo's on the machine by their session id (the demo's process id).
+setsid --wait bash -c 'echo $$ > "$1/session"; shift; exec "$@"' _ "$dir" \
+  timeout 300 "$trimo" demo --seconds 6 --calibration-seconds 18 --no-viewer \
   --out "$dir/out" --json > "$dir/summary.json" 2> "$dir/demo.err" || status=$?
 if [ "$status" -ne 0 ] && { [ "$status" -ne 3 ] || [ -z "${TRIMO_SANITIZED:-}" ]; }; then
   echo "demo failed ($status): $(tail -20 "$dir/demo.err")" >&2; exit 1
@@ -96,6 +99,6 @@ for path in sys.argv[2:]:
         r["mae_m"], live["mean_mae_m"], live["fused_frames"], r)
 PY
 # The clients ended with the demo.
-if pgrep -f "trimo client --server 127.0.0.1:[0-9]* --source sim --rig [^ ]* --sensor [0-9]* --motion" > /dev/null; then
+if pgrep -s "$(cat "$dir/session")" -f "trimo client --server" > /dev/null; then
   echo "client processes left behind" >&2; exit 1
 fi

@@ -78,9 +78,10 @@ void RegisterServerCommand(CLI::App& app) {
                   "Where a new calibration is written (default "
                   "calibration.json when calibrating)");
   cmd->add_flag("--require-floor-marks", o->server.require_floor_marks,
-                "With --calibrate-seconds: stop rather than fall back to a "
-                "sensor's camera space when the wand's floor marks are not "
-                "found");
+                "With --calibrate-seconds: stop rather than fall back to the "
+                "floor in the depth images or the people in view when the "
+                "wand's floor marks are not found (without it the server "
+                "goes on and its exit status is 3)");
   cmd->add_option("--viewer-port", o->viewer_port,
                   "Serve the live viewer on this port (0: any free one; "
                   "default: no viewer); prints 'viewer on http://...'")
