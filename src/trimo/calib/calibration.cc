@@ -854,10 +854,27 @@ Status CheckFloorMarks(std::span<const PointSample> samples,
   constexpr std::string_view kWhatToDo =
       "hold the wand's tip still on the floor at the origin, then 1 m along "
       "+x, then 1 m along +z, 2 s on each";
-  if (rests.size() < 3) {
+  // Fewer than three: the user is taken to have set them in the order
+  // asked, so the ones found are the first and the rest are named.
+  if (rests.size() == 1) {
+    return NotFoundError(
+        "the floor marks are not found yet (1 of the 3 still periods, the "
+        "origin if it came first): hold the wand's tip still on the floor "
+        "on the +x mark (1 m along +x from the origin) for 2 s, then on the "
+        "+z mark (1 m along +z)");
+  }
+  if (rests.size() == 2) {
+    return NotFoundError(
+        "the floor marks are not found yet (2 of the 3 still periods, the "
+        "origin and +x if they came in that order): hold the wand's tip "
+        "still on the floor on the +z mark (1 m along +z from the origin) "
+        "for 2 s");
+  }
+  if (rests.empty()) {
     return NotFoundError(fmt::format(
-        "the floor marks are not found yet ({} of the 3 still periods): {}",
-        rests.size(), kWhatToDo));
+        "the floor marks are not found yet (none of the 3 still periods): "
+        "{}",
+        kWhatToDo));
   }
   return NotFoundError(fmt::format(
       "the floor marks are not found yet ({} still periods, no three of them "

@@ -304,6 +304,37 @@ TEST(CalibrationTest, BriefWrongDetectionsDoNotSplitAFloorMark) {
   EXPECT_NE(lost->world_frame, WorldFrame::kFloorMarks);
 }
 
+TEST(CalibrationTest, TheFloorMarkCheckNamesTheMarksStillMissing) {
+  // A user who has set the tip on the origin only, on the origin and +x,
+  // on all three, and on none: the check asks for the ones still missing
+  // (by the order asked), or is satisfied.
+  const Rig rig = *MakeRigPreset("thesis4");
+  const Eigen::Vector3d up(0, 0.04, 0);
+  const std::vector<Eigen::Vector3d> marks = {up, Eigen::Vector3d(1, 0, 0) + up,
+                                              Eigen::Vector3d(0, 0, 1) + up};
+  const std::vector<std::string> expected = {
+      "none of the 3 still periods", "on the +x mark", "on the +z mark", ""};
+  for (size_t set = 0; set <= marks.size(); ++set) {
+    SCOPED_TRACE(set);
+    WandSpec wand;
+    wand.waved = true;
+    wand.tip_centre = {0, 1.1, 0};
+    if (set > 0)
+      wand.AddMarks(0.5, 1.5,
+                    std::vector<Eigen::Vector3d>(
+                        marks.begin(), marks.begin() + static_cast<long>(set)));
+    const Status s =
+        CheckFloorMarks(WandSamples(rig, wand, 20, 8), Cameras(rig));
+    if (expected[set].empty()) {
+      EXPECT_TRUE(s.ok()) << s.message();
+    } else {
+      EXPECT_EQ(s.code(), StatusCode::kNotFound) << s.message();
+      EXPECT_NE(s.message().find(expected[set]), std::string::npos)
+          << s.message();
+    }
+  }
+}
+
 TEST(CalibrationTest, TwoPositionIsExactForUprightSensorsOnly) {
   // Held still at 1 m height (every sensor sees it there), at the origin
   // and 1 m along +x.
