@@ -253,6 +253,13 @@ Status LevelWithFloorPlanes(const std::map<uint32_t, FloorPlane>& planes,
     weight += w;
     used.push_back(p.sensor_id);
   }
+  if (used.empty()) {
+    // Two sensors whose floors disagree: neither is the median's.
+    return FailedPreconditionError(fmt::format(
+        "the floors in the depth images of sensors {} disagree by more than "
+        "{:g} degrees or {:g} cm: nothing to level the world by",
+        fmt::join(left_out, ", "), kMaxOffDeg, 100 * kMaxOffM));
+  }
   up.normalize();
   height /= weight;
   const Eigen::Vector3d origin = RigCentreOnFloor(*calibration, up, height);

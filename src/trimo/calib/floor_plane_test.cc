@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "trimo/calib/world_frame_error.h"
@@ -123,6 +124,18 @@ TEST(FloorPlaneTest, LevelsACalibrationInACameraFrameOntoTheFloor) {
   Calibration untouched = c;
   EXPECT_FALSE(LevelWithFloorPlanes({{99, FloorPlane{}}}, &untouched).ok());
   EXPECT_EQ(untouched.world_frame, WorldFrame::kFloorPlane);
+  // Two planes 10 degrees apart: neither is believed.
+  const uint32_t a = rig->sensors[0].id, b = rig->sensors[1].id;
+  std::map<uint32_t, FloorPlane> two = {{a, planes[a]}, {b, planes[b]}};
+  two[b].normal = Eigen::AngleAxisd(10 * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                  two[b].normal;
+  const Calibration before_two = untouched;
+  const Status disagree = LevelWithFloorPlanes(two, &untouched);
+  EXPECT_FALSE(disagree.ok());
+  EXPECT_NE(disagree.message().find("disagree"), std::string::npos)
+      << disagree.message();
+  EXPECT_EQ(untouched.sensors.front().world_from_sensor.translation,
+            before_two.sensors.front().world_from_sensor.translation);
 }
 
 TEST(FloorPlaneTest, WithoutFloorOrPeopleTheCameraFrameSaysWhy) {
