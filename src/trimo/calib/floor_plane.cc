@@ -179,7 +179,7 @@ Eigen::Vector3d RigCentreOnFloor(const Calibration& calibration,
     // In the floor's plane `a` has rank 2 at most; its two level
     // eigenvalues say whether the lines cross (both well above zero).
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(a);
-    const Eigen::Vector3d values = eig.eigenvalues();  // ascending
+    const Eigen::Vector3d& values = eig.eigenvalues();  // ascending
     if (views >= 2 && values(1) > 0.2 * values(2)) {
       // Solved in the level plane: the zero eigenvalue along up is left
       // out.
@@ -229,11 +229,13 @@ Status LevelWithFloorPlanes(const std::map<uint32_t, FloorPlane>& planes,
   Eigen::Vector3d median_normal;
   for (int k = 0; k < 3; ++k) {
     std::vector<double> c;
+    c.reserve(placed.size());
     for (const Placed& p : placed) c.push_back(p.normal[k]);
     median_normal[k] = Median(c);
   }
   median_normal.normalize();
   std::vector<double> heights;
+  heights.reserve(placed.size());
   for (const Placed& p : placed) heights.push_back(p.height);
   const double median_height = Median(heights);
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
