@@ -551,7 +551,15 @@ void CaptureServer::OnMessage(uint64_t key, const wire::Envelope& m) {
       if (w.found())
         AddWandPosition(c, w.t_client_ns(), ToEigen(w.tip_in_sensor()),
                         w.quality());
-      if (w.has_floor()) AddFloorPlane(c, w.floor());
+      if (w.has_floor()) {
+        if (const std::optional<FloorPlane> floor = FromWire(w.floor()))
+          AddFloorPlane(c, *floor);
+        else
+          spdlog::warn(
+              "sensor {}: its floor plane is not a plane (normal not a unit "
+              "vector, or not finite); left out",
+              c.report.sensor_id);
+      }
       return;
     }
     case wire::Envelope::kClientStatus:
@@ -837,17 +845,8 @@ void CaptureServer::AddWandPosition(Client& c, int64_t t_client_ns,
   }
 }
 
-void CaptureServer::AddFloorPlane(Client& c, const wire::FloorPlane& plane) {
-  if (!calibrating_) return;
-  const std::optional<FloorPlane> floor = FromWire(plane);
-  if (!floor) {
-    spdlog::warn(
-        "sensor {}: its floor plane is not a plane (normal not a unit "
-        "vector, or not finite); left out",
-        c.report.sensor_id);
-    return;
-  }
-  floor_planes_[c.report.sensor_id] = *floor;
+void CaptureServer::AddFloorPlane(Client& c, const FloorPlane& plane) {
+  if (calibrating_) floor_planes_[c.report.sensor_id] = plane;
 }
 
 void CaptureServer::FindWandInDepth(Client& c, const wire::DepthFrame& frame) {
@@ -899,7 +898,7 @@ void CaptureServer::OnDepthWandResult(const DepthWandResult& r) {
     w->set_found(false);
     ToWire(*r.floor, w->mutable_floor());
     Record(*c, m);
-    AddFloorPlane(*c, w->floor());
+    AddFloorPlane(*c, *r.floor);
     return;
   }
   // Recorded as the client's would be, so that `trimo calibrate` on the

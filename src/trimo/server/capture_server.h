@@ -301,7 +301,7 @@ class CaptureServer {
                        const Eigen::Vector3d& tip, double quality);
   // The floor a client's (or the server's finder's) depth frame showed,
   // while calibrating: kept for levelling the world without floor marks.
-  void AddFloorPlane(Client& c, const wire::FloorPlane& plane);
+  void AddFloorPlane(Client& c, const FloorPlane& plane);
   // Takes one frame from a client's allowance (refilled at `rate_hz` since
   // it was last looked at); false if there is none left.
   bool TakeAllowance(Client& c, bool depth, int64_t now_ns);
