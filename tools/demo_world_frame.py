@@ -2,7 +2,8 @@
 """Runs `trimo demo` several times and tabulates its world frame.
 
 Per run (seeds 1..N): whether the wand's floor marks were found, which
-frame the calibration took (floor-marks, person, reference-sensor), and
+frame the calibration took (floor-marks, floor-plane, person,
+reference-sensor), and
 that frame against the simulator's truth (up's angle off, the origin's
 distance). With --hogs K, K processes keep the CPU busy beside the demo
 (a second build's load). Targets (docs/calibration.md): floor marks within
@@ -60,7 +61,7 @@ def main():
             marks = bool(j.get("floor_marks_found"))
             found += marks
             ok = (tilt <= 0.5 and origin <= 0.05) if marks else (
-                frame == "person" and tilt <= 1.5 and origin <= 0.2)
+                frame in ("person", "floor-plane") and tilt <= 1.5 and origin <= 0.2)
             within += ok
             worst_tilt = max(worst_tilt, tilt)
             worst_origin = max(worst_origin, origin)

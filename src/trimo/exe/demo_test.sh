@@ -68,6 +68,9 @@ print("demo: MAE %.1f cm, sync p99 %.3f ms, calibration %.1f mm"
       % (100 * s["mean_mae_m"], s["sync_p99_ms"], 1000 * s["calibration_rms_m"]))
 PY
 "$trimo" info "$dir/out/session.trc" > /dev/null
+# The recording says which world frame its poses are in, as the summary
+# does; fused again with the calibration file, so does the result.
+"$trimo" info --json "$dir/out/session.trec" > "$dir/info.json"
 "$trimo" info "$dir/out/session.bvh" > /dev/null
 # The recording fused again offline gives what the live session fused,
 # frame for frame: as recorded (the poses the session set), and with the
@@ -76,6 +79,15 @@ PY
   > "$dir/refused.json" 2>/dev/null
 "$trimo" fuse "$dir/out/session.trec" --calibration "$dir/out/calibration.json" \
   --out "$dir/refused-cal.trec" --json > "$dir/refused-cal.json" 2>/dev/null
+"$trimo" info --json "$dir/refused-cal.trec" > "$dir/info-refused.json"
+python3 - "$dir/summary.json" "$dir/info.json" "$dir/info-refused.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+for path in sys.argv[2:]:
+    info = json.load(open(path))
+    assert info["world_frame"] == s["world_frame"], (path, info, s["world_frame"])
+    assert info["world_frame_description"] == s["calibration_world_frame"], info
+PY
 python3 - "$dir/summary.json" "$dir/refused.json" "$dir/refused-cal.json" <<'PY'
 import json, os, sys
 live = json.load(open(sys.argv[1]))

@@ -45,6 +45,8 @@ nlohmann::json ToJson(const FileInfo& info) {
     for (const auto& s : info.sensors) depth += s.depth_frames;
     j["depth_frames"] = depth;
     j["tail_problem"] = info.tail_problem;
+    j["world_frame"] = info.world_frame;
+    j["world_frame_description"] = info.world_frame_description;
   }
   return j;
 }
@@ -90,6 +92,10 @@ void PrintText(const FileInfo& info) {
                info.has_ground_truth
                    ? fmt::format("yes ({} frames)", info.ground_truth_frames)
                    : "no");
+    fmt::print("  world frame {}\n",
+               info.world_frame.empty()
+                   ? "not recorded"
+                   : info.world_frame + ": " + info.world_frame_description);
     fmt::print("  tail        {}\n",
                info.tail_problem.empty() ? "complete" : info.tail_problem);
   }

@@ -33,6 +33,8 @@ assert 90 < g["cadence_steps_per_min"] < 130, g
 assert 0.4 < g["step_length_m"] < 0.9, g
 assert 0.5 < g["stance_share"] < 0.75, g
 assert r["fused_mae_m"] < 0.1, r
+# Fused with the simulated sensors' true poses: the simulated room's frame.
+assert r["world_frame"] == "simulator", r
 PY
 mkdir -p "$artifacts"
 (cd "$source_dir/web" && timeout 60 node test/report_test.mjs "$dir/report.html" 6 \
@@ -58,6 +60,9 @@ server_pid=""
 python3 - "$dir/live.html" <<'PY'
 import re, sys
 html = open(sys.argv[1]).read()
+# No calibration: the server placed the simulated clients by their true
+# poses, and says so.
+assert "<th>world frame</th><td>simulator: " in html, "no world frame row"
 rows = re.findall(r"<tr><td>(\d+)</td>(.*?)</tr>", html)
 assert len(rows) == 2, rows
 for sensor, cells in rows:

@@ -88,6 +88,8 @@ void RegisterReportCommand(CLI::App& app) {
                           {"person", report->person_id},
                           {"angle_frames", report->angles.q.size()}};
       if (report->fused_mae_m) j["fused_mae_m"] = *report->fused_mae_m;
+      j["world_frame"] = report->world_frame;
+      j["world_frame_description"] = report->world_frame_description;
       if (report->consistency) {
         j["views"] = nlohmann::json::array();
         for (const PairAgreement& p : report->consistency->pairs)

@@ -86,6 +86,8 @@ StatusOr<FileInfo> DescribeRecording(const std::filesystem::path& path) {
   info.joints = kJointCount;
   info.messages = s.messages_by_kind;
   info.tail_problem = contents.tail_problem;
+  info.world_frame = s.world_frame;
+  info.world_frame_description = s.world_frame_description;
   info.has_ground_truth = s.ground_truth_frames > 0 || s.sensor_truths > 0;
   info.ground_truth_frames = s.ground_truth_frames;
   return info;

@@ -41,6 +41,8 @@ struct FileInfo {
   std::string units;
   std::map<std::string, uint64_t> messages;  // recordings: count by kind
   std::string tail_problem;                  // recordings: cut tail
+  // Recordings: the frame the poses are in (RecordingSummary's).
+  std::string world_frame, world_frame_description;
   bool has_ground_truth = false;
   uint64_t ground_truth_frames = 0;
 };

@@ -199,6 +199,10 @@ RecordingSummary Summarize(const RecordingContents& contents) {
   for (const wire::RecordEntry& e : contents.entries) {
     if (e.has_ground_truth()) ++s.ground_truth_frames;
     if (e.has_sensor_truth()) ++s.sensor_truths;
+    if (e.has_world_frame()) {
+      s.world_frame = e.world_frame().frame();
+      s.world_frame_description = e.world_frame().description();
+    }
     if (e.has_fused()) ++s.messages_by_kind["fused_frame"];
     if (!e.has_message()) continue;
     const wire::Envelope& m = e.message();
@@ -217,6 +221,10 @@ RecordingSummary Summarize(const RecordingContents& contents) {
     } else if (m.has_depth_frame()) {
       ++s.depth_frames_by_sensor[m.depth_frame().sensor_id()];
     }
+  }
+  if (s.world_frame.empty() && s.sensor_truths > 0) {
+    s.world_frame = std::string(kSimulatorWorldFrame);
+    s.world_frame_description = kSimulatorWorldFrameDescription;
   }
   s.duration_s = NanosToSeconds(s.last_t_server_ns - s.first_t_server_ns);
   if (!s.body_frames_by_sensor.empty() && s.duration_s > 0) {

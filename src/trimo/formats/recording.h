@@ -25,6 +25,11 @@ inline constexpr size_t kRecordingMagicBytes = 8;
 inline constexpr uint32_t kRecordingFormatVersion = 1;
 // A record above this size is corruption, not data.
 inline constexpr uint32_t kMaxRecordBytes = 64u << 20;
+// WorldFrameRecord::frame of the simulated sensors' true poses.
+inline constexpr char kSimulatorWorldFrame[] = "simulator";
+inline constexpr char kSimulatorWorldFrameDescription[] =
+    "the simulated room's (the sensors' true poses): y up, the floor at "
+    "y = 0, the origin and axes on the floor marks";
 
 // Appends records to a new recording file. Not thread-safe: the server
 // owns one writer and calls it from one thread.
@@ -96,6 +101,11 @@ struct RecordingSummary {
   double body_frame_rate_hz = 0;  // per sensor, averaged
   uint64_t ground_truth_frames = 0;
   uint64_t sensor_truths = 0;
+  // The world frame of the last recorded poses (WorldFrameRecord), or,
+  // without one, "simulator" where the sensors' true poses are recorded;
+  // empty: not known.
+  std::string world_frame;
+  std::string world_frame_description;
 };
 RecordingSummary Summarize(const RecordingContents& contents);
 

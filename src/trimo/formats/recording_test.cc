@@ -85,6 +85,29 @@ TEST_F(RecordingTest, RoundTripsEveryRecord) {
   EXPECT_DOUBLE_EQ(s.body_frame_rate_hz, 1.0);
 }
 
+TEST(RecordingSummaryTest, TheWorldFrameIsTheLastOneRecorded) {
+  RecordingContents contents;
+  EXPECT_EQ(Summarize(contents).world_frame, "");
+
+  // The sensors' true poses alone: the simulated room's frame.
+  wire::RecordEntry truth;
+  truth.mutable_sensor_truth()->set_sensor_id(1);
+  contents.entries.push_back(truth);
+  EXPECT_EQ(Summarize(contents).world_frame, "simulator");
+
+  // A camera's frame first, the floor marks' after a second calibration:
+  // the poses that follow are in the second.
+  for (const char* frame : {"reference-sensor", "floor-marks"}) {
+    wire::RecordEntry e;
+    e.mutable_world_frame()->set_frame(frame);
+    e.mutable_world_frame()->set_description(std::string("by ") + frame);
+    contents.entries.push_back(e);
+  }
+  const RecordingSummary s = Summarize(contents);
+  EXPECT_EQ(s.world_frame, "floor-marks");
+  EXPECT_EQ(s.world_frame_description, "by floor-marks");
+}
+
 TEST_F(RecordingTest, CutAnywhereInTheLastRecordKeepsAllEarlierOnes) {
   const auto path = WriteSample();
   std::ifstream in(path, std::ios::binary);

@@ -109,6 +109,8 @@ StatusOr<SessionReport> AnalyseSession(const RecordingContents& recording,
   const RecordingSummary summary = Summarize(recording);
   r.records = summary.records;
   r.duration_s = summary.duration_s;
+  r.world_frame = summary.world_frame;
+  r.world_frame_description = summary.world_frame_description;
 
   std::map<uint32_t, SensorReport> sensors;
   std::map<uint32_t, std::vector<double>> latencies;
@@ -298,6 +300,13 @@ Status WriteSessionReportHtml(const SessionReport& r,
   row("records", std::to_string(r.records));
   row("fused frames", fmt::format("{} ({})", r.fused_frames, r.method));
   row("people", std::to_string(r.people));
+  // A frame the user did not choose (a camera's, a fallback's) is said as
+  // plainly as the one they did.
+  row("world frame",
+      r.world_frame.empty()
+          ? std::string("not recorded (no sensor was placed, or the file "
+                        "was written by an older trimo)")
+          : fmt::format("{}: {}", r.world_frame, r.world_frame_description));
   if (r.fused_mae_m)
     row("fused joints against ground truth (MAE)",
         fmt::format("{:.2f} cm", *r.fused_mae_m * 100));

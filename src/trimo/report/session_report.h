@@ -45,6 +45,10 @@ struct SessionReport {
   double duration_s = 0;
   uint64_t records = 0;
   std::string tail_problem;  // a damaged end, as the reader found it
+  // The frame the fused joints are in (RecordingSummary::world_frame):
+  // empty when the recording does not say.
+  std::string world_frame;
+  std::string world_frame_description;
   std::vector<SensorReport> sensors;
   std::string method;  // of the fused frames reported
   uint64_t fused_frames = 0;

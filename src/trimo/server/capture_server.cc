@@ -121,6 +121,9 @@ Status CaptureServer::Start() {
     f->set_lag_s(options_.pipeline.lag_s);
     f->set_align(options_.pipeline.align);
     RecordEntry(&e);
+    if (options_.calibration)
+      RecordWorldFrame(WorldFrameName(options_.calibration->world_frame),
+                       options_.calibration->world_frame_description);
   }
   Accept();
   Heartbeat();
@@ -672,6 +675,8 @@ void CaptureServer::PlaceSensor(Client& c) {
     }
   }
   if (c.sensor.has_simulated_truth()) {
+    if (!options_.calibration)
+      RecordWorldFrame(kSimulatorWorldFrame, kSimulatorWorldFrameDescription);
     SetFusionPose(id, FromWire(c.sensor.simulated_truth().world_from_sensor()),
                   camera);
     c.report.pose_source = "simulated truth";
@@ -700,6 +705,19 @@ void CaptureServer::SetFusionPose(uint32_t sensor_id,
     ToWire(*pose, p->mutable_world_from_sensor());
   else
     p->set_removed(true);
+  RecordEntry(&e);
+}
+
+void CaptureServer::RecordWorldFrame(std::string_view frame,
+                                     std::string_view description) {
+  if (frame == recorded_world_frame_ &&
+      description == recorded_world_frame_description_)
+    return;
+  recorded_world_frame_ = frame;
+  recorded_world_frame_description_ = description;
+  wire::RecordEntry e;
+  e.mutable_world_frame()->set_frame(std::string(frame));
+  e.mutable_world_frame()->set_description(std::string(description));
   RecordEntry(&e);
 }
 
@@ -1042,6 +1060,7 @@ StatusOr<Calibration> CaptureServer::FinishCalibration() {
   if (!options_.calibration_out.empty())
     TRIMO_RETURN_IF_ERROR(WriteCalibrationFile(c, options_.calibration_out));
   options_.calibration = c;
+  RecordWorldFrame(WorldFrameName(c.world_frame), c.world_frame_description);
   for (auto& [key, client] : clients_)
     if (client->handshaken) PlaceSensor(*client);
   spdlog::info("calibration solve: {}", c.solver_report);

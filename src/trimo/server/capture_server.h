@@ -8,6 +8,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "trimo/calib/calibration.h"
@@ -332,6 +333,9 @@ class CaptureServer {
   void PlaceSensor(Client& c);
   // Sets (or, without a pose, removes) a sensor in the fusion, and records
   // it so that the recording fuses again the same way.
+  // Records the world frame of the poses set from here on, once per
+  // change.
+  void RecordWorldFrame(std::string_view frame, std::string_view description);
   void SetFusionPose(uint32_t sensor_id, const std::optional<Rigid3>& pose,
                      const PinholeCamera& camera);
   void SendToAll(const wire::Envelope& m);
@@ -370,6 +374,7 @@ class CaptureServer {
   // Each sensor's floor plane this calibration, in its camera space.
   std::map<uint32_t, FloorPlane> floor_planes_;
   std::unique_ptr<DepthWandFinder> depth_wand_finder_;
+  std::string recorded_world_frame_, recorded_world_frame_description_;
   uint64_t depth_wand_calibration_ = 0;  // the finder's, for this one
   // Results the finder posts check it before touching the server.
   std::shared_ptr<int> alive_ = std::make_shared<int>(0);

@@ -157,6 +157,22 @@ StatusOr<OfflineFusionSummary> FuseRecordingOffline(
       RecordingWriter::Create(
           out, fmt::format("fused by {} from {}", options.method, in.string()),
           options.overwrite));
+  // The frame the fused joints are in: the calibration given, or the
+  // input's (as the live session recorded it, or the simulator's).
+  {
+    const RecordingSummary input = Summarize(contents);
+    wire::RecordEntry e;
+    if (options.calibration) {
+      e.mutable_world_frame()->set_frame(
+          std::string(WorldFrameName(options.calibration->world_frame)));
+      e.mutable_world_frame()->set_description(
+          options.calibration->world_frame_description);
+    } else if (!input.world_frame.empty()) {
+      e.mutable_world_frame()->set_frame(input.world_frame);
+      e.mutable_world_frame()->set_description(input.world_frame_description);
+    }
+    if (e.has_world_frame()) TRIMO_RETURN_IF_ERROR(writer->AppendEntry(e));
+  }
   for (const wire::RecordEntry& e : contents.entries) {
     if (e.has_sensor_truth() || e.has_ground_truth())
       TRIMO_RETURN_IF_ERROR(writer->AppendEntry(e));
