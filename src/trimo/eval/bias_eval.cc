@@ -8,8 +8,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "trimo/eval/evals.h"
+#include "trimo/eval/keraal_measures.h"
+#include "trimo/formats/keraal.h"
 #include "trimo/sim/scenario.h"
 #include "trimo/skeleton/tracker_bias.h"
 #include "trimo/skeleton/tracker_statistics.h"
@@ -129,9 +132,137 @@ ResidualClass PooledClass(const std::vector<FitResidual>& parts, size_t c) {
   return pooled;
 }
 
+// The residual's rows of one source against KERAAL's figures.
+void AddResidualRows(const std::string& source,
+                     const std::array<ResidualClass, 3>& classes,
+                     EvalTable* table) {
+  for (size_t c = 0; c < 3; ++c) {
+    const RealResidual& real = kRealResidual[c];
+    const ResidualClass& rc = classes[c];
+    const std::string name = real.name;
+    table->rows.push_back(Row(name + ": residual RMS, mm", source,
+                              1000 * rc.rms_m, fmt::format("{:g}", real.rms_mm),
+                              real.rms_mm / 1.5, real.rms_mm * 1.5));
+    table->rows.push_back(Row(name + ": faster than 1 s, mm", source,
+                              1000 * rc.fast_rms_m,
+                              fmt::format("{:g}", real.fast_mm),
+                              real.fast_mm / 1.5, real.fast_mm * 1.5));
+    table->rows.push_back(
+        Row(name + ": autocorrelation time, s", source, rc.autocorrelation_s,
+            fmt::format("{:g}", real.autocorrelation_s),
+            real.autocorrelation_s / 1.5, real.autocorrelation_s * 1.5));
+    table->rows.push_back(Row(name + ": share over 100 mm", source,
+                              rc.over_100mm_share,
+                              fmt::format("{:g}", real.over_share),
+                              real.over_share / 1.5, real.over_share * 1.5));
+  }
+}
+
+// A gain's row where the reference turns far enough to tell one (20
+// degrees) and the two turn together (|r| of 0.8 or more: a side bend
+// tilts a line, and its horizontal angle then swings without a turn);
+// else a note.
+void AddGainRow(const std::string& measure, const std::string& source,
+                const std::optional<TurnGain>& gain, const std::string& real,
+                double low, double high, EvalTable* table) {
+  if (!gain || gain->reference_range_deg < 20) {
+    table->notes.push_back(fmt::format(
+        "{}: {} not measured: the reference turns {:.0f} degrees (at least "
+        "20 tell a gain)",
+        source, measure, gain ? gain->reference_range_deg : 0.0));
+    return;
+  }
+  if (std::abs(gain->correlation) < 0.8) {
+    table->notes.push_back(fmt::format(
+        "{}: {} not measured: the lines do not turn together (r {:.2f}, the "
+        "reference over {:.0f} degrees)",
+        source, measure, gain->correlation, gain->reference_range_deg));
+    return;
+  }
+  table->rows.push_back(Row(measure, source, gain->gain, real, low, high));
+  table->notes.push_back(
+      fmt::format("{}: {}: the Kinect's line turns through {:.0f} degrees, the "
+                  "reference's through {:.0f} (r {:.3f})",
+                  source, measure, gain->tracker_range_deg,
+                  gain->reference_range_deg, gain->correlation));
+}
+
+// (b) and (c) of the user's own Kinect and marker files in KERAAL's layout,
+// each Kinect file paired with the marker file given in the same place
+// among the marker files.
+StatusOr<EvalTable> EvalKeraalFiles(const EvalOptions& options) {
+  EvalTable table;
+  table.name = "bias";
+  table.title =
+      "Tracker bias of the given Kinect v2 files against their marker "
+      "clusters (KERAAL's layout) beside KERAAL's sample";
+  table.columns = {{"measure", "measure"},   {"source", "file"},
+                   {"value", "value", 1, 3}, {"real", "KERAAL's sample"},
+                   {"target", "within"},     {"verdict", "verdict"}};
+  std::vector<std::pair<std::string, TextFile>> kinect, markers;
+  for (const std::string& path : options.files) {
+    TRIMO_ASSIGN_OR_RETURN(TextFile file, TextFile::Read(path));
+    TRIMO_ASSIGN_OR_RETURN(const KeraalLayout layout, KeraalLayoutOf(file));
+    (layout == KeraalLayout::kKinect ? kinect : markers)
+        .emplace_back(std::filesystem::path(path).filename().string(),
+                      std::move(file));
+  }
+  if (kinect.size() != markers.size()) {
+    return InvalidArgumentError(fmt::format(
+        "{} Kinect files and {} marker files: give them in pairs (each "
+        "Kinect file with the marker file recorded with it, in the same "
+        "order)",
+        kinect.size(), markers.size()));
+  }
+  for (size_t i = 0; i < kinect.size(); ++i) {
+    TRIMO_ASSIGN_OR_RETURN(const auto k, ParseKeraalKinect(kinect[i].second));
+    TRIMO_ASSIGN_OR_RETURN(auto m, ParseKeraalMarkers(markers[i].second));
+    auto measured = MeasureKeraalPair(k, std::move(m));
+    if (!measured.ok()) {
+      return Status(measured.status().code(),
+                    fmt::format("{} with {}: {}", kinect[i].first,
+                                markers[i].first, measured.status().message()));
+    }
+    const std::string& source = kinect[i].first;
+    const KeraalAlignment& a = measured->alignment;
+    table.notes.push_back(fmt::format(
+        "{} with {}: {} Kinect frames paired, {:.4f} marker frames per Kinect "
+        "frame from marker frame {:+.2f} (the hands' distance apart "
+        "correlates {:.3f}){}{}",
+        source, markers[i].first, a.frames, a.marker_frames_per_kinect_frame,
+        a.offset_marker_frames, a.correlation,
+        measured->left_arm_clusters_swapped
+            ? "; the left forearm and arm clusters taken as swapped"
+            : "",
+        measured->right_arm_clusters_swapped
+            ? "; the right forearm and arm clusters taken as swapped"
+            : ""));
+    AddGainRow("shoulder line's turn: gain on the shoulder clusters' line",
+               source, measured->shoulders_on_shoulder_clusters, "0.60", 0.4,
+               0.9, &table);
+    AddGainRow("shoulder line's turn: gain on the chest cluster", source,
+               measured->shoulders_on_chest, "0.71", 0.47, 1.07, &table);
+    AddGainRow("hip line's turn: gain on the hips cluster", source,
+               measured->hips_on_hips_cluster, "0.88", 0.59, 1.32, &table);
+    AddResidualRows(source, measured->residual.classes, &table);
+    if (options.progress)
+      options.progress(static_cast<double>(i + 1) /
+                       static_cast<double>(kinect.size()));
+  }
+  table.notes.push_back(
+      "Gain: the least-squares slope of the Kinect line's horizontal angle "
+      "(brought into the lab by the fit) on the markers'. Residual: after one "
+      "rigid transform and a constant offset per joint in its cluster's "
+      "frame, fitted over the whole file, samples over 100 mm left out of the "
+      "fit and counted (tracker_bias.h). Within: a factor 1.5 around "
+      "KERAAL's sample.");
+  return table;
+}
+
 }  // namespace
 
 StatusOr<EvalTable> EvalBias(const EvalOptions& options) {
+  if (!options.files.empty()) return EvalKeraalFiles(options);
   EvalTable table;
   table.name = "bias";
   const double seconds = options.seconds > 0 ? options.seconds : 30;
@@ -274,27 +405,9 @@ StatusOr<EvalTable> EvalBias(const EvalOptions& options) {
     // longer record would leave more of the slow errors in.
     const std::vector<FitResidual> parts = FitResidualBySegment(
         tracker, reference, params.timing.frame_rate_hz, kKeraalExerciseS);
-    for (size_t c = 0; c < 3; ++c) {
-      const RealResidual& real = kRealResidual[c];
-      const ResidualClass rc = PooledClass(parts, c);
-      const std::string name = real.name;
-      table.rows.push_back(Row(name + ": residual RMS, mm", source,
-                               1000 * rc.rms_m,
-                               fmt::format("{:g}", real.rms_mm),
-                               real.rms_mm / 1.5, real.rms_mm * 1.5));
-      table.rows.push_back(Row(name + ": faster than 1 s, mm", source,
-                               1000 * rc.fast_rms_m,
-                               fmt::format("{:g}", real.fast_mm),
-                               real.fast_mm / 1.5, real.fast_mm * 1.5));
-      table.rows.push_back(
-          Row(name + ": autocorrelation time, s", source, rc.autocorrelation_s,
-              fmt::format("{:g}", real.autocorrelation_s),
-              real.autocorrelation_s / 1.5, real.autocorrelation_s * 1.5));
-      table.rows.push_back(Row(name + ": share over 100 mm", source,
-                               rc.over_100mm_share,
-                               fmt::format("{:g}", real.over_share),
-                               real.over_share / 1.5, real.over_share * 1.5));
-    }
+    std::array<ResidualClass, 3> pooled;
+    for (size_t c = 0; c < 3; ++c) pooled[c] = PooledClass(parts, c);
+    AddResidualRows(source, pooled, &table);
     step();
   }
   table.notes.push_back(

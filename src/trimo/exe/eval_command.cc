@@ -78,7 +78,9 @@ void RegisterEvalCommand(CLI::App& app) {
        "seen from the front, and the error left after a rigid fit and a "
        "constant offset per joint (RMS, faster than 1 s, autocorrelation "
        "time, share over 100 mm) on KERAAL-like exercises; --seconds "
-       "default 30",
+       "default 30. With FILE...: the same gains and residual of real Kinect "
+       "v2 files against the marker clusters recorded with them, in "
+       "KERAAL's layout",
        &EvalBias},
       {"sweep",
        "Silent failures across runs: for 10 seeds (--sets) x six motions "
@@ -180,6 +182,12 @@ void RegisterEvalCommand(CLI::App& app) {
       cmd->add_option("files", opts->files,
                       "Recordings (.trec) or NTU RGB+D .skeleton files to "
                       "measure; none: the simulator's reference sessions");
+    }
+    if (std::string(e.name) == "bias") {
+      cmd->add_option("files", opts->files,
+                      "Kinect and marker files in KERAAL's text layout, in "
+                      "pairs (the n-th Kinect file with the n-th marker "
+                      "file); none: the simulator");
     }
     if (std::string(e.name) == "consistency") {
       cmd->add_option("recording", opts->files,

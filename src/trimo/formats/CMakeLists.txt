@@ -5,7 +5,7 @@ trimo_add_library(NAME trimo_formats
   SRCS text_file.cc recording.cc kinect_mapping.cc bvh.cc asf_amc.cc
        ntu_skeleton.cc trc.cc file_info.cc export.cc c3d.cc ground_truth.cc
        recording_clocks.cc k4abt_json.cc body_csv.cc session_import.cc
-       sensor_export.cc
+       sensor_export.cc keraal.cc
   DEPS trimo_protocol trimo_sync trimo_kinematics trimo_skeleton trimo_util Eigen3::Eigen
   PRIVATE_DEPS Boost::boost fmt::fmt nlohmann_json::nlohmann_json)
 
@@ -21,5 +21,6 @@ trimo_add_test(NAME trimo_formats_c3d_test SRCS c3d_test.cc DEPS trimo_formats t
 trimo_add_fuzzer(NAME trimo_reader_fuzzer SRCS reader_fuzzer.cc
   DEPS trimo_formats trimo_sim trimo_calib)
 trimo_add_test(NAME trimo_formats_k4abt_json_test SRCS k4abt_json_test.cc DEPS trimo_formats nlohmann_json::nlohmann_json)
+trimo_add_test(NAME trimo_formats_keraal_test SRCS keraal_test.cc DEPS trimo_formats fmt::fmt)
 trimo_add_test(NAME trimo_formats_body_csv_test SRCS body_csv_test.cc DEPS trimo_formats)
 trimo_add_test(NAME trimo_formats_session_import_test SRCS session_import_test.cc DEPS trimo_formats trimo_sim)

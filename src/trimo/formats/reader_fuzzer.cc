@@ -18,6 +18,7 @@
 #include "trimo/formats/bvh.h"
 #include "trimo/formats/c3d.h"
 #include "trimo/formats/k4abt_json.h"
+#include "trimo/formats/keraal.h"
 #include "trimo/formats/ntu_skeleton.h"
 #include "trimo/formats/one_bone_asf.h"
 #include "trimo/formats/recording.h"
@@ -51,6 +52,8 @@ enum Format : uint8_t {
   kRig,
   kK4abtJson,
   kBodyCsv,
+  kKeraalKinect,
+  kKeraalMarkers,
   kFormats
 };
 
@@ -117,6 +120,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       break;
     case kBodyCsv:
       (void)ParseBodyCsv(TextFile::FromString("f.csv", bytes), {}, SensorId{1});
+      break;
+    case kKeraalKinect:
+      (void)ParseKeraalKinect(TextFile::FromString("k.txt", bytes));
+      break;
+    case kKeraalMarkers:
+      (void)ParseKeraalMarkers(TextFile::FromString("m.txt", bytes));
       break;
     case kFormats:
       break;

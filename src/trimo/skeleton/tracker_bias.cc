@@ -156,8 +156,20 @@ std::optional<TurnGain> MeasureTurnGain(std::span<const double> tracker_rad,
 FitResidual MeasureFitResidual(const std::vector<OptionalJoints>& tracker,
                                const std::vector<JointPositions>& reference,
                                double rate_hz) {
+  JointRotations identity;
+  identity.fill(Eigen::Quaterniond::Identity());
+  return MeasureFitResidual(
+      tracker, reference,
+      std::vector<JointRotations>(reference.size(), identity), rate_hz);
+}
+
+FitResidual MeasureFitResidual(
+    const std::vector<OptionalJoints>& tracker,
+    const std::vector<JointPositions>& reference,
+    const std::vector<JointRotations>& reference_rotation, double rate_hz) {
   FitResidual out;
-  const size_t frames = std::min(tracker.size(), reference.size());
+  const size_t frames =
+      std::min({tracker.size(), reference.size(), reference_rotation.size()});
   out.frames = static_cast<int64_t>(frames);
   if (frames == 0) return out;
   // Alternate: the transform given the offsets, the offsets given the
@@ -170,8 +182,11 @@ FitResidual MeasureFitResidual(const std::vector<OptionalJoints>& tracker,
     for (int j = 0; j < kJointCount; ++j)
       within[k][j] = tracker[k][j].has_value();
   }
+  auto point = [&](size_t k, int j) -> Eigen::Vector3d {
+    return reference[k][j] + reference_rotation[k][j] * offset[j];
+  };
   auto residual = [&](size_t k, int j) -> Eigen::Vector3d {
-    return *tracker[k][j] - tracker_from_ref * (reference[k][j] + offset[j]);
+    return *tracker[k][j] - tracker_from_ref * point(k, j);
   };
   for (int round = 0; round < 20; ++round) {
     std::vector<Eigen::Vector3d> t_points, r_points;
@@ -179,7 +194,7 @@ FitResidual MeasureFitResidual(const std::vector<OptionalJoints>& tracker,
       for (int j = 0; j < kJointCount; ++j) {
         if (!within[k][j]) continue;
         t_points.push_back(*tracker[k][j]);
-        r_points.push_back(reference[k][j] + offset[j]);
+        r_points.push_back(point(k, j));
       }
     }
     if (t_points.size() < 3) return out;
@@ -190,7 +205,8 @@ FitResidual MeasureFitResidual(const std::vector<OptionalJoints>& tracker,
       int n = 0;
       for (size_t k = 0; k < frames; ++k) {
         if (!within[k][j]) continue;
-        sum += ref_from_tracker * *tracker[k][j] - reference[k][j];
+        sum += reference_rotation[k][j].conjugate() *
+               (ref_from_tracker * *tracker[k][j] - reference[k][j]);
         ++n;
       }
       if (n > 0) offset[j] = sum / n;
@@ -202,6 +218,8 @@ FitResidual MeasureFitResidual(const std::vector<OptionalJoints>& tracker,
       }
     }
   }
+  out.tracker_from_reference = tracker_from_ref;
+  out.offsets = offset;
   const int window = 2 * static_cast<int>(std::ceil(rate_hz / 2 - 0.5)) + 1;
   const int half = window / 2;
   // Lags up to 5 s, or a third of a short record.

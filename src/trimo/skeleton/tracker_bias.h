@@ -1,12 +1,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
 
+#include "trimo/geometry/rigid3.h"
 #include "trimo/skeleton/body_frame.h"
 #include "trimo/skeleton/motion_clip.h"
 
@@ -84,11 +86,25 @@ struct ResidualClass {
 struct FitResidual {
   std::array<ResidualClass, 3> classes;  // by JointClass
   int64_t frames = 0;
+  // The fit: the transform, and each joint's offset (in its reference
+  // body's frame).
+  Rigid3 tracker_from_reference;
+  JointArray<Eigen::Vector3d> offsets;
 };
 using OptionalJoints = JointArray<std::optional<Eigen::Vector3d>>;
 FitResidual MeasureFitResidual(const std::vector<OptionalJoints>& tracker,
                                const std::vector<JointPositions>& reference,
                                double rate_hz);
+// The same where each joint's reference is a point on a moving rigid body
+// (a marker cluster on the segment): the constant offset is fitted in that
+// body's frame, `reference_rotation[k][j]` rotating it into the
+// reference's frame at instant k (the fit above: every rotation the
+// identity).
+using JointRotations = JointArray<Eigen::Quaterniond>;
+FitResidual MeasureFitResidual(
+    const std::vector<OptionalJoints>& tracker,
+    const std::vector<JointPositions>& reference,
+    const std::vector<JointRotations>& reference_rotation, double rate_hz);
 
 // The rejection threshold of (c).
 inline constexpr double kFitOutlierM = 0.1;
