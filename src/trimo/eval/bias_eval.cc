@@ -94,7 +94,8 @@ constexpr double kKeraalExerciseS = 6.4;
 
 std::vector<FitResidual> FitResidualBySegment(
     const std::vector<OptionalJoints>& tracker,
-    const std::vector<JointPositions>& reference, double rate_hz,
+    const std::vector<JointPositions>& reference,
+    const std::vector<JointRotations>& rotation, double rate_hz,
     double segment_s) {
   const size_t n = static_cast<size_t>(std::lround(segment_s * rate_hz));
   std::vector<FitResidual> out;
@@ -103,7 +104,8 @@ std::vector<FitResidual> FitResidualBySegment(
     const auto last = static_cast<std::ptrdiff_t>(begin + n);
     out.push_back(MeasureFitResidual(
         {tracker.begin() + first, tracker.begin() + last},
-        {reference.begin() + first, reference.begin() + last}, rate_hz));
+        {reference.begin() + first, reference.begin() + last},
+        {rotation.begin() + first, rotation.begin() + last}, rate_hz));
   }
   return out;
 }
@@ -356,6 +358,7 @@ StatusOr<EvalTable> EvalBias(const EvalOptions& options) {
     std::vector<double> k_sh, t_sh, k_hip, t_hip;
     std::vector<OptionalJoints> tracker;
     std::vector<JointPositions> reference;
+    std::vector<JointRotations> rotation;
     using J = JointType;
     for (size_t k = 0; k < s.frames[0].size(); ++k) {
       const BodyFrame& f = s.frames[0][k];
@@ -389,6 +392,7 @@ StatusOr<EvalTable> EvalBias(const EvalOptions& options) {
       }
       tracker.push_back(seen);
       reference.push_back(truth);
+      rotation.push_back(KeraalSegmentFrames(truth));
     }
     if (motion == "torso_rotation") {
       const auto sh = MeasureTurnGain(k_sh, t_sh);
@@ -403,8 +407,11 @@ StatusOr<EvalTable> EvalBias(const EvalOptions& options) {
     step();
     // Fitted per 6.4 s, as KERAAL's exercises are, and pooled: a fit over a
     // longer record would leave more of the slow errors in.
-    const std::vector<FitResidual> parts = FitResidualBySegment(
-        tracker, reference, params.timing.frame_rate_hz, kKeraalExerciseS);
+    // Each joint's offset in its segment's frame, as against KERAAL's
+    // clusters.
+    const std::vector<FitResidual> parts =
+        FitResidualBySegment(tracker, reference, rotation,
+                             params.timing.frame_rate_hz, kKeraalExerciseS);
     std::array<ResidualClass, 3> pooled;
     for (size_t c = 0; c < 3; ++c) pooled[c] = PooledClass(parts, c);
     AddResidualRows(source, pooled, &table);
@@ -420,8 +427,10 @@ StatusOr<EvalTable> EvalBias(const EvalOptions& options) {
   table.notes.push_back(
       "Gain: the least-squares slope of the tracked line's horizontal angle "
       "on the true line's. Residual: after one rigid transform and a "
-      "constant offset per joint fitted per 6.4 s (a KERAAL exercise's "
-      "length) and pooled, samples over 100 mm left out of the fit and "
+      "constant offset per joint in its segment's frame (the segment "
+      "KERAAL's cluster for it sits on) fitted per 6.4 s (a KERAAL "
+      "exercise's length) and pooled, samples over 100 mm left out of the fit "
+      "and "
       "counted (tracker_bias.h). Real residuals are against marker "
       "clusters on skin and clothing: upper bounds. Targets: a factor 1.5 "
       "around each real figure.");

@@ -136,7 +136,77 @@ int MostHorizontalAxis(const std::vector<KeraalMarkerFrame>& markers, C c) {
   return static_cast<int>(std::min_element(tilt, tilt + 3) - tilt);
 }
 
+// A right-handed frame with x along `along` and y toward `toward` (its
+// part across x). Where the two come within about 17 degrees of parallel
+// (a straight limb) `fallback` is mixed in, more the straighter, so that
+// the frame stays defined and turns smoothly; every direction is the
+// body's own, so the frame turns with the body.
+Eigen::Quaterniond FrameOf(const Eigen::Vector3d& along,
+                           const Eigen::Vector3d& toward,
+                           const Eigen::Vector3d& fallback) {
+  const Eigen::Vector3d x = along.normalized();
+  const Eigen::Vector3d t = toward.normalized();
+  const double w = std::max(0.0, 1 - x.cross(t).norm() / 0.3);
+  Eigen::Vector3d z = x.cross(t + w * fallback.normalized());
+  if (z.norm() < 1e-9) z = x.unitOrthogonal();
+  z.normalize();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  return Eigen::Quaterniond(r);
+}
+
 }  // namespace
+
+JointRotations KeraalSegmentFrames(const JointPositions& pose) {
+  auto at = [&](J j) -> const Eigen::Vector3d& { return pose[Index(j)]; };
+  const Eigen::Vector3d across = at(J::kShoulderLeft) - at(J::kShoulderRight);
+  const Eigen::Vector3d up = at(J::kHead) - at(J::kSpineBase);
+  std::array<Eigen::Quaterniond, kKeraalClusters> frame;
+  auto set = [&](C c, const Eigen::Quaterniond& q) {
+    frame[static_cast<size_t>(c)] = q;
+  };
+  set(C::kHips, FrameOf(at(J::kHipLeft) - at(J::kHipRight),
+                        at(J::kSpineMid) - at(J::kSpineBase), up));
+  const Eigen::Quaterniond chest =
+      FrameOf(across, at(J::kSpineShoulder) - at(J::kSpineMid), up);
+  set(C::kChest, chest);
+  set(C::kLeftShoulder, chest);
+  set(C::kRightShoulder, chest);
+  set(C::kHead, FrameOf(at(J::kHead) - at(J::kNeck), across, up));
+  struct Side {
+    J shoulder, elbow, wrist, hand, thumb, hip, knee, ankle, foot;
+    C arm, forearm, hand_cluster, thigh, tibia, foot_cluster;
+  };
+  const Side sides[] = {
+      {J::kShoulderLeft, J::kElbowLeft, J::kWristLeft, J::kHandLeft,
+       J::kThumbLeft, J::kHipLeft, J::kKneeLeft, J::kAnkleLeft, J::kFootLeft,
+       C::kLeftArm, C::kLeftForearm, C::kLeftHand, C::kLeftThigh, C::kLeftTibia,
+       C::kLeftFoot},
+      {J::kShoulderRight, J::kElbowRight, J::kWristRight, J::kHandRight,
+       J::kThumbRight, J::kHipRight, J::kKneeRight, J::kAnkleRight,
+       J::kFootRight, C::kRightArm, C::kRightForearm, C::kRightHand,
+       C::kRightThigh, C::kRightTibia, C::kRightFoot}};
+  for (const Side& s : sides) {
+    set(s.arm, FrameOf(at(s.elbow) - at(s.shoulder), at(s.wrist) - at(s.elbow),
+                       across));
+    set(s.forearm, FrameOf(at(s.wrist) - at(s.elbow),
+                           at(s.shoulder) - at(s.elbow), across));
+    set(s.hand_cluster,
+        FrameOf(at(s.hand) - at(s.wrist), at(s.thumb) - at(s.hand), across));
+    set(s.thigh,
+        FrameOf(at(s.knee) - at(s.hip), at(s.ankle) - at(s.knee), across));
+    set(s.tibia,
+        FrameOf(at(s.ankle) - at(s.knee), at(s.hip) - at(s.knee), across));
+    set(s.foot_cluster,
+        FrameOf(at(s.foot) - at(s.ankle), at(s.knee) - at(s.ankle), across));
+  }
+  JointRotations out;
+  for (int j = 0; j < kJointCount; ++j)
+    out[j] = frame[static_cast<size_t>(KeraalClusterOf(JointAt(j)))];
+  return out;
+}
 
 StatusOr<KeraalAlignment> AlignKeraal(
     const std::vector<OptionalJoints>& kinect,

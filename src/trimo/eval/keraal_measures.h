@@ -61,4 +61,16 @@ StatusOr<KeraalMeasures> MeasureKeraalPair(
     const std::vector<OptionalJoints>& kinect,
     std::vector<KeraalMarkerFrame> markers);
 
+// The frames of the segments KERAAL's clusters sit on, from a true
+// skeleton: per joint, the rotation of its cluster's segment
+// (KeraalClusterOf), so that a simulated tracker is measured by (c) as a
+// real one is against the clusters: a constant offset in the segment's
+// frame, not the world's. Each frame has its x along the segment (the
+// hips' and the chest's: left to right, the head's: neck to head) and
+// its y toward the next segment (the limb's bend), falling back on the
+// shoulder line where a limb is straight; every direction is the body's,
+// so the frames turn with it. The shoulder clusters move with
+// the chest here.
+JointRotations KeraalSegmentFrames(const JointPositions& pose);
+
 }  // namespace trimo

@@ -6,6 +6,8 @@
 #include <numbers>
 #include <random>
 
+#include "trimo/sim/body_model.h"
+
 namespace trimo {
 namespace {
 
@@ -212,6 +214,32 @@ TEST(KeraalMeasuresTest, FilesThatCannotBePairedAreRefused) {
   auto m = MeasureKeraalPair(s.kinect, s.markers);
   ASSERT_FALSE(m.ok());
   EXPECT_NE(m.status().message().find("too short"), std::string::npos);
+}
+
+TEST(KeraalMeasuresTest, SegmentFramesTurnWithTheBody) {
+  // A standing person (arms hanging straight: the fallback's case), and
+  // the same person turned and moved: every segment frame turns with the
+  // body, so an offset fixed in it moves with the segment.
+  const JointPositions pose = StandingPose();
+  const Eigen::Quaterniond turn(
+      Eigen::AngleAxisd(0.8, Eigen::Vector3d(0.2, 1, 0.1).normalized()));
+  JointPositions moved;
+  for (int j = 0; j < kJointCount; ++j)
+    moved[j] = turn * pose[j] + Eigen::Vector3d(0.5, 0, -1);
+  const JointRotations a = KeraalSegmentFrames(pose);
+  const JointRotations b = KeraalSegmentFrames(moved);
+  for (int j = 0; j < kJointCount; ++j) {
+    EXPECT_NEAR(std::abs(a[j].norm() - 1), 0, 1e-9) << j;
+    EXPECT_NEAR((turn * a[j]).angularDistance(b[j]), 0, 1e-9) << j;
+  }
+  // Each limb frame's x lies along its segment: the left forearm's from
+  // the elbow to the wrist.
+  const Eigen::Vector3d forearm =
+      (pose[Index(JointType::kWristLeft)] - pose[Index(JointType::kElbowLeft)])
+          .normalized();
+  EXPECT_NEAR(
+      (a[Index(JointType::kWristLeft)] * Eigen::Vector3d::UnitX()).dot(forearm),
+      1, 1e-9);
 }
 
 }  // namespace
