@@ -86,6 +86,9 @@ s = json.load(open(sys.argv[1]))
 for path in sys.argv[2:]:
     info = json.load(open(path))
     assert info["world_frame"] == s["world_frame"], (path, info, s["world_frame"])
+    # The simulated clients' frames carried the truth; fused again, the
+    # result holds it as truth frames.
+    assert info["has_ground_truth"] is True, (path, info)
     assert info["world_frame_description"] == s["calibration_world_frame"], info
 PY
 python3 - "$dir/summary.json" "$dir/refused.json" "$dir/refused-cal.json" <<'PY'

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "trimo/exe/commands.h"
 #include "trimo/formats/file_info.h"
@@ -41,6 +42,7 @@ nlohmann::json ToJson(const FileInfo& info) {
     j["messages"] = info.messages;
     j["has_ground_truth"] = info.has_ground_truth;
     j["ground_truth_frames"] = info.ground_truth_frames;
+    j["body_frames_with_truth"] = info.body_frames_with_truth;
     uint64_t depth = 0;
     for (const auto& s : info.sensors) depth += s.depth_frames;
     j["depth_frames"] = depth;
@@ -88,10 +90,16 @@ void PrintText(const FileInfo& info) {
     fmt::print("  messages    {:<18} {}\n", kind, n);
   }
   if (info.kind == "recording") {
-    fmt::print("  ground truth {}\n",
-               info.has_ground_truth
-                   ? fmt::format("yes ({} frames)", info.ground_truth_frames)
-                   : "no");
+    std::string truth = "no";
+    if (info.ground_truth_frames > 0) {
+      truth = fmt::format("yes ({} frames)", info.ground_truth_frames);
+    } else if (info.body_frames_with_truth > 0) {
+      truth = fmt::format("yes (carried by {} body frames)",
+                          info.body_frames_with_truth);
+    } else if (info.has_ground_truth) {
+      truth = "yes (the sensors' true poses)";
+    }
+    fmt::print("  ground truth {}\n", truth);
     fmt::print("  world frame {}\n",
                info.world_frame.empty()
                    ? "not recorded"

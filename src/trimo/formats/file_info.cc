@@ -88,8 +88,10 @@ StatusOr<FileInfo> DescribeRecording(const std::filesystem::path& path) {
   info.tail_problem = contents.tail_problem;
   info.world_frame = s.world_frame;
   info.world_frame_description = s.world_frame_description;
-  info.has_ground_truth = s.ground_truth_frames > 0 || s.sensor_truths > 0;
+  info.has_ground_truth = s.ground_truth_frames > 0 || s.sensor_truths > 0 ||
+                          s.body_frames_with_truth > 0;
   info.ground_truth_frames = s.ground_truth_frames;
+  info.body_frames_with_truth = s.body_frames_with_truth;
   return info;
 }
 

@@ -45,6 +45,7 @@ struct FileInfo {
   std::string world_frame, world_frame_description;
   bool has_ground_truth = false;
   uint64_t ground_truth_frames = 0;
+  uint64_t body_frames_with_truth = 0;  // a live simulated session's
 };
 
 // Reads `path` and describes it. The kind comes from the file's content

@@ -215,6 +215,7 @@ RecordingSummary Summarize(const RecordingContents& contents) {
     s.last_t_server_ns = std::max(s.last_t_server_ns, e.t_server_ns());
     if (m.has_body_frame()) {
       ++s.body_frames_by_sensor[m.body_frame().sensor_id()];
+      if (m.body_frame().has_simulated_truth()) ++s.body_frames_with_truth;
       s.max_bodies_in_frame =
           std::max(s.max_bodies_in_frame,
                    static_cast<uint32_t>(m.body_frame().bodies_size()));

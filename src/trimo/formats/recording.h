@@ -101,6 +101,9 @@ struct RecordingSummary {
   double body_frame_rate_hz = 0;  // per sensor, averaged
   uint64_t ground_truth_frames = 0;
   uint64_t sensor_truths = 0;
+  // Body frames that carry the people's truth at their capture instant
+  // (a live session of simulated clients).
+  uint64_t body_frames_with_truth = 0;
   // The world frame of the last recorded poses (WorldFrameRecord), or,
   // without one, "simulator" where the sensors' true poses are recorded;
   // empty: not known.
