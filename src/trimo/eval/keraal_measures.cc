@@ -15,19 +15,33 @@ const KeraalClusterPose& Cluster(const KeraalMarkerFrame& f, C c) {
   return f[static_cast<size_t>(c)];
 }
 
+// The two marker frames around fractional frame `at` and the weight of
+// the second; none outside the file's span.
+struct Bracket {
+  size_t first = 0, second = 0;
+  double weight = 0;
+};
+std::optional<Bracket> BracketOf(size_t frames, double at) {
+  if (frames == 0 || at < 0 || at > static_cast<double>(frames - 1))
+    return std::nullopt;
+  Bracket b;
+  b.first = std::min(static_cast<size_t>(at), frames - 1);
+  b.second = std::min(b.first + 1, frames - 1);
+  b.weight = at - static_cast<double>(b.first);
+  return b;
+}
+
 // Marker frame `at` (fractional): positions interpolated, rotations
 // slerped, a cluster valid where both neighbours are.
 std::optional<KeraalMarkerFrame> MarkersAt(
     const std::vector<KeraalMarkerFrame>& markers, double at) {
-  if (at < 0 || at > static_cast<double>(markers.size() - 1))
-    return std::nullopt;
-  const size_t i = std::min(static_cast<size_t>(at), markers.size() - 1);
-  const size_t i1 = std::min(i + 1, markers.size() - 1);
-  const double w = at - static_cast<double>(i);
+  const std::optional<Bracket> br = BracketOf(markers.size(), at);
+  if (!br) return std::nullopt;
+  const double w = br->weight;
   KeraalMarkerFrame out;
   for (size_t c = 0; c < out.size(); ++c) {
-    const KeraalClusterPose& a = markers[i][c];
-    const KeraalClusterPose& b = markers[i1][c];
+    const KeraalClusterPose& a = markers[br->first][c];
+    const KeraalClusterPose& b = markers[br->second][c];
     if (!a.valid || !b.valid) continue;
     out[c].valid = true;
     out[c].position_m = (1 - w) * a.position_m + w * b.position_m;
@@ -46,14 +60,12 @@ std::optional<double> KinectHandsApart(const OptionalJoints& f) {
 // The hand clusters' distance at fractional marker frame `at`.
 std::optional<double> MarkerHandsApart(
     const std::vector<KeraalMarkerFrame>& markers, double at) {
-  if (at < 0 || at > static_cast<double>(markers.size() - 1))
-    return std::nullopt;
-  const size_t i = std::min(static_cast<size_t>(at), markers.size() - 1);
-  const size_t i1 = std::min(i + 1, markers.size() - 1);
-  const double w = at - static_cast<double>(i);
+  const std::optional<Bracket> br = BracketOf(markers.size(), at);
+  if (!br) return std::nullopt;
+  const double w = br->weight;
   double d[2];
   for (int n = 0; n < 2; ++n) {
-    const KeraalMarkerFrame& f = markers[n == 0 ? i : i1];
+    const KeraalMarkerFrame& f = markers[n == 0 ? br->first : br->second];
     const KeraalClusterPose& l = Cluster(f, C::kLeftHand);
     const KeraalClusterPose& r = Cluster(f, C::kRightHand);
     if (!l.valid || !r.valid) return std::nullopt;
