@@ -156,3 +156,54 @@ for r in runs:
             assert r[measure] < r[other + measure], (measure, other, r)
 PY
 done
+# A Kinect file and its marker file in KERAAL's layout, made here: every
+# cluster still but the hands, which move apart and together; each joint
+# where its cluster is (KeraalClusterOf), at 30 and 60 Hz. Measured, the pair comes back paired at 2 marker frames per
+# Kinect frame with (nearly) nothing left over.
+python3 - "$dir" <<'PY'
+import math, os, sys
+d = sys.argv[1]
+cluster_of = [13, 4, 14, 14, 8, 3, 1, 10, 7, 2, 0, 9, 13, 6, 16, 12, 13, 5,
+              15, 11, 4, 10, 10, 9, 9]
+def clusters(t):
+    apart = 0.3 + 0.15 * math.sin(2 * math.pi * t / 1.7) + 0.05 * math.sin(7 * t)
+    pos = [(0.1 * c, 0.05 * (c % 3), 0.5 + 0.05 * c) for c in range(17)]
+    pos[0], pos[1] = (-0.2, 0.2, 0.95), (0.2, 0.2, 0.95)  # forearms
+    pos[2], pos[3] = (-0.2, 0.0, 1.2), (0.2, 0.0, 1.2)    # upper arms
+    pos[9] = (-apart / 2, 0.3, 0.9)   # right hand
+    pos[10] = (apart / 2, 0.3, 0.9)   # left hand
+    return pos
+with open(os.path.join(d, "k.txt"), "w") as k:
+    for n in range(200):
+        p = clusters(n / 30)
+        # The camera: x left of the lab's, y up (the lab's z), z ahead.
+        k.write(" ".join("%.6f %.6f %.6f 0 0 0 1" % (-p[c][0], p[c][2], p[c][1])
+                         for c in cluster_of) + "\r\n")
+with open(os.path.join(d, "m.txt"), "w") as m:
+    for n in range(402):
+        p = clusters(n / 60)
+        m.write(" ".join("%.3f %.3f %.3f 0 0 0 1" % tuple(1000 * x for x in p[c])
+                         for c in range(17)) + "\r\n")
+PY
+"$trimo" eval bias "$dir/k.txt" "$dir/m.txt" --json --quiet > "$dir/keraal.json"
+python3 - "$dir/keraal.json" <<'PY'
+import json, sys
+t = json.load(open(sys.argv[1]))
+rms = [r for r in t["rows"] if r["measure"].endswith("residual RMS, mm")]
+assert len(rms) == 3, t["rows"]
+for r in rms:
+    assert r["value"] < 1.0, r   # mm: the file's rounding, nothing else
+paired = [n for n in t["notes"] if "marker frames per Kinect frame" in n]
+assert len(paired) == 1 and "2.00" in paired[0], t["notes"]
+assert "swapped" not in paired[0], paired   # each forearm nearer its hand
+PY
+# A lone file, or one that is not KERAAL's, is refused, saying why.
+if "$trimo" eval bias "$dir/k.txt" --quiet 2> "$dir/err"; then
+  echo "eval bias took a Kinect file without its markers" >&2; exit 1
+fi
+grep -q "give them in pairs" "$dir/err"
+printf '1 2 3\n' > "$dir/x.txt"
+if "$trimo" eval bias "$dir/x.txt" "$dir/m.txt" --quiet 2> "$dir/err"; then
+  echo "eval bias took a file that is not KERAAL's" >&2; exit 1
+fi
+grep -q "x.txt:1: 3 numbers: not a KERAAL file" "$dir/err"

@@ -57,7 +57,8 @@ ParseKeraalKinect(const TextFile& file) {
         ParseNumbers(file, i, kKeraalKinectNumbers, "Kinect", &v));
     JointArray<std::optional<Eigen::Vector3d>> frame;
     for (int j = 0; j < kJointCount; ++j) {
-      const Eigen::Vector3d p(v[7 * j], v[7 * j + 1], v[7 * j + 2]);
+      const double* x = &v[7 * static_cast<size_t>(j)];
+      const Eigen::Vector3d p(x[0], x[1], x[2]);
       if (!p.isZero(0)) frame[j] = p;
     }
     frames.push_back(frame);
@@ -76,7 +77,7 @@ StatusOr<std::vector<KeraalMarkerFrame>> ParseKeraalMarkers(
         ParseNumbers(file, i, kKeraalMarkerNumbers, "marker", &v));
     KeraalMarkerFrame frame;
     for (int c = 0; c < kKeraalClusters; ++c) {
-      const double* x = &v[static_cast<size_t>(7 * c)];
+      const double* x = &v[7 * static_cast<size_t>(c)];
       // x y z w in the file; Eigen's constructor takes w first.
       const Eigen::Quaterniond q(x[6], x[3], x[4], x[5]);
       KeraalClusterPose& pose = frame[static_cast<size_t>(c)];
