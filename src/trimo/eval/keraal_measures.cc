@@ -50,11 +50,17 @@ std::optional<KeraalMarkerFrame> MarkersAt(
   return out;
 }
 
-std::optional<double> KinectHandsApart(const OptionalJoints& f) {
-  const auto& l = f[Index(J::kHandLeft)];
-  const auto& r = f[Index(J::kHandRight)];
-  if (!l || !r) return std::nullopt;
-  return (*l - *r).norm();
+// The Kinect's hands' distance apart, frame by frame (none where a hand
+// is not given).
+std::vector<std::optional<double>> KinectHandsApart(
+    const std::vector<OptionalJoints>& kinect) {
+  std::vector<std::optional<double>> apart(kinect.size());
+  for (size_t k = 0; k < kinect.size(); ++k) {
+    const auto& l = kinect[k][Index(J::kHandLeft)];
+    const auto& r = kinect[k][Index(J::kHandRight)];
+    if (l && r) apart[k] = (*l - *r).norm();
+  }
+  return apart;
 }
 
 // The hand clusters' distance at fractional marker frame `at`.
@@ -223,9 +229,7 @@ JointRotations KeraalSegmentFrames(const JointPositions& pose) {
 StatusOr<KeraalAlignment> AlignKeraal(
     const std::vector<OptionalJoints>& kinect,
     const std::vector<KeraalMarkerFrame>& markers) {
-  std::vector<std::optional<double>> hands(kinect.size());
-  for (size_t k = 0; k < kinect.size(); ++k)
-    hands[k] = KinectHandsApart(kinect[k]);
+  const std::vector<std::optional<double>> hands = KinectHandsApart(kinect);
   const int64_t given = std::count_if(
       hands.begin(), hands.end(), [](const auto& h) { return h.has_value(); });
   if (given < 30 || markers.size() < 60) {
@@ -357,15 +361,11 @@ StatusOr<KeraalMeasures> MeasureKeraalPair(
     for (double offset = o1 - 1; offset <= o1 + 1.01; offset += 0.25)
       consider(ratio, offset);
   out.alignment.frames = static_cast<int64_t>(best_pair.tracker.size());
-  {
-    std::vector<std::optional<double>> hands(kinect.size());
-    for (size_t k = 0; k < kinect.size(); ++k)
-      hands[k] = KinectHandsApart(kinect[k]);
-    out.alignment.correlation =
-        Correlate(hands, markers, out.alignment.marker_frames_per_kinect_frame,
-                  out.alignment.offset_marker_frames)
-            .r;
-  }
+  out.alignment.correlation =
+      Correlate(KinectHandsApart(kinect), markers,
+                out.alignment.marker_frames_per_kinect_frame,
+                out.alignment.offset_marker_frames)
+          .r;
   const std::vector<OptionalJoints>& tracker = best_pair.tracker;
   const std::vector<KeraalMarkerFrame>& paired = best_pair.markers;
 

@@ -121,9 +121,7 @@ Status CaptureServer::Start() {
     f->set_lag_s(options_.pipeline.lag_s);
     f->set_align(options_.pipeline.align);
     RecordEntry(&e);
-    if (options_.calibration)
-      RecordWorldFrame(WorldFrameName(options_.calibration->world_frame),
-                       options_.calibration->world_frame_description);
+    if (options_.calibration) RecordWorldFrame(*options_.calibration);
   }
   Accept();
   Heartbeat();
@@ -721,6 +719,10 @@ void CaptureServer::RecordWorldFrame(std::string_view frame,
   RecordEntry(&e);
 }
 
+void CaptureServer::RecordWorldFrame(const Calibration& c) {
+  RecordWorldFrame(WorldFrameName(c.world_frame), c.world_frame_description);
+}
+
 std::optional<int64_t> CaptureServer::FusionTime(Client& c,
                                                  const BodyFrame& frame,
                                                  int64_t arrival_ns) {
@@ -1060,7 +1062,7 @@ StatusOr<Calibration> CaptureServer::FinishCalibration() {
   if (!options_.calibration_out.empty())
     TRIMO_RETURN_IF_ERROR(WriteCalibrationFile(c, options_.calibration_out));
   options_.calibration = c;
-  RecordWorldFrame(WorldFrameName(c.world_frame), c.world_frame_description);
+  RecordWorldFrame(c);
   for (auto& [key, client] : clients_)
     if (client->handshaken) PlaceSensor(*client);
   spdlog::info("calibration solve: {}", c.solver_report);

@@ -336,6 +336,7 @@ class CaptureServer {
   // Records the world frame of the poses set from here on, once per
   // change.
   void RecordWorldFrame(std::string_view frame, std::string_view description);
+  void RecordWorldFrame(const Calibration& c);
   void SetFusionPose(uint32_t sensor_id, const std::optional<Rigid3>& pose,
                      const PinholeCamera& camera);
   void SendToAll(const wire::Envelope& m);
