@@ -109,8 +109,10 @@ class WandDetector {
     double lateral_noise_px = 1.6;
     // A sphere closer than this to a bone of a person the sensor's body
     // tracker reports (SetPeople) is part of that person. The wand's tip
-    // is a shaft's length (80 cm) from the hand that holds it.
-    double person_margin_m = 0.15;
+    // is a shaft's length (80 cm) from the hand that holds it; a tracker's
+    // bones wobble by centimetres within a second (docs/simulator.md), and
+    // at 15 cm one side view in five found a hand instead of the tip.
+    double person_margin_m = 0.20;
     // A body tracker turns a person seen from the side toward itself, the
     // shoulders and arms more than the hips and legs (docs/simulator.md,
     // "Side views and hard poses"): the hands it reports from the side

@@ -177,7 +177,11 @@ TEST(FuseBodyThesis, RangesIgnoreSidesSoSwappedViewsHurt) {
   const JointPositions truth = Truth(20.0);
   ThesisOptions o;
   const auto thesis = FuseBodyThesis(v.views, o);
-  const FusedBody ours = FuseBody(v.views, FusionOptions());
+  // The quiet tracker has no facing bias, so none is turned back.
+  FusionOptions no_turn;
+  no_turn.facing_turn_shoulders_deg = 0;
+  no_turn.facing_turn_hips_deg = 0;
+  const FusedBody ours = FuseBody(v.views, no_turn);
   // Without noise: trimo is exact up to its bias correction; the thesis's
   // methods mix the two shoulders' ranges from swapped views.
   const size_t k = static_cast<size_t>(Index(J::kShoulderLeft));

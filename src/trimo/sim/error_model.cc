@@ -29,8 +29,11 @@ Status SkeletonErrorParams::Check() const {
       CheckEach("joint_drift_sigma_m", joint_drift_sigma_m, below_a_metre));
   TRIMO_RETURN_IF_ERROR(
       CheckEach("glitch_rate_hz", glitch_rate_hz, {0, 30, false, true}));
-  TRIMO_RETURN_IF_ERROR(CheckEach("bone_wobble_time_constant_s",
-                                  bone_wobble_time_constant_s,
+  TRIMO_RETURN_IF_ERROR(CheckEach("bone_wobble_sigma_deg",
+                                  bone_wobble_sigma_deg,
+                                  OptionRange::Within(0, 45)));
+  TRIMO_RETURN_IF_ERROR(CheckEach("bone_wobble_correlation_s",
+                                  bone_wobble_correlation_s,
                                   {0, 1e4, true, true}));
   return CheckOptions({
       {"reference_distance_m", reference_distance_m, OptionRange::Positive()},
@@ -60,8 +63,6 @@ Status SkeletonErrorParams::Check() const {
        OptionRange::Within(0, 100)},
       {"shoulder_twist_gain", shoulder_twist_gain, OptionRange::Within(0, 2)},
       {"hip_twist_gain", hip_twist_gain, OptionRange::Within(0, 2)},
-      {"bone_wobble_sigma_deg", bone_wobble_sigma_deg,
-       OptionRange::Within(0, 45)},
       {"failure_rate_hz", failure_rate_hz, {0, 30, false, true}},
       {"failure_hard_rate_hz", failure_hard_rate_hz, {0, 30, false, true}},
       {"failure_min_m", failure_min_m, OptionRange::Within(0, 2)},

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "trimo/skeleton/joints.h"
 #include "trimo/util/status.h"
@@ -71,8 +72,8 @@ struct SkeletonErrorParams {
   // A slowly drifting offset of the whole body per sensor and person (sigma
   // per axis, time constant): the fit of the body model to the surface
   // wanders with pose over seconds without changing bone lengths.
-  double body_drift_sigma_m = 0.015;
-  double body_drift_time_constant_s = 1.5;
+  double body_drift_sigma_m = 0.010;
+  double body_drift_time_constant_s = 1.0;
   // A slowly drifting offset per joint (sigma per axis by class, time
   // constant): small, since real bones vary by only a few mm over time.
   std::array<double, 3> joint_drift_sigma_m = {0.0015, 0.002, 0.0025};
@@ -104,12 +105,13 @@ struct SkeletonErrorParams {
   double hip_twist_gain = 0.88;
   // The fit's pose-dependent error that changes within a second: every bone
   // turned about its parent by a smooth random rotation (sigma of each
-  // component, degrees; second-order Gauss-Markov with a time constant by
-  // the class of the joint the bone ends at: KERAAL's residuals decorrelate
-  // in 0.5, 0.35 and 0.2 s; slower than that here, as the frame-to-frame
-  // jitter of NTU RGB+D allows).
-  double bone_wobble_sigma_deg = 3.5;
-  std::array<double, 3> bone_wobble_time_constant_s = {0.45, 0.35, 0.15};
+  // component, degrees, by the class of the joint the bone ends at; a
+  // SmoothNoise that decorrelates in a time by the
+  // class of the joint the bone ends at: KERAAL's residuals decorrelate in
+  // 0.5, 0.35 and 0.2 s, and a joint's error sums its bones' and its
+  // parents').
+  std::array<double, 3> bone_wobble_sigma_deg = {4.5, 2.7, 2.5};
+  std::array<double, 3> bone_wobble_correlation_s = {0.45, 0.3, 0.12};
   // Sustained failures: a limb (forearm and hand, the arm from the elbow,
   // the leg from the knee) or the upper trunk turned about its parent so
   // that it lies failure_min_m..failure_max_m off, for
@@ -118,7 +120,7 @@ struct SkeletonErrorParams {
   // the pose is (0-1: arms overhead, the torso twisted, limbs across the
   // body, a side view), on the limb the hard pose concerns.
   double failure_rate_hz = 0.01;
-  double failure_hard_rate_hz = 0.05;
+  double failure_hard_rate_hz = 0.07;
   double failure_min_m = 0.10;
   double failure_max_m = 0.50;
   double failure_min_s = 0.5;
@@ -193,6 +195,75 @@ void SmoothDrift::Step(Rng& rng) {
     out_[a] = rho_ * out_[a] + (1 - rho_) * inner_[a];
     inner_[a] = rho_ * inner_[a] + innovation_sigma_ * n01(rng);
   }
+}
+
+// White noise through a Gaussian kernel, per axis, stepped at a fixed
+// period: a stationary process with stationary sigma `sigma` per axis and
+// the autocorrelation exp(-(lag / correlation_s)^2), so it decorrelates
+// (falls to 1/e) at `correlation_s`. Every derivative is small: its second
+// differences are sqrt(2) sigma (period / correlation_s)^2, where a
+// SmoothDrift that decorrelates as fast has several times more. A real
+// tracker's fit error changes within a second yet is smooth from frame to
+// frame; this is the process that can be both.
+class SmoothNoise {
+ public:
+  // Fills the kernel's window with fresh draws (stationary from the start).
+  template <typename Rng>
+  void Start(double sigma, double correlation_s, double period_s, Rng& rng);
+  // Advances one period: one new draw per axis.
+  template <typename Rng>
+  void Step(Rng& rng);
+  const Eigen::Vector3d& value() const { return out_; }
+
+ private:
+  void Sum();
+  std::vector<double> weights_;          // the kernel, sum of squares 1
+  std::vector<Eigen::Vector3d> white_;   // the window, a ring
+  size_t oldest_ = 0;                    // where the next draw goes
+  double sigma_ = 0;
+  Eigen::Vector3d out_ = Eigen::Vector3d::Zero();
+};
+
+template <typename Rng>
+void SmoothNoise::Start(double sigma, double correlation_s, double period_s,
+                        Rng& rng) {
+  std::normal_distribution<double> n01(0.0, 1.0);
+  sigma_ = sigma;
+  // Taps exp(-(k period)^2 / (2 s^2)) give the autocorrelation
+  // exp(-lag^2 / (4 s^2)): s is half the correlation time. The kernel is
+  // cut at 3 s.
+  const double s = 0.5 * std::max(correlation_s, 0.0);
+  const int half = period_s > 0 ? static_cast<int>(std::ceil(3 * s / period_s))
+                                : 0;
+  weights_.assign(static_cast<size_t>(2 * half + 1), 0.0);
+  double sum_squares = 0;
+  for (int k = -half; k <= half; ++k) {
+    const double x = s > 0 ? k * period_s / s : 0.0;
+    const double w = std::exp(-0.5 * x * x);
+    weights_[static_cast<size_t>(k + half)] = w;
+    sum_squares += w * w;
+  }
+  for (double& w : weights_) w /= std::sqrt(sum_squares);
+  white_.resize(weights_.size());
+  for (Eigen::Vector3d& v : white_) v = {n01(rng), n01(rng), n01(rng)};
+  oldest_ = 0;
+  Sum();
+}
+
+template <typename Rng>
+void SmoothNoise::Step(Rng& rng) {
+  if (white_.empty()) return;
+  std::normal_distribution<double> n01(0.0, 1.0);
+  white_[oldest_] = {n01(rng), n01(rng), n01(rng)};
+  oldest_ = (oldest_ + 1) % white_.size();
+  Sum();
+}
+
+inline void SmoothNoise::Sum() {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  const size_t n = white_.size();
+  for (size_t k = 0; k < n; ++k) sum += weights_[k] * white_[(oldest_ + k) % n];
+  out_ = sigma_ * sum;
 }
 
 // When frames are captured: Kinect v2 runs at 30 Hz on its own crystal.

@@ -135,7 +135,9 @@ Status ParseSkeleton(Fields& f, SkeletonErrorParams* e) {
       f.Number("joint_drift_time_constant_s", &e->joint_drift_time_constant_s));
   TRIMO_RETURN_IF_ERROR(f.Array("glitch_rate_hz", &e->glitch_rate_hz));
   TRIMO_RETURN_IF_ERROR(
-      f.Array("bone_wobble_time_constant_s", &e->bone_wobble_time_constant_s));
+      f.Array("bone_wobble_sigma_deg", &e->bone_wobble_sigma_deg));
+  TRIMO_RETURN_IF_ERROR(
+      f.Array("bone_wobble_correlation_s", &e->bone_wobble_correlation_s));
   TRIMO_RETURN_IF_ERROR(f.Number("glitch_min_m", &e->glitch_min_m));
   TRIMO_RETURN_IF_ERROR(f.Number("glitch_max_m", &e->glitch_max_m));
   TRIMO_RETURN_IF_ERROR(
@@ -147,7 +149,6 @@ Status ParseSkeleton(Fields& f, SkeletonErrorParams* e) {
         {"facing_bias_exponent", &e->facing_bias_exponent},
         {"shoulder_twist_gain", &e->shoulder_twist_gain},
         {"hip_twist_gain", &e->hip_twist_gain},
-        {"bone_wobble_sigma_deg", &e->bone_wobble_sigma_deg},
         {"failure_rate_hz", &e->failure_rate_hz},
         {"failure_hard_rate_hz", &e->failure_hard_rate_hz},
         {"failure_min_m", &e->failure_min_m},

@@ -83,7 +83,7 @@ SimulationParams SimulationParamsFor(SensorModel model) {
   k.glitch_rate_hz = {0.0, 0.001, 0.005};
   k.joint_drift_sigma_m = {0.004, 0.005, 0.006};
   k.view_bone_angle_sigma_deg = 1.5;
-  k.bone_wobble_sigma_deg = 1.5;
+  k.bone_wobble_sigma_deg = {1.5, 1.5, 1.5};
   k.body_drift_sigma_m = 0.007;
   return p;
 }
@@ -159,10 +159,9 @@ void SensorSimulator::StartErrors(PersonState& state, double t_s) {
     js.drift.Start(
         e.joint_drift_sigma_m[static_cast<size_t>(ClassOf(JointAt(j)))],
         e.joint_drift_time_constant_s, period, rng_);
-    js.wobble.Start(
-        e.bone_wobble_sigma_deg * M_PI / 180,
-        e.bone_wobble_time_constant_s[static_cast<size_t>(ClassOf(JointAt(j)))],
-        period, rng_);
+    const auto joint_class = static_cast<size_t>(ClassOf(JointAt(j)));
+    js.wobble.Start(e.bone_wobble_sigma_deg[joint_class] * M_PI / 180,
+                    e.bone_wobble_correlation_s[joint_class], period, rng_);
     js.glitch_frames_left = 0;
   }
   state.failure = Failure();
@@ -340,13 +339,19 @@ BodyFrame SensorSimulator::Measure(const Scene& scene, double t_s) {
     if (state.tracking_id == 0) state.tracking_id = next_tracking_id_++;
     AdvanceErrors(state, t_s, pose);
     // The skeleton as this viewpoint fits it: shifted; the trunk turned
-    // toward the sensor and untwisted; every bone turned by its fixed bias
-    // and its wobble and, while a glitch or a failure lasts, turned again
-    // with everything that hangs off it; parents first, so bone lengths
-    // stay.
+    // toward the sensor and untwisted, the arms turned toward it only, the
+    // upper arm aimed from the untwisted shoulder at the elbow; every bone
+    // turned by its fixed bias and its wobble and, while a glitch or a
+    // failure lasts, turned again with everything that hangs off it;
+    // parents first, so bone lengths stay.
     JointPositions fitted = pose;
     {
-      const TrunkTurn trunk = TrackerTrunkTurn(pose, sensor_.position(), e);
+      const TrackerTurn tracker =
+          TrackerTrunkTurn(pose, sensor_.position(), e);
+      const Eigen::Matrix3d arms_turn =
+          Eigen::AngleAxisd(tracker.arms_rad, Eigen::Vector3d::UnitY())
+              .toRotationMatrix();
+      const Eigen::Vector3d& base = pose[Index(JointType::kSpineBase)];
       const Eigen::Matrix3d failure_turn = state.failure.At(t_s);
       JointArray<Eigen::Matrix3d> glitch_turn;
       for (JointType j : JointsParentsFirst()) {
@@ -371,12 +376,23 @@ BodyFrame SensorSimulator::Measure(const Scene& scene, double t_s) {
             wobble_angle > 0 ? Eigen::AngleAxisd(wobble_angle, w / wobble_angle)
                                    .toRotationMatrix()
                              : Eigen::Matrix3d::Identity();
+        const bool arm = IsArmBelowShoulder(j);
         const Eigen::Matrix3d turn =
-            Eigen::AngleAxisd(trunk.ForJoint(j), Eigen::Vector3d::UnitY())
-                .toRotationMatrix();
+            arm ? arms_turn
+                : Eigen::AngleAxisd(tracker.trunk.ForJoint(j),
+                                    Eigen::Vector3d::UnitY())
+                      .toRotationMatrix();
+        Eigen::Vector3d bone = pose[at] - pose[pk];
+        if (arm && !IsArmBelowShoulder(*parent)) {
+          // The elbow where the arms' turn puts it, seen from the shoulder
+          // as fitted, at the bone's length.
+          const Eigen::Vector3d aim =
+              turn.transpose() * (base + state.view_offset +
+                                  arms_turn * (pose[at] - base) - fitted[pk]);
+          if (aim.norm() > 1e-9) bone = aim.normalized() * bone.norm();
+        }
         fitted[at] = fitted[pk] + turn * glitch_turn[at] * wobble *
-                                      state.bone_bias[at] *
-                                      (pose[at] - pose[pk]);
+                                      state.bone_bias[at] * bone;
       }
     }
     // One shared draw per hand and per foot: a hand's joints jitter as one

@@ -92,7 +92,7 @@ class SensorSimulator {
     Eigen::Matrix3d glitch_rotation = Eigen::Matrix3d::Identity();
     // The bone that ends here, turned by a smooth random rotation (its
     // rotation vector, radians).
-    SmoothDrift wobble;
+    SmoothNoise wobble;
   };
   // A sustained failure: the part from `part` on turned about its parent,
   // ramped in and out over the episode [start_s, end_s].

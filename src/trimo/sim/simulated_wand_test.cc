@@ -11,7 +11,7 @@ namespace {
 // waving, with a person swinging their arms 1 m along -x, at the edge of
 // the waving. Sensors 3 and 7 of ring8 see that person from the side,
 // where the tracker turns their arms toward itself by up to 24 degrees
-// (10-25 cm at the hands, beyond the detector's 15 cm person margin).
+// (10-25 cm at the hands, beyond the detector's 20 cm person margin).
 struct SideViewCount {
   int found = 0;
   int at_tip = 0;

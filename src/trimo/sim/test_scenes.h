@@ -60,7 +60,7 @@ inline SimulationParams QuietParams() {
   p.skeleton.facing_bias_hips_deg = 0;
   p.skeleton.shoulder_twist_gain = 1;
   p.skeleton.hip_twist_gain = 1;
-  p.skeleton.bone_wobble_sigma_deg = 0;
+  p.skeleton.bone_wobble_sigma_deg = {0, 0, 0};
   p.skeleton.failure_rate_hz = 0;
   p.skeleton.failure_hard_rate_hz = 0;
   return p;

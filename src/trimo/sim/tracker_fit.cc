@@ -17,20 +17,39 @@ double Clamp01(double x) { return std::clamp(x, 0.0, 1.0); }
 
 }  // namespace
 
-TrunkTurn TrackerTrunkTurn(const JointPositions& pose,
-                           const Eigen::Vector3d& sensor_position,
-                           const SkeletonErrorParams& e) {
+TrackerTurn TrackerTrunkTurn(const JointPositions& pose,
+                             const Eigen::Vector3d& sensor_position,
+                             const SkeletonErrorParams& e) {
   const Eigen::Vector3d hips = HipFacing(pose);
   const double hip_twist = SignedYaw(FeetFacing(pose), hips);
   const double shoulder_twist = SignedYaw(hips, ShoulderFacing(pose));
   const TrunkTurn bias =
       FacingTurnToward(pose, sensor_position, e.facing_bias_shoulders_deg,
                        e.facing_bias_hips_deg, e.facing_bias_exponent);
-  TrunkTurn t;
-  t.hips_rad = bias.hips_rad - (1 - e.hip_twist_gain) * hip_twist;
-  t.shoulders_rad = t.hips_rad + (bias.shoulders_rad - bias.hips_rad) -
-                    (1 - e.shoulder_twist_gain) * shoulder_twist;
+  TrackerTurn t;
+  t.trunk.hips_rad = bias.hips_rad - (1 - e.hip_twist_gain) * hip_twist;
+  t.arms_rad = t.trunk.hips_rad + (bias.shoulders_rad - bias.hips_rad);
+  t.trunk.shoulders_rad =
+      t.arms_rad - (1 - e.shoulder_twist_gain) * shoulder_twist;
   return t;
+}
+
+bool IsArmBelowShoulder(JointType joint) {
+  switch (joint) {
+    case J::kElbowLeft:
+    case J::kElbowRight:
+    case J::kWristLeft:
+    case J::kWristRight:
+    case J::kHandLeft:
+    case J::kHandRight:
+    case J::kHandTipLeft:
+    case J::kHandTipRight:
+    case J::kThumbLeft:
+    case J::kThumbRight:
+      return true;
+    default:
+      return false;
+  }
 }
 
 HardPose HardestPart(const JointPositions& pose,

@@ -14,11 +14,24 @@ namespace trimo {
 // failures, kept apart so that each is tested against hand-computed values.
 // The facing geometry itself is skeleton/facing.h, which fusion shares.
 
-// The facing bias toward a sensor at `sensor_position` plus the twists of
-// shoulders against hips and hips against feet shrunk by their gains.
-TrunkTurn TrackerTrunkTurn(const JointPositions& pose,
-                           const Eigen::Vector3d& sensor_position,
-                           const SkeletonErrorParams& params);
+// How the tracker turns a pose about the vertical through SpineBase.
+struct TrackerTurn {
+  // The facing bias toward the sensor plus the twists of shoulders against
+  // hips and hips against feet shrunk by their gains.
+  TrunkTurn trunk;
+  // The arms' turn: the trunk's less the shoulder twist's shrink. A tracker
+  // finds the arms where their pixels are; the shoulder line alone falls
+  // short of a twist (KERAAL's torso rotation: the shoulders' gain is
+  // 0.6-0.7, yet the elbows are off by no more than in other exercises).
+  double arms_rad = 0;
+};
+TrackerTurn TrackerTrunkTurn(const JointPositions& pose,
+                             const Eigen::Vector3d& sensor_position,
+                             const SkeletonErrorParams& params);
+
+// Whether `joint` ends a bone of an arm below the shoulder (elbow, wrist,
+// hand, hand tip, thumb): the bones that TrackerTurn::arms_rad turns.
+bool IsArmBelowShoulder(JointType joint);
 
 // How hard a pose is for a tracker (0 easy, 1 hardest) and the part whose
 // fit fails in it: an arm raised over the head (its elbow), the torso

@@ -32,7 +32,7 @@ TEST(TrackerFit, SideViewTurnsTheTrunkTowardTheSensor) {
   const JointPositions pose = StandingPose();  // facing +z, left at +x
   // A sensor on the left (+x): theta = +90 degrees, the full amplitudes;
   // feet and shoulders face as the hips do, so no twist.
-  const TrunkTurn side = TrackerTrunkTurn(pose, {3, 1, 0}, e);
+  const TrunkTurn side = TrackerTrunkTurn(pose, {3, 1, 0}, e).trunk;
   EXPECT_NEAR(side.hips_rad, e.facing_bias_hips_deg * kDeg, 1e-9);
   EXPECT_NEAR(side.shoulders_rad, e.facing_bias_shoulders_deg * kDeg, 1e-9);
   EXPECT_NEAR(side.ForJoint(J::kSpineMid),
@@ -40,9 +40,9 @@ TEST(TrackerFit, SideViewTurnsTheTrunkTowardTheSensor) {
   EXPECT_EQ(side.ForJoint(J::kKneeLeft), side.hips_rad);
   EXPECT_EQ(side.ForJoint(J::kHandRight), side.shoulders_rad);
   // On the right, the other way; in front, nothing.
-  EXPECT_NEAR(TrackerTrunkTurn(pose, {-3, 1, 0}, e).shoulders_rad,
+  EXPECT_NEAR(TrackerTrunkTurn(pose, {-3, 1, 0}, e).trunk.shoulders_rad,
               -e.facing_bias_shoulders_deg * kDeg, 1e-9);
-  const TrunkTurn front = TrackerTrunkTurn(pose, {0, 1, 3}, e);
+  const TrunkTurn front = TrackerTrunkTurn(pose, {0, 1, 3}, e).trunk;
   EXPECT_NEAR(front.hips_rad, 0, 1e-9);
   EXPECT_NEAR(front.shoulders_rad, 0, 1e-9);
 }
@@ -56,16 +56,20 @@ TEST(TrackerFit, TwistsAreShrunkByTheirGains) {
        {J::kSpineShoulder, J::kShoulderLeft, J::kShoulderRight, J::kNeck,
         J::kHead},
        40 * kDeg);
-  const TrunkTurn t = TrackerTrunkTurn(pose, {0, 1, 3}, e);
+  const TrackerTurn twisted = TrackerTrunkTurn(pose, {0, 1, 3}, e);
+  const TrunkTurn& t = twisted.trunk;
   EXPECT_NEAR(t.hips_rad, 0, 1e-9);
   EXPECT_NEAR(t.shoulders_rad, -(1 - e.shoulder_twist_gain) * 40 * kDeg, 1e-9);
+  // The arms are not brought back with the shoulder line.
+  EXPECT_NEAR(twisted.arms_rad, 0, 1e-9);
   // Hips twisted 20 degrees on the feet (and the shoulders with them): the
   // hips back by 0.12 x 20 = 2.4 degrees, the shoulders by 2.4 + 0.35 x 0.
   JointPositions on_feet = StandingPose();
   Turn(on_feet,
        {J::kHipLeft, J::kHipRight, J::kShoulderLeft, J::kShoulderRight},
        20 * kDeg);
-  const TrunkTurn h = TrackerTrunkTurn(on_feet, {0, 1, 3}, e);
+  const TrackerTurn on_feet_turn = TrackerTrunkTurn(on_feet, {0, 1, 3}, e);
+  const TrunkTurn& h = on_feet_turn.trunk;
   // The sensor is now 20 degrees to the hips' right: the facing bias adds
   // -A sin(20)^4 to each.
   const double s4 = std::pow(std::sin(20 * kDeg), 4);
@@ -77,6 +81,8 @@ TEST(TrackerFit, TwistsAreShrunkByTheirGains) {
               -e.facing_bias_shoulders_deg * kDeg * s4 -
                   (1 - e.hip_twist_gain) * 20 * kDeg,
               1e-9);
+  // No shoulder twist: the arms turn as the shoulders.
+  EXPECT_NEAR(on_feet_turn.arms_rad, h.shoulders_rad, 1e-9);
 }
 
 TEST(TrackerFit, HardPosesNameTheirPart) {

@@ -373,14 +373,28 @@ StatusOr<MotionOffset> EstimateMotionOffset(
       base_s + (static_cast<double>(lag) + frac) / options.grid_hz;
   out.offset_ns = SecondsToNanos(offset_s);
   out.overlap_s = static_cast<double>(fine[best].second.n) / options.grid_hz;
+  const bool repeats =
+      rival_evidence >= options.max_rival_ratio * best_evidence;
   if (out.correlation < options.min_correlation) {
-    return FailedPreconditionError(fmt::format(
-        "the sensors' motion does not match at any offset (best correlation "
-        "{:.2f} at {:+.3f} s, at least {:.2f} needed): do they see the same "
-        "people?",
-        out.correlation, offset_s, options.min_correlation));
+    // A weak match that repeats is most often one motion done over and
+    // over, seen through trackers' errors: say both.
+    return FailedPreconditionError(
+        repeats ? fmt::format(
+                      "the sensors' motion matches weakly (best correlation "
+                      "{:.2f} at {:+.3f} s, at least {:.2f} needed) and "
+                      "repeats ({:.2f} elsewhere): if they see the same "
+                      "people, record motion that changes (walking in and "
+                      "out of view, say)",
+                      out.correlation, offset_s, options.min_correlation,
+                      out.rival_correlation)
+                : fmt::format("the sensors' motion does not match at any "
+                              "offset (best correlation {:.2f} at {:+.3f} s, "
+                              "at least {:.2f} needed): do they see the "
+                              "same people?",
+                              out.correlation, offset_s,
+                              options.min_correlation));
   }
-  if (rival_evidence >= options.max_rival_ratio * best_evidence) {
+  if (repeats) {
     return FailedPreconditionError(fmt::format(
         "the motion repeats, so several clock offsets fit about as well "
         "(correlation {:.2f} at {:+.3f} s, {:.2f} elsewhere): record motion "
