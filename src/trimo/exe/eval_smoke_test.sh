@@ -63,8 +63,11 @@ for rig in ("thesis4", "ring8"):
     captured = rows["own phases, as captured"]
     # Views up to 33 ms old cost a walker's fused joints centimetres;
     # aligned, the live pipeline comes within 10 % of sensors triggered
-    # together (4 seeds; 8 give 1.5 and 3.5 %).
-    assert live["vs_reference"] < 1.10, live
+    # together on thesis4 (4 seeds: 3 %). On ring8 the sensors' own phases
+    # cost 20-22 % (4 and 8 seeds), interpolated between frames as much:
+    # not the alignment (docs/accuracy.md, "Time alignment").
+    bound = 1.10 if rig == "thesis4" else 1.30
+    assert live["vs_reference"] < bound, live
     assert captured["mae_m"] > live["mae_m"], (captured, live)
 import math
 k = {r["method"]: r for r in load("kinematics.json")["rows"]

@@ -217,9 +217,9 @@ class SmoothNoise {
 
  private:
   void Sum();
-  std::vector<double> weights_;          // the kernel, sum of squares 1
-  std::vector<Eigen::Vector3d> white_;   // the window, a ring
-  size_t oldest_ = 0;                    // where the next draw goes
+  std::vector<double> weights_;         // the kernel, sum of squares 1
+  std::vector<Eigen::Vector3d> white_;  // the window, a ring
+  size_t oldest_ = 0;                   // where the next draw goes
   double sigma_ = 0;
   Eigen::Vector3d out_ = Eigen::Vector3d::Zero();
 };
@@ -233,8 +233,8 @@ void SmoothNoise::Start(double sigma, double correlation_s, double period_s,
   // exp(-lag^2 / (4 s^2)): s is half the correlation time. The kernel is
   // cut at 3 s.
   const double s = 0.5 * std::max(correlation_s, 0.0);
-  const int half = period_s > 0 ? static_cast<int>(std::ceil(3 * s / period_s))
-                                : 0;
+  const int half =
+      period_s > 0 ? static_cast<int>(std::ceil(3 * s / period_s)) : 0;
   weights_.assign(static_cast<size_t>(2 * half + 1), 0.0);
   double sum_squares = 0;
   for (int k = -half; k <= half; ++k) {

@@ -346,8 +346,7 @@ BodyFrame SensorSimulator::Measure(const Scene& scene, double t_s) {
     // parents first, so bone lengths stay.
     JointPositions fitted = pose;
     {
-      const TrackerTurn tracker =
-          TrackerTrunkTurn(pose, sensor_.position(), e);
+      const TrackerTurn tracker = TrackerTrunkTurn(pose, sensor_.position(), e);
       const Eigen::Matrix3d arms_turn =
           Eigen::AngleAxisd(tracker.arms_rad, Eigen::Vector3d::UnitY())
               .toRotationMatrix();

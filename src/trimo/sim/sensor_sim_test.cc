@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "trimo/sim/test_scenes.h"
 #include "trimo/skeleton/tracker_statistics.h"
@@ -236,6 +237,83 @@ TEST(SensorSimulator, GlitchesComeAtTheirRateAndKeepBoneLengths) {
   EXPECT_NEAR(static_cast<double>(glitched_frames) / episodes, 3.0, 0.3);
   EXPECT_EQ(trunk_glitches, 0);
   EXPECT_LT(worst_bone_change, 1e-9);
+}
+
+TEST(SmoothNoise, HasItsSigmaCorrelationTimeAndSmallSecondDifferences) {
+  // The kernel's process, against its closed forms: per axis sigma, the
+  // autocorrelation exp(-(lag / T)^2) (1/e at T), and second differences
+  // of sqrt(2) sigma (dt / T)^2 (from the expansion of the
+  // autocorrelation to fourth order).
+  std::mt19937_64 rng(5);
+  const double sigma = 0.02, correlation_s = 0.3, dt = 1.0 / 30;
+  SmoothNoise noise;
+  noise.Start(sigma, correlation_s, dt, rng);
+  std::vector<double> x;
+  for (int i = 0; i < 60000; ++i) {
+    x.push_back(noise.value().x());
+    noise.Step(rng);
+  }
+  const auto n = static_cast<double>(x.size());
+  double sum2 = 0;
+  for (double v : x) sum2 += v * v;
+  const double variance = sum2 / n;
+  EXPECT_NEAR(std::sqrt(variance), sigma, 0.05 * sigma);
+  const int lag = static_cast<int>(std::round(correlation_s / dt));
+  double at_lag = 0, d2 = 0;
+  for (size_t i = 0; i + lag < x.size(); ++i) at_lag += x[i] * x[i + lag];
+  for (size_t i = 1; i + 1 < x.size(); ++i) {
+    const double d = x[i + 1] - 2 * x[i] + x[i - 1];
+    d2 += d * d;
+  }
+  EXPECT_NEAR(at_lag / (n - lag) / variance, std::exp(-1.0), 0.05);
+  const double expected_d2 =
+      std::sqrt(2.0) * sigma * std::pow(dt / correlation_s, 2);
+  // Per sqrt(6), as the tracker statistics' jitter.
+  EXPECT_NEAR(std::sqrt(d2 / (n - 2) / 6), expected_d2, 0.1 * expected_d2);
+}
+
+TEST(SensorSimulator, AShrunkTwistMovesTheShouldersNotTheArms) {
+  // Shoulders and arms twisted 40 degrees against the hips, seen from the
+  // front: the tracker brings the shoulder line back by (1 - 0.65) x 40 =
+  // 14 degrees, so each shoulder, 0.18 m from the spine, moves by
+  // 2 x 0.18 x sin(7 degrees) = 4.4 cm; the arms are found where they
+  // are: the upper arm is aimed from the moved shoulder at the elbow, so
+  // the elbow misses it only by the change in distance, under a centimetre.
+  SimulationParams params = QuietParams();
+  params.skeleton.shoulder_twist_gain = 0.65;
+  // A turned arm may hide behind the body: its guess is not what is tested.
+  params.skeleton.inferred_error_min_m = 0;
+  params.skeleton.inferred_error_max_m = 0;
+  JointPositions pose = StandingPose();
+  const Eigen::Vector3d base = pose[Index(J::kSpineBase)];
+  const Eigen::Matrix3d twist =
+      Eigen::AngleAxisd(40 * M_PI / 180, Eigen::Vector3d::UnitY())
+          .toRotationMatrix();
+  for (int j = 0; j < kJointCount; ++j) {
+    const JointType joint = JointAt(j);
+    if (ClassOf(joint) == JointClass::kTrunk && joint != J::kShoulderLeft &&
+        joint != J::kShoulderRight && joint != J::kSpineShoulder &&
+        joint != J::kNeck && joint != J::kHead)
+      continue;
+    if (joint == J::kKneeLeft || joint == J::kKneeRight ||
+        joint == J::kAnkleLeft || joint == J::kAnkleRight ||
+        joint == J::kFootLeft || joint == J::kFootRight)
+      continue;
+    pose[j] = base + twist * (pose[j] - base);
+  }
+  const VirtualSensor sensor = SensorAt({0, 1.0, 3.0});
+  SensorSimulator sim(sensor, params, 1);
+  const BodyFrame f = sim.Measure(OnePersonScene(pose), 0.0);
+  ASSERT_EQ(f.bodies.size(), 1u);
+  auto error = [&](J j) {
+    return (InWorld(sensor, f.bodies[0].joints[Index(j)]) - pose[Index(j)])
+        .norm();
+  };
+  for (J shoulder : {J::kShoulderLeft, J::kShoulderRight})
+    EXPECT_GT(error(shoulder), 0.03);
+  for (J arm : {J::kElbowLeft, J::kElbowRight, J::kWristLeft, J::kWristRight,
+                J::kHandLeft, J::kHandRight})
+    EXPECT_LT(error(arm), 0.01) << JointName(arm);
 }
 
 TEST(SensorSimulator, BiasPointsTowardTheSensor) {

@@ -379,20 +379,20 @@ StatusOr<MotionOffset> EstimateMotionOffset(
     // A weak match that repeats is most often one motion done over and
     // over, seen through trackers' errors: say both.
     return FailedPreconditionError(
-        repeats ? fmt::format(
-                      "the sensors' motion matches weakly (best correlation "
-                      "{:.2f} at {:+.3f} s, at least {:.2f} needed) and "
-                      "repeats ({:.2f} elsewhere): if they see the same "
-                      "people, record motion that changes (walking in and "
-                      "out of view, say)",
-                      out.correlation, offset_s, options.min_correlation,
-                      out.rival_correlation)
-                : fmt::format("the sensors' motion does not match at any "
-                              "offset (best correlation {:.2f} at {:+.3f} s, "
-                              "at least {:.2f} needed): do they see the "
-                              "same people?",
-                              out.correlation, offset_s,
-                              options.min_correlation));
+        repeats
+            ? fmt::format(
+                  "the sensors' motion matches weakly (best correlation "
+                  "{:.2f} at {:+.3f} s, at least {:.2f} needed) and "
+                  "repeats ({:.2f} elsewhere): if they see the same "
+                  "people, record motion that changes (walking in and "
+                  "out of view, say)",
+                  out.correlation, offset_s, options.min_correlation,
+                  out.rival_correlation)
+            : fmt::format("the sensors' motion does not match at any "
+                          "offset (best correlation {:.2f} at {:+.3f} s, "
+                          "at least {:.2f} needed): do they see the "
+                          "same people?",
+                          out.correlation, offset_s, options.min_correlation));
   }
   if (repeats) {
     return FailedPreconditionError(fmt::format(
