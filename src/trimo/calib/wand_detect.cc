@@ -14,6 +14,23 @@
 namespace trimo {
 namespace {
 
+// The bones of a forearm and a hand: those that end at a wrist or beyond.
+bool IsForearmOrHand(JointType child) {
+  switch (child) {
+    case JointType::kWristLeft:
+    case JointType::kWristRight:
+    case JointType::kHandLeft:
+    case JointType::kHandRight:
+    case JointType::kHandTipLeft:
+    case JointType::kHandTipRight:
+    case JointType::kThumbLeft:
+    case JointType::kThumbRight:
+      return true;
+    default:
+      return false;
+  }
+}
+
 constexpr double kDegToRad = M_PI / 180.0;
 
 // Eq. 3.7: the thesis's field-of-view model of Kinect v2's depth camera.
@@ -195,6 +212,7 @@ Status WandDetector::Options::Check() const {
       {"min_quality", min_quality, OptionRange::Within(0, 1)},
       {"lateral_noise_px", lateral_noise_px, OptionRange::NotNegative()},
       {"person_margin_m", person_margin_m, OptionRange::NotNegative()},
+      {"hand_margin_m", hand_margin_m, OptionRange::NotNegative()},
       {"facing_turn_shoulders_deg", facing_turn_shoulders_deg,
        OptionRange::Within(0, 90)},
       {"facing_turn_hips_deg", facing_turn_hips_deg,
@@ -348,8 +366,11 @@ void WandDetector::SetPeople(std::span<const Body> bodies) {
       if (b.joints[bone.parent].state == TrackingState::kNotTracked ||
           b.joints[bone.child].state == TrackingState::kNotTracked)
         continue;
-      person_bones_.emplace_back(level.transpose() * pose[bone.parent],
-                                 level.transpose() * pose[bone.child]);
+      const bool hand = IsForearmOrHand(bone.child);
+      person_bones_.push_back(
+          {level.transpose() * pose[bone.parent],
+           level.transpose() * pose[bone.child],
+           hand ? options_.hand_margin_m : options_.person_margin_m});
     }
   }
 }
@@ -608,8 +629,7 @@ WandDetection WandDetector::Detect(const DepthMapView& depth) {
       // On a person the body tracker sees: a hand, a foot, a head.
       const bool on_person = std::any_of(
           person_bones_.begin(), person_bones_.end(), [&](const auto& bone) {
-            return DistanceToSegment(c, bone.first, bone.second) <
-                   options_.person_margin_m;
+            return DistanceToSegment(c, bone.a, bone.b) < bone.margin_m;
           });
       if (on_person) {
         ++on_people;

@@ -109,10 +109,13 @@ class WandDetector {
     double lateral_noise_px = 1.6;
     // A sphere closer than this to a bone of a person the sensor's body
     // tracker reports (SetPeople) is part of that person. The wand's tip
-    // is a shaft's length (80 cm) from the hand that holds it; a tracker's
-    // bones wobble by centimetres within a second (docs/simulator.md), and
-    // at 15 cm one side view in five found a hand instead of the tip.
-    double person_margin_m = 0.20;
+    // is a shaft's length (80 cm) from the hand that holds it. Forearms and
+    // hands get a margin of their own: a tracker's hands wobble and fail by
+    // more than its trunk (docs/simulator.md), and at 15 cm one side view in
+    // five found a hand instead of the tip; 20 cm around every bone hid
+    // the tip behind a person walking past it.
+    double person_margin_m = 0.15;
+    double hand_margin_m = 0.20;  // the bones from the elbows out
     // A body tracker turns a person seen from the side toward itself, the
     // shoulders and arms more than the hips and legs (docs/simulator.md,
     // "Side views and hard poses"): the hands it reports from the side
@@ -166,7 +169,11 @@ class WandDetector {
   std::vector<uint16_t> background_mm_;                    // per pixel
   int background_frames_ = 0;
   // The reported people's bones (both ends tracked or inferred).
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> person_bones_;
+  struct PersonBone {
+    Eigen::Vector3d a, b;
+    double margin_m;
+  };
+  std::vector<PersonBone> person_bones_;
   mutable std::optional<Eigen::Vector4d> floor_;
   mutable bool floor_stale_ = true;
   // Scratch, kept between frames.
