@@ -77,16 +77,16 @@ t = k["trimo"]
 # 4 sensors on the CMU walk: hip flexion within 5 degrees of the same
 # inverse kinematics on the true joints, elbows within 7; cadence within
 # 2 %, step length within 3 cm, stride time within 20 ms. The knees: within
-# 9 degrees since the error model has the bones' fast wobble, the trunk's
-# turn toward each sensor and sustained failures (docs/kinematics.md: 7.3
+# 7 degrees since the error model has the bones' fast wobble, the trunk's
+# turn toward each sensor and sustained failures (docs/kinematics.md: 5.6
 # degrees measured, the 5-degree target waits on fusion that outvotes the
 # failures).
-assert deg(t, "hip_flexion_rad") < 5 and deg(t, "knee_rad") < 9, t
+assert deg(t, "hip_flexion_rad") < 5 and deg(t, "knee_rad") < 7, t
 assert deg(t, "elbow_rad") < 7, t
 assert t["cadence_error"] < 0.02 and t["step_length_error_m"] < 0.03, t
 assert t["stride_time_error_s"] < 0.02, t
 # The knee against the true thigh and shank, without the model.
-assert deg(t, "knee_segments_rad") < 9, t
+assert deg(t, "knee_segments_rad") < 7, t
 assert deg(k["nls"], "knee_rad") > deg(t, "knee_rad"), k["nls"]
 PY
 # Bad options are refused with exit code 2.
