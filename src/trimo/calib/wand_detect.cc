@@ -16,19 +16,8 @@ namespace {
 
 // The bones of a forearm and a hand: those that end at a wrist or beyond.
 bool IsForearmOrHand(JointType child) {
-  switch (child) {
-    case JointType::kWristLeft:
-    case JointType::kWristRight:
-    case JointType::kHandLeft:
-    case JointType::kHandRight:
-    case JointType::kHandTipLeft:
-    case JointType::kHandTipRight:
-    case JointType::kThumbLeft:
-    case JointType::kThumbRight:
-      return true;
-    default:
-      return false;
-  }
+  return IsArmBelowShoulder(child) && child != JointType::kElbowLeft &&
+         child != JointType::kElbowRight;
 }
 
 constexpr double kDegToRad = M_PI / 180.0;

@@ -34,24 +34,6 @@ TrackerTurn TrackerTrunkTurn(const JointPositions& pose,
   return t;
 }
 
-bool IsArmBelowShoulder(JointType joint) {
-  switch (joint) {
-    case J::kElbowLeft:
-    case J::kElbowRight:
-    case J::kWristLeft:
-    case J::kWristRight:
-    case J::kHandLeft:
-    case J::kHandRight:
-    case J::kHandTipLeft:
-    case J::kHandTipRight:
-    case J::kThumbLeft:
-    case J::kThumbRight:
-      return true;
-    default:
-      return false;
-  }
-}
-
 HardPose HardestPart(const JointPositions& pose,
                      const Eigen::Vector3d& sensor_position) {
   HardPose hardest;

@@ -19,7 +19,8 @@ struct TrackerTurn {
   // The facing bias toward the sensor plus the twists of shoulders against
   // hips and hips against feet shrunk by their gains.
   TrunkTurn trunk;
-  // The arms' turn: the trunk's less the shoulder twist's shrink. A tracker
+  // The arms' turn (the bones that end at a joint IsArmBelowShoulder,
+  // skeleton/joints.h): the trunk's less the shoulder twist's shrink. A tracker
   // finds the arms where their pixels are; the shoulder line alone falls
   // short of a twist (KERAAL's torso rotation: the shoulders' gain is
   // 0.6-0.7, yet the elbows are off by no more than in other exercises).
@@ -28,10 +29,6 @@ struct TrackerTurn {
 TrackerTurn TrackerTrunkTurn(const JointPositions& pose,
                              const Eigen::Vector3d& sensor_position,
                              const SkeletonErrorParams& params);
-
-// Whether `joint` ends a bone of an arm below the shoulder (elbow, wrist,
-// hand, hand tip, thumb): the bones that TrackerTurn::arms_rad turns.
-bool IsArmBelowShoulder(JointType joint);
 
 // How hard a pose is for a tracker (0 easy, 1 hardest) and the part whose
 // fit fails in it: an arm raised over the head (its elbow), the torso

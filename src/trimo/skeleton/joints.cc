@@ -92,6 +92,24 @@ JointClass ClassOf(JointType joint) {
   }
 }
 
+bool IsArmBelowShoulder(JointType joint) {
+  switch (joint) {
+    case J::kElbowLeft:
+    case J::kElbowRight:
+    case J::kWristLeft:
+    case J::kWristRight:
+    case J::kHandLeft:
+    case J::kHandRight:
+    case J::kHandTipLeft:
+    case J::kHandTipRight:
+    case J::kThumbLeft:
+    case J::kThumbRight:
+      return true;
+    default:
+      return false;
+  }
+}
+
 std::string_view TrackingStateName(TrackingState state) {
   switch (state) {
     case TrackingState::kNotTracked:

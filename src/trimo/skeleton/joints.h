@@ -104,6 +104,9 @@ std::optional<JointType> ParentJoint(JointType joint);
 // midline map to themselves.
 JointType MirrorJoint(JointType joint);
 JointClass ClassOf(JointType joint);
+// Whether `joint` is on an arm below the shoulder: an elbow, a wrist, a
+// hand, a hand tip or a thumb.
+bool IsArmBelowShoulder(JointType joint);
 
 std::string_view TrackingStateName(TrackingState state);
 // The state for the SDK's integer value 0, 1 or 2.
