@@ -34,7 +34,7 @@ Status SkeletonErrorParams::Check() const {
                                   OptionRange::Within(0, 45)));
   TRIMO_RETURN_IF_ERROR(CheckEach("bone_wobble_correlation_s",
                                   bone_wobble_correlation_s,
-                                  {0, 1e4, true, true}));
+                                  {0, 10, true, true}));
   return CheckOptions({
       {"reference_distance_m", reference_distance_m, OptionRange::Positive()},
       {"jitter_per_metre", jitter_per_metre, OptionRange::NotNegative()},

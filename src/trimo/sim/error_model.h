@@ -109,7 +109,7 @@ struct SkeletonErrorParams {
   // SmoothNoise that decorrelates in a time by the
   // class of the joint the bone ends at: KERAAL's residuals decorrelate in
   // 0.5, 0.35 and 0.2 s, and a joint's error sums its bones' and its
-  // parents').
+  // parents'; at most 10 s).
   std::array<double, 3> bone_wobble_sigma_deg = {4.5, 2.7, 2.5};
   std::array<double, 3> bone_wobble_correlation_s = {0.45, 0.3, 0.12};
   // Sustained failures: a limb (forearm and hand, the arm from the elbow,
@@ -233,14 +233,15 @@ void SmoothNoise::Start(double sigma, double correlation_s, double period_s,
   // exp(-lag^2 / (4 s^2)): s is half the correlation time. The kernel is
   // cut at 3 s.
   const double s = 0.5 * std::max(correlation_s, 0.0);
-  const int half =
-      period_s > 0 ? static_cast<int>(std::ceil(3 * s / period_s)) : 0;
-  weights_.assign(static_cast<size_t>(2 * half + 1), 0.0);
+  const size_t half =
+      period_s > 0 ? static_cast<size_t>(std::ceil(3 * s / period_s)) : 0;
+  weights_.assign(2 * half + 1, 0.0);
   double sum_squares = 0;
-  for (int k = -half; k <= half; ++k) {
+  for (size_t i = 0; i < weights_.size(); ++i) {
+    const double k = static_cast<double>(i) - static_cast<double>(half);
     const double x = s > 0 ? k * period_s / s : 0.0;
     const double w = std::exp(-0.5 * x * x);
-    weights_[static_cast<size_t>(k + half)] = w;
+    weights_[i] = w;
     sum_squares += w * w;
   }
   for (double& w : weights_) w /= std::sqrt(sum_squares);
